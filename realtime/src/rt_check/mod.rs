@@ -1,0 +1,67 @@
+//! Real-time readiness of the machine: [`check`] reads kernel settings and
+//! limits and gives each a [`Verdict`] with one line of advice.
+//!
+//! Never panics: a missing file or refused call yields `Verdict::Unknown`.
+
+mod classify;
+mod probes;
+mod report;
+
+pub use report::{RtCheckItem, RtCheckReport, Verdict};
+
+use crate::monotonic_clock::MonotonicClock;
+
+/// Read the machine's real-time readiness.
+///
+/// Items (in order): `preemption`, `sched_fifo`, `memlock`, `isolated_cpus`,
+/// `nohz_full`, `clocksource`, `rt_throttling`, `cpu_governor`, `hrtimers`.
+/// The SCHED_FIFO probe runs on a short-lived thread and restores its policy.
+///
+/// # Real-time
+/// Not real-time safe (file I/O, a thread, allocation); run at start-up.
+pub fn check() -> RtCheckReport {
+    let cmdline = probes::read("/proc/cmdline");
+    let items = vec![
+        classify::preemption(
+            probes::read("/sys/kernel/realtime").as_deref(),
+            probes::uname_version().as_deref(),
+            probes::read("/sys/kernel/debug/sched/preempt").as_deref(),
+            cmdline.as_deref(),
+        ),
+        classify::sched_fifo(
+            probes::try_sched_fifo(),
+            probes::rlimit_soft(libc::RLIMIT_RTPRIO),
+        ),
+        classify::memlock(
+            probes::rlimit_soft(libc::RLIMIT_MEMLOCK),
+            probes::has_ipc_lock(),
+        ),
+        classify::isolated(probes::read("/sys/devices/system/cpu/isolated").as_deref()),
+        classify::nohz_full(probes::read("/sys/devices/system/cpu/nohz_full").as_deref()),
+        classify::clocksource(
+            probes::read("/sys/devices/system/clocksource/clocksource0/current_clocksource")
+                .as_deref(),
+        ),
+        classify::rt_throttling(
+            probes::read("/proc/sys/kernel/sched_rt_runtime_us").as_deref(),
+            probes::read("/proc/sys/kernel/sched_rt_period_us").as_deref(),
+        ),
+        classify::governor(&probes::governors()),
+        classify::hrtimers(MonotonicClock::resolution_ns()),
+    ];
+    RtCheckReport { items }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_returns_all_items() {
+        let report = check();
+        assert_eq!(report.items.len(), 9);
+        assert!(report.item("clocksource").is_some());
+        assert!(!report.to_string().is_empty());
+        let _ = report.worst();
+    }
+}

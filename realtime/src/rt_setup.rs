@@ -1,0 +1,259 @@
+//! [`RtSetup`]: SCHED_FIFO priority, memory locking and CPU affinity.
+//!
+//! Each step reports an [`StepOutcome`]; a refused step is a warning unless
+//! [`RtSetup::strict`] asks for a hard failure.
+
+use std::fmt;
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::os_error::{errno_text, last_errno};
+
+/// What to apply to the calling thread / process.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct RtSetup {
+    /// `sched_setscheduler(SCHED_FIFO, priority)` on the calling thread.
+    /// `None` (default) leaves the policy alone.
+    pub fifo_priority: Option<i32>,
+    /// `mlockall(MCL_CURRENT | MCL_FUTURE)` for the whole process. Default off.
+    pub lock_memory: bool,
+    /// Pin the calling thread to this CPU with `sched_setaffinity`. Default none.
+    pub cpu: Option<usize>,
+    /// Turn any step that was requested but not applied into an error.
+    /// Default false (warnings only).
+    pub strict: bool,
+}
+
+/// Outcome of one set-up step.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum StepOutcome {
+    /// Not requested.
+    Skipped,
+    /// Applied.
+    Applied,
+    /// Refused for lack of privilege (`EPERM`/`EACCES`, or `ENOMEM` from a
+    /// too small `RLIMIT_MEMLOCK`).
+    NotPermitted {
+        /// OS error number.
+        errno: i32,
+        /// OS error text.
+        message: String,
+    },
+    /// Failed for another reason (bad priority, absent CPU, …).
+    Failed {
+        /// OS error number.
+        errno: i32,
+        /// OS error text.
+        message: String,
+    },
+}
+
+impl StepOutcome {
+    fn from_errno(errno: i32, permission_errnos: &[i32]) -> Self {
+        let message = errno_text(errno);
+        if permission_errnos.contains(&errno) {
+            Self::NotPermitted { errno, message }
+        } else {
+            Self::Failed { errno, message }
+        }
+    }
+
+    /// True for `NotPermitted` and `Failed`.
+    pub fn is_problem(&self) -> bool {
+        matches!(self, Self::NotPermitted { .. } | Self::Failed { .. })
+    }
+}
+
+impl fmt::Display for StepOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Skipped => f.write_str("skipped"),
+            Self::Applied => f.write_str("applied"),
+            Self::NotPermitted { errno, message } => {
+                write!(f, "not permitted (errno {errno}: {message})")
+            }
+            Self::Failed { errno, message } => write!(f, "failed (errno {errno}: {message})"),
+        }
+    }
+}
+
+/// Outcomes of [`RtSetup::apply`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct RtSetupReport {
+    /// SCHED_FIFO step.
+    pub fifo: StepOutcome,
+    /// mlockall step.
+    pub lock_memory: StepOutcome,
+    /// CPU affinity step.
+    pub affinity: StepOutcome,
+}
+
+impl RtSetupReport {
+    /// `(step name, outcome)` of every step.
+    pub fn steps(&self) -> [(&'static str, &StepOutcome); 3] {
+        [
+            ("sched_fifo", &self.fifo),
+            ("mlockall", &self.lock_memory),
+            ("cpu_affinity", &self.affinity),
+        ]
+    }
+
+    /// One warning line per step that was requested but not applied.
+    pub fn warnings(&self) -> Vec<String> {
+        self.steps()
+            .iter()
+            .filter(|(_, o)| o.is_problem())
+            .map(|(name, o)| format!("real-time set-up: {name} {o}"))
+            .collect()
+    }
+}
+
+impl fmt::Display for RtSetupReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, (name, outcome)) in self.steps().iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{name:<13} {outcome}")?;
+        }
+        Ok(())
+    }
+}
+
+/// A strict [`RtSetup`] had a step not applied.
+#[derive(Debug, Error)]
+#[error("real-time set-up step `{step}` {outcome}")]
+pub struct RtSetupError {
+    /// Name of the first failing step.
+    pub step: &'static str,
+    /// Its outcome.
+    pub outcome: StepOutcome,
+    /// All outcomes (other steps may have been applied).
+    pub report: Box<RtSetupReport>,
+}
+
+impl RtSetup {
+    /// Apply the requested steps in order: memory lock, affinity, SCHED_FIFO.
+    /// Priority and affinity apply to the calling thread; the memory lock to
+    /// the process.
+    ///
+    /// # Real-time
+    /// Not real-time safe (syscalls, may allocate error text); call once
+    /// before the loop, from the thread that will run it.
+    pub fn apply(&self) -> Result<RtSetupReport, RtSetupError> {
+        let report = RtSetupReport {
+            lock_memory: if self.lock_memory {
+                lock_memory()
+            } else {
+                StepOutcome::Skipped
+            },
+            affinity: self.cpu.map_or(StepOutcome::Skipped, pin_to_cpu),
+            fifo: self.fifo_priority.map_or(StepOutcome::Skipped, set_fifo),
+        };
+        if self.strict {
+            let failed = report
+                .steps()
+                .iter()
+                .find(|(_, o)| o.is_problem())
+                .map(|(name, o)| (*name, (*o).clone()));
+            if let Some((step, outcome)) = failed {
+                return Err(RtSetupError {
+                    step,
+                    outcome,
+                    report: Box::new(report),
+                });
+            }
+        }
+        Ok(report)
+    }
+}
+
+fn lock_memory() -> StepOutcome {
+    // SAFETY: plain syscall with flag arguments.
+    let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+    if rc == 0 {
+        StepOutcome::Applied
+    } else {
+        StepOutcome::from_errno(last_errno(), &[libc::EPERM, libc::ENOMEM])
+    }
+}
+
+fn pin_to_cpu(cpu: usize) -> StepOutcome {
+    let setsize = 8 * std::mem::size_of::<libc::cpu_set_t>();
+    if cpu >= setsize {
+        return StepOutcome::from_errno(libc::EINVAL, &[]);
+    }
+    // SAFETY: cpu_set_t is plain data; zeroed is the empty set; `cpu` is
+    // within the set's size; pid 0 is the calling thread.
+    let rc = unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_ZERO(&mut set);
+        libc::CPU_SET(cpu, &mut set);
+        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+    };
+    if rc == 0 {
+        StepOutcome::Applied
+    } else {
+        StepOutcome::from_errno(last_errno(), &[libc::EPERM])
+    }
+}
+
+/// Set SCHED_FIFO at `priority` on the calling thread (pid 0).
+pub(crate) fn set_fifo(priority: i32) -> StepOutcome {
+    // SAFETY: plain syscalls; `param` is a valid sched_param.
+    let rc = unsafe {
+        let min = libc::sched_get_priority_min(libc::SCHED_FIFO);
+        let max = libc::sched_get_priority_max(libc::SCHED_FIFO);
+        if priority < min || priority > max {
+            return StepOutcome::from_errno(libc::EINVAL, &[]);
+        }
+        let param = libc::sched_param {
+            sched_priority: priority,
+        };
+        libc::sched_setscheduler(0, libc::SCHED_FIFO, &param)
+    };
+    if rc == 0 {
+        StepOutcome::Applied
+    } else {
+        StepOutcome::from_errno(last_errno(), &[libc::EPERM, libc::EACCES])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nothing_requested_is_all_skipped() {
+        let report = RtSetup::default().apply().expect("non-strict");
+        assert!(
+            report
+                .steps()
+                .iter()
+                .all(|(_, o)| **o == StepOutcome::Skipped)
+        );
+        assert!(report.warnings().is_empty());
+    }
+
+    #[test]
+    fn bad_priority_and_cpu_are_failures_and_strict_errors() {
+        let setup = RtSetup {
+            fifo_priority: Some(10_000),
+            cpu: Some(1 << 20),
+            ..RtSetup::default()
+        };
+        let report = setup.apply().expect("non-strict never errors");
+        assert!(matches!(report.fifo, StepOutcome::Failed { errno, .. } if errno == libc::EINVAL));
+        assert!(report.affinity.is_problem());
+        assert_eq!(report.warnings().len(), 2);
+        let strict = RtSetup {
+            strict: true,
+            ..setup
+        };
+        let err = strict.apply().expect_err("strict");
+        assert_eq!(err.step, "sched_fifo");
+        assert!(!err.to_string().is_empty());
+    }
+}

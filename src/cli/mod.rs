@@ -1,0 +1,69 @@
+//! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
+
+mod static_cmd;
+mod table;
+mod validate;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Pantograph–catenary simulator and HIL catenary emulator.
+#[derive(Parser, Debug)]
+#[command(name = "catenary", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Static shape finding and elasticity of a line.
+    Static {
+        /// Line config (TOML).
+        line: PathBuf,
+        /// Test force for the elasticity [N].
+        #[arg(long, default_value_t = catenary::statics::DEFAULT_ELASTICITY_FORCE_N)]
+        force_n: f64,
+        /// Machine-readable JSON report on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validation against a standard.
+    Validate {
+        #[command(subcommand)]
+        target: ValidateTarget,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum ValidateTarget {
+    /// EN 50318:2018 reference model (built-in configs).
+    En50318 {
+        /// Only the static checks (pre-sag and elasticity).
+        #[arg(long = "static")]
+        static_only: bool,
+        /// Machine-readable JSON report on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs the program; the exit code is non-zero on failure or on a failed validation.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Static { line, force_n, json }) => static_cmd::run(&line, force_n, json),
+        Some(Command::Validate {
+            target: ValidateTarget::En50318 { static_only, json },
+        }) => validate::run(static_only, json),
+        None => validate::run(false, false),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! `catenary validate en50318`: the static targets (and, without `--static`, the dynamic
+//! reference cases).
+
+use super::table::Table;
+use anyhow::{Result, bail};
+use catenary::reference::en50318 as en;
+use catenary::statics::analyse;
+use serde::Serialize;
+use std::process::ExitCode;
+
+/// One compared value.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// What is compared.
+    pub quantity: String,
+    /// Where.
+    pub point: String,
+    /// Our value.
+    pub value: f64,
+    /// Target value.
+    pub target: f64,
+    /// value − target.
+    pub error: f64,
+    /// Relative error (NaN where the target is 0).
+    pub error_rel: f64,
+    /// Allowed |error|.
+    pub tolerance: f64,
+    /// Unit of value, target, error and tolerance.
+    pub unit: String,
+    /// Verdict.
+    pub pass: bool,
+}
+
+/// The static part of the validation.
+pub fn static_checks() -> Result<(Vec<Check>, catenary::statics::StaticReport)> {
+    let line = en::line()?;
+    let report = analyse(&line, 200.0)?;
+    if report.points.len() != en::STATIC_POINTS.len() {
+        bail!("the reference span has {} evaluation points, expected {}", report.points.len(), en::STATIC_POINTS.len());
+    }
+    let mut checks = Vec::new();
+    for (i, p) in report.points.iter().enumerate() {
+        let value = p.presag_m * 1e3;
+        let target = en::PRESAG_MM[i];
+        let tol = (en::PRESAG_TOLERANCE_REL * target.abs()).max(en::PRESAG_TOLERANCE_MM);
+        checks.push(check("pre-sag", &p.label, value, target, tol, "mm"));
+    }
+    for (i, p) in report.points.iter().enumerate() {
+        let value = p.elasticity_m_per_n * 1e3;
+        let target = en::ELASTICITY_MM_PER_N[i];
+        checks.push(check("elasticity", &p.label, value, target, en::ELASTICITY_TOLERANCE_REL * target, "mm/N"));
+    }
+    Ok((checks, report))
+}
+
+fn check(quantity: &str, point: &str, value: f64, target: f64, tolerance: f64, unit: &str) -> Check {
+    let error = value - target;
+    Check {
+        quantity: quantity.into(),
+        point: point.into(),
+        value,
+        target,
+        error,
+        error_rel: if target != 0.0 { error / target } else { f64::NAN },
+        tolerance,
+        unit: unit.into(),
+        pass: error.abs() <= tolerance,
+    }
+}
+
+/// Renders checks as a table.
+pub fn render_checks(title: &str, checks: &[Check]) -> String {
+    let mut t = Table::new(&["quantity", "point", "value", "target", "error", "error [%]", "tolerance", "verdict"]);
+    for c in checks {
+        t.row(vec![
+            c.quantity.clone(),
+            c.point.clone(),
+            format!("{:.4} {}", c.value, c.unit),
+            format!("{:.4}", c.target),
+            format!("{:+.4}", c.error),
+            if c.error_rel.is_finite() { format!("{:+.2}", 100.0 * c.error_rel) } else { "-".into() },
+            format!("{:.4}", c.tolerance),
+            if c.pass { "pass".into() } else { "FAIL".into() },
+        ]);
+    }
+    format!("{title}\n{}", t.render())
+}
+
+#[derive(Serialize)]
+struct StaticJson<'a> {
+    checks: &'a [Check],
+    pass: bool,
+    max_presag_error_mm: f64,
+    max_elasticity_error_percent: f64,
+    dropper_lengths_m: Vec<f64>,
+    nominal_dropper_lengths_m: [f64; 9],
+}
+
+/// Runs the validation; exit code 1 if any check fails.
+pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
+    let (checks, report) = static_checks()?;
+    let pass = checks.iter().all(|c| c.pass);
+    let max_presag = checks.iter().filter(|c| c.quantity == "pre-sag").map(|c| c.error.abs()).fold(0.0, f64::max);
+    let max_el = checks.iter().filter(|c| c.quantity == "elasticity").map(|c| c.error_rel.abs() * 100.0).fold(0.0, f64::max);
+    let lengths: Vec<f64> = report.droppers.iter().map(|d| d.length_m).collect();
+    if !static_only {
+        // The dynamic reference cases arrive with the dynamics (issue 3).
+    }
+    if json {
+        let j = StaticJson {
+            checks: &checks,
+            pass,
+            max_presag_error_mm: max_presag,
+            max_elasticity_error_percent: max_el,
+            dropper_lengths_m: lengths,
+            nominal_dropper_lengths_m: en::NOMINAL_DROPPER_LENGTHS_M,
+        };
+        println!("{}", serde_json::to_string_pretty(&j)?);
+    } else {
+        print!("{}", render_checks("EN 50318:2018 statics (span in the middle of the line, 200 N)", &checks));
+        println!("\nmax pre-sag error {max_presag:.3} mm, max elasticity error {max_el:.2} %");
+        let mut t = Table::new(&["dropper", "length [m]", "nominal [m]", "difference [mm]"]);
+        for (i, (l, n)) in lengths.iter().zip(en::NOMINAL_DROPPER_LENGTHS_M).enumerate() {
+            t.row(vec![format!("{}", i + 1), format!("{l:.4}"), format!("{n:.3}"), format!("{:+.1}", (l - n) * 1e3)]);
+        }
+        print!("\n{}", t.render());
+        println!("\nstatics: {}", if pass { "PASS" } else { "FAIL" });
+    }
+    Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

@@ -1,0 +1,7 @@
+//! The `catenary` command-line program.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
+}

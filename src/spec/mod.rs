@@ -1,0 +1,15 @@
+//! Config files (TOML) and their validation into model types.
+//!
+//! Each file maps to a `…Spec` struct with `deny_unknown_fields`, unit-suffixed keys and a
+//! `schema_version`; `…Spec::load` validates it once into the plain model type. Errors name the
+//! file, the key path and what was expected.
+
+mod error;
+pub mod line;
+pub mod pantograph;
+
+
+pub use error::ConfigError;
+pub use line::LineSpec;
+pub use pantograph::PantographSpec;
+
