@@ -17,7 +17,9 @@
 
 pub mod analysis;
 pub mod fem;
+pub mod dynamics;
 pub mod model;
+pub mod pantograph;
 pub mod reference;
 pub mod spec;
 pub mod statics;

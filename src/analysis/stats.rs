@@ -29,7 +29,7 @@ use std::fmt;
 use std::ops::Range;
 
 /// Filter settings for [`contact_force_stats`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StatsConfig {
     /// Cutoff of the zero-phase low-pass applied to the force (EN 50318:
     /// 20 Hz).
@@ -53,7 +53,7 @@ impl Default for StatsConfig {
 }
 
 /// Contact-force statistics over an evaluation section (all forces in N).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ForceStats {
     /// Mean of the low-passed force.
     pub mean_n: f64,

@@ -3,6 +3,7 @@
 mod static_cmd;
 mod table;
 mod validate;
+mod validate_dynamic;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

@@ -53,6 +53,15 @@ pub fn static_checks() -> Result<(Vec<Check>, catenary::statics::StaticReport)> 
     Ok((checks, report))
 }
 
+impl Check {
+    /// A check that `value` lies inside `range` (target = its centre, tolerance = half width).
+    pub fn range(quantity: &str, point: &str, value: f64, range: (f64, f64), unit: &str) -> Check {
+        let target = 0.5 * (range.0 + range.1);
+        let tol = 0.5 * (range.1 - range.0);
+        check(quantity, point, value, target, tol, unit)
+    }
+}
+
 fn check(quantity: &str, point: &str, value: f64, target: f64, tolerance: f64, unit: &str) -> Check {
     let error = value - target;
     Check {
@@ -87,6 +96,15 @@ pub fn render_checks(title: &str, checks: &[Check]) -> String {
 }
 
 #[derive(Serialize)]
+struct FullJson<'a> {
+    statics: StaticJson<'a>,
+    cases: Vec<super::validate_dynamic::CaseResult>,
+    double_pantograph_checks: usize,
+    double_pantograph_failures: usize,
+    pass: bool,
+}
+
+#[derive(Serialize)]
 struct StaticJson<'a> {
     checks: &'a [Check],
     pass: bool,
@@ -103,19 +121,39 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
     let max_presag = checks.iter().filter(|c| c.quantity == "pre-sag").map(|c| c.error.abs()).fold(0.0, f64::max);
     let max_el = checks.iter().filter(|c| c.quantity == "elasticity").map(|c| c.error_rel.abs() * 100.0).fold(0.0, f64::max);
     let lengths: Vec<f64> = report.droppers.iter().map(|d| d.length_m).collect();
+    let statics = StaticJson {
+        checks: &checks,
+        pass,
+        max_presag_error_mm: max_presag,
+        max_elasticity_error_percent: max_el,
+        dropper_lengths_m: lengths.clone(),
+        nominal_dropper_lengths_m: en::NOMINAL_DROPPER_LENGTHS_M,
+    };
     if !static_only {
-        // The dynamic reference cases arrive with the dynamics (issue 3).
+        if !json {
+            eprintln!("running the four EN 50318 reference cases (in parallel) ...");
+        }
+        let cases = super::validate_dynamic::run_cases()?;
+        let n: usize = cases.iter().map(|c| c.checks.len()).sum();
+        let failed: usize = cases.iter().map(|c| c.checks.iter().filter(|k| !k.pass).count()).sum();
+        let all = pass && failed == 0;
+        if json {
+            let j = FullJson { statics, cases, double_pantograph_checks: n, double_pantograph_failures: failed, pass: all };
+            println!("{}", serde_json::to_string_pretty(&j)?);
+        } else {
+            print!("{}", render_checks("EN 50318:2018 statics (span in the middle of the line, 200 N)", &checks));
+            println!("statics: {}", if pass { "PASS" } else { "FAIL" });
+            for c in &cases {
+                print!("{}", super::validate_dynamic::render(c));
+            }
+            println!("
+double-pantograph values inside their ranges: {}/{}", n - failed, n);
+            println!("EN 50318:2018 validation: {}", if all { "PASS" } else { "FAIL" });
+        }
+        return Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) });
     }
     if json {
-        let j = StaticJson {
-            checks: &checks,
-            pass,
-            max_presag_error_mm: max_presag,
-            max_elasticity_error_percent: max_el,
-            dropper_lengths_m: lengths,
-            nominal_dropper_lengths_m: en::NOMINAL_DROPPER_LENGTHS_M,
-        };
-        println!("{}", serde_json::to_string_pretty(&j)?);
+        println!("{}", serde_json::to_string_pretty(&statics)?);
     } else {
         print!("{}", render_checks("EN 50318:2018 statics (span in the middle of the line, 200 N)", &checks));
         println!("\nmax pre-sag error {max_presag:.3} mm, max elasticity error {max_el:.2} %");

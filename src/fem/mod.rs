@@ -1,6 +1,7 @@
 //! Finite elements of the catenary in the vertical plane: mesh and DOF numbering, element
 //! matrices, sparse assembly and factorisation.
 
+pub mod banded;
 pub mod element;
 pub mod factor;
 pub mod mesh;

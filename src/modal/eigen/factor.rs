@@ -206,9 +206,7 @@ impl Factorizer {
         let cp = &self.pattern.col_ptr;
         let ri = &self.pattern.row_idx;
         for j in 0..n {
-            for p in cp[j]..cp[j + 1] {
-                let i = ri[p];
-                let a = self.a_values[p];
+            for (&i, &a) in ri[cp[j]..cp[j + 1]].iter().zip(&self.a_values[cp[j]..cp[j + 1]]) {
                 r[i] += a * x[j];
                 row_abs[i] += a.abs();
                 if i != j {

@@ -20,6 +20,12 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use super::EigenError;
+pub static T_SOLVE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_ORTH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_RR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_RESTART: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;
 use super::factor::ShiftFactor;
 use super::rng::SplitMix64;
@@ -210,9 +216,12 @@ pub(super) fn run(
         let mut exhausted = false;
         for j in k..ncv {
             // w = Op v_j = (K − σM)⁻¹ M v_j
+            let t0 = std::time::Instant::now();
             w.copy_from_slice(&p);
             op.solve_in_place(&mut w);
             out.steps += 1;
+            tadd(&T_SOLVE, t0);
+            let t0 = std::time::Instant::now();
             m.matvec(&w, &mut z);
             let norm_op = dot(&w, &z).max(0.0).sqrt();
             let full = j == k;
@@ -238,7 +247,9 @@ pub(super) fn run(
                 if enough {
                     break;
                 }
+                if pass == 1 { N_PASS2.fetch_add(1, std::sync::atomic::Ordering::Relaxed); }
             }
+            tadd(&T_ORTH, t0);
             for (i, c) in hcol.iter().enumerate() {
                 h[(i, j)] += c;
             }
@@ -266,6 +277,7 @@ pub(super) fn run(
         }
 
         // Rayleigh–Ritz on the projection
+        let t0 = std::time::Instant::now();
         let s = Mat::from_fn(mcur, mcur, |i, jj| 0.5 * (h[(i, jj)] + h[(jj, i)]));
         let (theta, y) = sym_eig(s.as_ref(), params.par)?;
         let beta_last = if exhausted { 0.0 } else { h[(mcur, mcur - 1)] };
@@ -279,6 +291,8 @@ pub(super) fn run(
         let top = want.min(mcur);
         let top_conv = order[..top].iter().all(|&i| conv[i]);
         let n_in_conv = (0..mcur).filter(|&i| conv[i] && inside(i)).count();
+        tadd(&T_RR, t0);
+        let t0 = std::time::Instant::now();
         let stop = if n_in_conv >= want {
             Some(StopReason::Converged)
         } else if exhausted {
@@ -341,6 +355,7 @@ pub(super) fn run(
         }
         k = keep_n;
         out.restarts += 1;
+        tadd(&T_RESTART, t0);
     }
 }
 

@@ -115,10 +115,15 @@ pub struct Eigenpairs {
     /// `n × m` matrix of M-orthonormal mode shapes, column `j` for
     /// `omega2[j]`.
     pub modes: Mat<f64>,
-    /// Relative residual `‖Kφ − ω²Mφ‖ / (‖Kφ‖ + (|ω²| + ε)‖Mφ‖)` of every
-    /// mode, with `ε = |report.lower_bound|` (~1e-12·max K_ii/M_ii), which
-    /// only matters for rigid-body modes.
+    /// Relative residual `‖Kφ − ω²Mφ‖ / (‖Kφ‖ + ω²‖Mφ‖)` of every mode.
+    /// Its rounding floor is about `ε·‖K‖/ω²`, so it is large for rigid-body
+    /// modes (ω² ≈ 0, where `Kφ` is rounding noise) and for the lowest modes
+    /// of very stiff discretisations; see `backward_errors` for a measure
+    /// without that floor.
     pub residuals: Vec<f64>,
+    /// Normwise backward error `‖Kφ − ω²Mφ‖ / ((‖K‖₁ + ω²‖M‖₁)‖φ‖)` of
+    /// every mode (~machine precision for an exact eigenpair).
+    pub backward_errors: Vec<f64>,
     /// Diagnostics.
     pub report: EigenReport,
 }

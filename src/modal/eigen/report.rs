@@ -55,6 +55,9 @@ pub struct EigenReport {
     /// Largest relative residual `‖Kφ − λMφ‖ / (‖Kφ‖ + |λ|‖Mφ‖)` (see
     /// [`super::Eigenpairs::residuals`]).
     pub max_residual: f64,
+    /// Largest normwise backward error (see
+    /// [`super::Eigenpairs::backward_errors`]).
+    pub max_backward_error: f64,
     /// Largest `|ΦᵀMΦ − I|` entry over [`Self::orthogonality_scope`].
     pub max_orthogonality_error: f64,
     /// Pairs covered by `max_orthogonality_error`.
@@ -74,20 +77,26 @@ pub struct EigenReport {
     pub warnings: Vec<String>,
 }
 
-/// Rayleigh quotient, M-normalisation and relative residual of one vector.
-/// Returns `(λ, residual)`; `x` is scaled to unit M-norm.
-///
-/// The residual is `‖Kx − λMx‖ / (‖Kx‖ + (|λ| + floor)‖Mx‖)`: `floor` (the
-/// magnitude of the search's lower bound, ~1e-12·max K_ii/M_ii) only matters
-/// for (near-)rigid-body modes, where `Kx` is itself rounding noise.
+/// Rayleigh quotient and accuracy measures of one mode.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ModeQuality {
+    pub(super) lambda: f64,
+    /// `‖Kx − λMx‖ / (‖Kx‖ + |λ|‖Mx‖)`.
+    pub(super) residual: f64,
+    /// `‖Kx − λMx‖ / ((‖K‖₁ + |λ|‖M‖₁)‖x‖)`.
+    pub(super) backward_error: f64,
+}
+
+/// Rayleigh quotient, M-normalisation and residuals of one vector; `x` is
+/// scaled to unit M-norm. `norms = (‖K‖₁, ‖M‖₁)`.
 pub(super) fn rayleigh(
     k: &SymCsc,
     m: &SymCsc,
-    floor: f64,
+    norms: (f64, f64),
     x: &mut [f64],
     kx: &mut [f64],
     mx: &mut [f64],
-) -> (f64, f64) {
+) -> ModeQuality {
     k.matvec(x, kx);
     m.matvec(x, mx);
     let xmx = dot(x, mx);
@@ -104,9 +113,15 @@ pub(super) fn rayleigh(
         k2 += a * a;
         m2 += b * b;
     }
-    let denom = k2.sqrt() + (lam.abs() + floor) * m2.sqrt();
-    let res = if denom > 0.0 { r2.sqrt() / denom } else { r2.sqrt() };
-    (lam, res)
+    let r = r2.sqrt();
+    let denom = k2.sqrt() + lam.abs() * m2.sqrt();
+    let xn = dot(x, x).sqrt();
+    let bdenom = (norms.0 + lam.abs() * norms.1) * xn;
+    ModeQuality {
+        lambda: lam,
+        residual: if denom > 0.0 { r / denom } else { r },
+        backward_error: if bdenom > 0.0 { r / bdenom } else { r },
+    }
 }
 
 /// `M X` for the `cols` columns of the column-major `x`.

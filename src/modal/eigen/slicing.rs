@@ -43,6 +43,7 @@ struct Driver<'a> {
     report: EigenReport,
     vals: Vec<f64>,
     res: Vec<f64>,
+    bwd: Vec<f64>,
     vecs: Vec<f64>,
     /// First mode index of every slice.
     slice_begin: Vec<usize>,
@@ -66,10 +67,7 @@ pub(super) fn lower_bound(k: &SymCsc, m: &SymCsc) -> f64 {
 
 pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigenpairs, EigenError> {
     let n = k.n();
-    let hi_omega2 = match opts.max_frequency_hz {
-        Some(f) => Some((2.0 * PI * f).powi(2)),
-        None => None,
-    };
+    let hi_omega2 = opts.max_frequency_hz.map(|f| (2.0 * PI * f).powi(2));
     let lo = lower_bound(k, m);
     let fz = Factorizer::new(ShiftPattern::new(k, m), opts.parallelism)?;
     let report = EigenReport {
@@ -80,6 +78,7 @@ pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigen
         lanczos_steps: 0,
         lanczos_restarts: 0,
         max_residual: 0.0,
+        max_backward_error: 0.0,
         max_orthogonality_error: 0.0,
         orthogonality_scope: if opts.full_orthogonality_check {
             OrthogonalityScope::Full
@@ -102,6 +101,7 @@ pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigen
         report,
         vals: Vec::new(),
         res: Vec::new(),
+        bwd: Vec::new(),
         vecs: Vec::new(),
         slice_begin: Vec::new(),
         hi: None,
@@ -182,7 +182,8 @@ impl Driver<'_> {
         }
         let slice_modes = opts.slice_modes.max(1);
 
-        // first slice, one-sided at lo
+        // first slice, one-sided below the spectrum
+        let f_first = self.first_shift(lo, f_lo)?;
         let first_want = target.min(slice_modes);
         let b_known = match self.hi {
             Some((h, nu_h))
@@ -193,7 +194,7 @@ impl Driver<'_> {
             }
             _ => None,
         };
-        let (mut a, mut nu_a, mut width) = self.process_slice(lo, nu_lo, b_known, Some(f_lo), first_want)?;
+        let (mut a, mut nu_a, mut width) = self.process_slice(lo, nu_lo, b_known, Some(f_first), first_want)?;
 
         let mut prev_density = self.density_of_last_slice(lo, a);
         while self.vals.len() < target {
@@ -221,12 +222,36 @@ impl Driver<'_> {
         Ok(())
     }
 
+    /// Shift of the one-sided first slice: `−x/2`, where `x` is the largest
+    /// decade point (searched down from the cut-off or `max K_ii/M_ii`)
+    /// below which there are no eigenvalues except numerically zero ones
+    /// (those below `|lo|`). Keeping the shift at the scale of the lowest
+    /// non-rigid eigenvalue keeps `K − σM` well conditioned when `K` is
+    /// singular, and separates the lowest eigenvalues well.
+    fn first_shift(&mut self, lo: f64, f_lo: ShiftFactor) -> Result<ShiftFactor, EigenError> {
+        let floor = lo.abs();
+        let (_, f0) = self.factor_near(floor, floor * 1e5, "zero-mode bound")?;
+        let zero_modes = f0.quality.negative;
+        let top = 1e12 * floor;
+        let mut x = self.hi.map_or(top, |(h, _)| h.min(top));
+        while x > 20.0 * floor {
+            let (xs, f) = self.factor_near(x, x, "first-shift search")?;
+            if f.quality.negative <= zero_modes {
+                let sigma = (-0.5 * xs).min(lo);
+                let (_, f) = self.factor_near(sigma, 0.5 * xs, "first slice shift")?;
+                return Ok(f);
+            }
+            x /= 10.0;
+        }
+        Ok(f_lo)
+    }
+
     /// Density (eigenvalues per unit ω²) of the upper half of the last slice.
     fn density_of_last_slice(&self, a: f64, b: f64) -> f64 {
         let begin = self.slice_begin.last().copied().unwrap_or(0);
         let vals = &self.vals[begin..];
         let w = b - a;
-        if !(w > 0.0) {
+        if w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return 0.0;
         }
         let mid = a + 0.5 * w;
@@ -246,8 +271,7 @@ impl Driver<'_> {
             if let Some((h, nu_h)) = self.hi {
                 if b >= h || h - b < 0.3 * w {
                     b = h;
-                    let c = nu_h.saturating_sub(nu_a);
-                    if c <= 2 * c_t + 10 {
+                    if nu_h.saturating_sub(nu_a) <= 2 * c_t + 10 {
                         return Ok((h, nu_h));
                     }
                 }
@@ -335,7 +359,7 @@ impl Driver<'_> {
         let mut steps = 0usize;
         let mut kx = vec![0.0; n];
         let mut mx = vec![0.0; n];
-        let floor = self.report.lower_bound.abs();
+        let norms = (self.k.norm1(), self.m.norm1());
         loop {
             let found = self.vals.len() - begin;
             let want = match upper {
@@ -388,10 +412,12 @@ impl Driver<'_> {
             let mut x = out.vectors;
             for c in 0..out.values.len() {
                 let col = &mut x[c * n..(c + 1) * n];
-                let (lam, r) = rayleigh(self.k, self.m, floor, col, &mut kx, &mut mx);
+                let q = rayleigh(self.k, self.m, norms, col, &mut kx, &mut mx);
+                let lam = q.lambda;
                 if lam >= a && lam < b_run {
                     self.vals.push(lam);
-                    self.res.push(r);
+                    self.res.push(q.residual);
+                    self.bwd.push(q.backward_error);
                     self.vecs.extend_from_slice(col);
                 }
             }
@@ -495,18 +521,21 @@ impl Driver<'_> {
         }
         let vals: Vec<f64> = idx.iter().map(|&i| self.vals[begin + i]).collect();
         let res: Vec<f64> = idx.iter().map(|&i| self.res[begin + i]).collect();
+        let bwd: Vec<f64> = idx.iter().map(|&i| self.bwd[begin + i]).collect();
         let mut vecs = Vec::with_capacity(cnt * n);
         for &i in &idx {
             vecs.extend_from_slice(&self.vecs[(begin + i) * n..(begin + i + 1) * n]);
         }
         self.vals[begin..].copy_from_slice(&vals);
         self.res[begin..].copy_from_slice(&res);
+        self.bwd[begin..].copy_from_slice(&bwd);
         self.vecs[begin * n..].copy_from_slice(&vecs);
     }
 
     fn truncate(&mut self, len: usize) {
         self.vals.truncate(len);
         self.res.truncate(len);
+        self.bwd.truncate(len);
         self.vecs.truncate(len * self.n);
     }
 
@@ -549,6 +578,7 @@ impl Driver<'_> {
         }
         self.report.max_orthogonality_error = orth;
         self.report.max_residual = self.res.iter().fold(0.0f64, |m, &r| m.max(r));
+        self.report.max_backward_error = self.bwd.iter().fold(0.0f64, |m, &r| m.max(r));
         self.report.found_modes = count;
         self.report.factorizations = self.fz.count;
         let frequency_hz = self.vals.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
@@ -558,6 +588,7 @@ impl Driver<'_> {
             frequency_hz,
             modes,
             residuals: self.res,
+            backward_errors: self.bwd,
             report: self.report,
         })
     }

@@ -117,6 +117,13 @@ impl SymCsc {
         self.n
     }
 
+    /// `‖A‖₁` (= `‖A‖∞` for a symmetric matrix), an upper bound of `‖A‖₂`.
+    pub(super) fn norm1(&self) -> f64 {
+        (0..self.n)
+            .map(|j| self.val[self.col_ptr[j]..self.col_ptr[j + 1]].iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
     /// The diagonal (zero where not stored).
     pub(super) fn diag(&self) -> Vec<f64> {
         (0..self.n).map(|j| self.get(j, j).unwrap_or(0.0)).collect()

@@ -189,20 +189,42 @@ pub(super) fn benchmark_line() -> Problem {
     two_wire(1600.0, 0.25, 5.0, 1e5, (22e3, 1.35, 195.0), (16e3, 1.08, 131.7))
 }
 
-/// Dense generalised eigenvalues (ascending) and, optionally, vectors
-/// through `M = LLᵀ`, `C = L⁻¹KL⁻ᵀ`.
-pub(super) fn dense_eigenvalues(p: &Problem) -> Vec<f64> {
-    let kd = p.k.to_dense();
-    let md = p.m.to_dense();
-    let n = kd.nrows();
-    let llt = md.llt(Side::Lower).unwrap();
+/// Eigenvalues (ascending) of `L⁻¹ A L⁻ᵀ` with `B = LLᵀ`.
+fn dense_transformed(a: &Mat<f64>, b: &Mat<f64>) -> Option<Vec<f64>> {
+    let n = a.nrows();
+    let llt = b.llt(Side::Lower).ok()?;
     let l = llt.L();
-    let mut x: Mat<f64> = kd.clone();
+    let mut x: Mat<f64> = a.clone();
     solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
     let mut c: Mat<f64> = x.transpose().to_owned();
     solve_lower_triangular_in_place(l, c.as_mut(), Par::Seq);
     let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
-    let mut ev = c.self_adjoint_eigenvalues(Side::Lower).unwrap();
+    let mut ev = c.self_adjoint_eigenvalues(Side::Lower).ok()?;
     ev.sort_by(f64::total_cmp);
+    Some(ev)
+}
+
+/// Dense generalised eigenvalues (ascending) of `Kφ = λMφ`.
+///
+/// `L_M⁻¹ K L_M⁻ᵀ` has absolute errors ~ε·λ_max, which is poor for the
+/// lowest eigenvalues of stiff (beam) problems; when `K` is positive
+/// definite the inverse problem `L_K⁻¹ M L_K⁻ᵀ` (eigenvalues 1/λ, absolute
+/// errors ~ε/λ_min) is used for the lower part of the spectrum.
+pub(super) fn dense_eigenvalues(p: &Problem) -> Vec<f64> {
+    let kd = p.k.to_dense();
+    let md = p.m.to_dense();
+    let mut ev = dense_transformed(&kd, &md).unwrap();
+    if let Some(inv) = dense_transformed(&md, &kd) {
+        let n = ev.len();
+        if inv.iter().all(|&mu| mu > 0.0) && n > 0 {
+            let low: Vec<f64> = inv.iter().rev().map(|mu| 1.0 / mu).collect();
+            let split = (ev[0].abs() * ev[n - 1].abs()).sqrt();
+            for i in 0..n {
+                if low[i] < split {
+                    ev[i] = low[i];
+                }
+            }
+        }
+    }
     ev
 }

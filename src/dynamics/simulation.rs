@@ -1,0 +1,492 @@
+//! Time stepping of the full nonlinear FEM with moving pantographs.
+//!
+//! Each step solves, with the Newmark rule, the linear catenary (all droppers taut, effective
+//! stiffness K̂ = K + a0·M + a1·C factorised once) coupled to the pantographs through two
+//! kinds of scalar interface forces: the penalty contact force of each pantograph in contact,
+//! acting through the Hermite shape functions of the element under the head, and, for each
+//! slack dropper, the correction that cancels the force the linear model would give it. With
+//! u = ū + Σ zⱼ sⱼ (ū the solution without interface forces, zⱼ = K̂⁻¹ vⱼ) the interface forces
+//! solve a small dense system; the set of active contacts and slack droppers is iterated to a
+//! fixed point within the step (the iterations are reported).
+
+use super::columns::ColumnCache;
+use super::newmark::Newmark;
+use crate::fem::banded::{BandedCholesky, SpdSolve};
+use crate::fem::sparse::{combine, matvec_into};
+use crate::fem::{FemError, Structure};
+use crate::model::Pantograph;
+use crate::pantograph::{ChainDynamics, ChainState, PantographError};
+use crate::statics::solve_static;
+use nalgebra::{DMatrix, DVector};
+use std::collections::HashMap;
+
+/// Active-set passes that flip every violated constraint at once before switching to single
+/// flips.
+const BLOCK_PIVOT_PASSES: usize = 6;
+
+/// Errors of a dynamic simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// FEM assembly, factorisation or static solve.
+    #[error(transparent)]
+    Fem(#[from] FemError),
+    /// A pantograph could not be prepared.
+    #[error(transparent)]
+    Pantograph(#[from] PantographError),
+    /// The active set did not settle within the step.
+    #[error("step {step} (t = {time_s:.4} s): contact/dropper active set did not settle in {iterations} iterations")]
+    ActiveSet {
+        /// Step index.
+        step: usize,
+        /// Time [s].
+        time_s: f64,
+        /// Iterations made.
+        iterations: usize,
+    },
+    /// The interface system was singular.
+    #[error("step {step}: singular interface system")]
+    Singular {
+        /// Step index.
+        step: usize,
+    },
+    /// A pantograph left the modelled line.
+    #[error("pantograph {index} at x = {x_m:.1} m left the line (0 … {length_m:.1} m)")]
+    OffLine {
+        /// Pantograph index.
+        index: usize,
+        /// Position [m].
+        x_m: f64,
+        /// Line length [m].
+        length_m: f64,
+    },
+    /// The state became non-finite.
+    #[error("non-finite state at step {step}")]
+    NonFinite {
+        /// Step index.
+        step: usize,
+    },
+}
+
+/// Settings of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SimulationSettings {
+    /// Train speed [m/s].
+    pub speed_mps: f64,
+    /// Integrator (and its time step).
+    pub newmark: Newmark,
+    /// Maximum active-set iterations per step.
+    pub max_iterations: usize,
+}
+
+/// One pantograph on the line.
+#[derive(Debug, Clone)]
+pub struct PantographPlacement {
+    /// Its model.
+    pub model: Pantograph,
+    /// Contact-point position at t = 0 [m].
+    pub start_x_m: f64,
+}
+
+struct Slot {
+    dynamics: ChainDynamics,
+    state: ChainState,
+    start_x_m: f64,
+    /// Absolute head height in the static pose [m].
+    head_static_height_m: f64,
+    force_n: f64,
+    in_contact: bool,
+    z: Vec<f64>,
+    dofs: [Option<usize>; 4],
+    weights: [f64; 4],
+    static_cw_m: f64,
+    head_free_m: f64,
+}
+
+/// Counters of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct SimulationCounters {
+    /// Steps taken.
+    pub steps: usize,
+    /// Total active-set iterations.
+    pub iterations: usize,
+    /// Largest number of iterations in one step.
+    pub max_iterations_in_step: usize,
+    /// Linear solves with K̂ (one per step plus the influence columns).
+    pub solves: usize,
+    /// Steps during which at least one pantograph had lost contact.
+    pub contact_loss_steps: usize,
+    /// Largest number of slack droppers at one time.
+    pub max_slack_droppers: usize,
+}
+
+/// A running simulation.
+pub struct Simulation<'a> {
+    structure: &'a Structure,
+    settings: SimulationSettings,
+    khat: BandedCholesky,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    u_bar: Vec<f64>,
+    h: Vec<f64>,
+    work: Vec<f64>,
+    slots: Vec<Slot>,
+    slack: Vec<bool>,
+    columns: ColumnCache,
+    dropper_columns: HashMap<usize, Vec<f64>>,
+    time_s: f64,
+    counters: SimulationCounters,
+    line_length_m: f64,
+}
+
+impl<'a> Simulation<'a> {
+    /// Starts a simulation from the static equilibrium of the catenary with every pantograph
+    /// pressing with its static contact force at its start position.
+    pub fn new(
+        structure: &'a Structure,
+        pantographs: &[PantographPlacement],
+        settings: SimulationSettings,
+    ) -> Result<Self, SimulationError> {
+        let nm = settings.newmark;
+        let n = structure.dof_count();
+        let line_length_m = *structure.mesh.x_m.last().unwrap_or(&0.0);
+        let khat_m = combine(1.0, &structure.stiffness, nm.a0, &structure.mass)?;
+        let khat_m = combine(1.0, &khat_m, nm.a1, &structure.damping)?;
+        let khat = BandedCholesky::new(&khat_m)?;
+
+        let mut slots = Vec::new();
+        let mut f = vec![0.0; n];
+        for (i, p) in pantographs.iter().enumerate() {
+            if !(0.0..=line_length_m).contains(&p.start_x_m) {
+                return Err(SimulationError::OffLine { index: i, x_m: p.start_x_m, length_m: line_length_m });
+            }
+            let dynamics = ChainDynamics::new(&p.model, settings.speed_mps, &nm)?;
+            let (dofs, w) = structure.contact_weights(p.start_x_m);
+            for (d, wk) in dofs.iter().zip(&w) {
+                if let Some(d) = d {
+                    f[*d] += wk * dynamics.static_force_n;
+                }
+            }
+            let ndof = dynamics.dof_count();
+            slots.push(Slot {
+                state: ChainState::at_rest(ndof),
+                dynamics,
+                start_x_m: p.start_x_m,
+                head_static_height_m: 0.0,
+                force_n: 0.0,
+                in_contact: true,
+                z: vec![0.0; n],
+                dofs,
+                weights: w,
+                static_cw_m: 0.0,
+                head_free_m: 0.0,
+            });
+        }
+        let st = solve_static(structure, &f)?;
+        let mut slack = vec![false; structure.droppers.len()];
+        for &d in &st.slack {
+            slack[d] = true;
+        }
+        for s in &mut slots {
+            let cw = structure.static_cw_height_m(s.start_x_m) + structure.cw_displacement_m(&st.u, s.start_x_m);
+            s.head_static_height_m = cw + s.dynamics.static_force_n / s.dynamics.contact_stiffness_n_per_m;
+            s.force_n = s.dynamics.static_force_n;
+        }
+        Ok(Self {
+            structure,
+            settings,
+            khat,
+            u: st.u,
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            u_bar: vec![0.0; n],
+            h: vec![0.0; n],
+            work: vec![0.0; n],
+            slots,
+            slack,
+            columns: ColumnCache::new(),
+            dropper_columns: HashMap::new(),
+            time_s: 0.0,
+            counters: SimulationCounters::default(),
+            line_length_m,
+        })
+    }
+
+    /// Time [s].
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Settings.
+    pub fn settings(&self) -> &SimulationSettings {
+        &self.settings
+    }
+
+    /// Counters so far.
+    pub fn counters(&self) -> SimulationCounters {
+        let mut c = self.counters;
+        c.solves += self.columns.solves;
+        c
+    }
+
+    /// Displacements of the catenary from its gravity static state [m].
+    pub fn displacement(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// Velocities of the catenary [m/s].
+    pub fn velocity(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// Number of pantographs.
+    pub fn pantograph_count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Contact-point position of pantograph `i` [m].
+    pub fn pantograph_x_m(&self, i: usize) -> f64 {
+        self.slots[i].start_x_m + self.settings.speed_mps * self.time_s
+    }
+
+    /// Contact force of pantograph `i` [N].
+    pub fn contact_force_n(&self, i: usize) -> f64 {
+        self.slots[i].force_n
+    }
+
+    /// Head height of pantograph `i` above the static contact-wire height at its start [m]
+    /// (its displacement from the static pose).
+    pub fn head_displacement_m(&self, i: usize) -> f64 {
+        self.slots[i].state.q[0]
+    }
+
+    /// Absolute head height of pantograph `i` [m].
+    pub fn head_height_m(&self, i: usize) -> f64 {
+        self.slots[i].head_static_height_m + self.slots[i].state.q[0]
+    }
+
+    /// Dropper forces now (0 when slack) [N].
+    pub fn dropper_forces_into(&self, out: &mut [f64]) {
+        for ((o, d), s) in out.iter_mut().zip(&self.structure.droppers).zip(&self.slack) {
+            *o = if *s {
+                0.0
+            } else {
+                let ev = d.mw_dof.map_or(0.0, |i| self.v[i]) - d.cw_dof.map_or(0.0, |i| self.v[i]);
+                (d.linear_tension_n(&self.u) + d.damping_n_s_per_m * ev).max(0.0)
+            };
+        }
+    }
+
+    /// Number of slack droppers now.
+    pub fn slack_count(&self) -> usize {
+        self.slack.iter().filter(|s| **s).count()
+    }
+
+    /// Advances one time step. Returns the active-set iterations it took.
+    pub fn step(&mut self) -> Result<usize, SimulationError> {
+        let nm = self.settings.newmark;
+        let n = self.u.len();
+        let step_index = self.counters.steps;
+        let t_new = self.time_s + nm.dt_s;
+
+        // r = M(a0 u + a2 v + a3 a) + C(a1 u + a4 v + a5 a); h = a1 u + a4 v + a5 a.
+        for i in 0..n {
+            self.work[i] = nm.a0 * self.u[i] + nm.a2 * self.v[i] + nm.a3 * self.a[i];
+            self.h[i] = nm.a1 * self.u[i] + nm.a4 * self.v[i] + nm.a5 * self.a[i];
+        }
+        matvec_into(&self.structure.mass, &self.work, &mut self.u_bar, 0.0, 1.0);
+        matvec_into(&self.structure.damping, &self.h, &mut self.u_bar, 1.0, 1.0);
+        self.khat.solve_in_place(&mut self.u_bar);
+
+        // Pantograph predictions and contact geometry at the new position.
+        let mut min_x = f64::INFINITY;
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            let x = s.start_x_m + self.settings.speed_mps * t_new;
+            if !(0.0..=self.line_length_m).contains(&x) {
+                return Err(SimulationError::OffLine { index: i, x_m: x, length_m: self.line_length_m });
+            }
+            min_x = min_x.min(x);
+            s.state.predict(&s.dynamics, &nm);
+            s.head_free_m = s.state.head_prediction_m() + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
+            let (dofs, w) = self.structure.contact_weights(x);
+            s.dofs = dofs;
+            s.weights = w;
+            s.static_cw_m = self.structure.static_cw_height_m(x);
+            s.z.iter_mut().for_each(|v| *v = 0.0);
+            for (d, wk) in dofs.iter().zip(&w) {
+                if let Some(d) = d {
+                    self.columns.ensure(&self.khat, *d, x);
+                    if let Some(col) = self.columns.get(*d) {
+                        for (zi, ci) in s.z.iter_mut().zip(col) {
+                            *zi += wk * ci;
+                        }
+                    }
+                }
+            }
+        }
+        self.columns.evict_before(min_x - 1.0);
+
+        // Active-set iteration.
+        let mut iterations = 0;
+        loop {
+            iterations += 1;
+            if iterations > self.settings.max_iterations {
+                return Err(SimulationError::ActiveSet { step: step_index, time_s: t_new, iterations: iterations - 1 });
+            }
+            let contacts: Vec<usize> = (0..self.slots.len()).filter(|&p| self.slots[p].in_contact).collect();
+            let slack: Vec<usize> = (0..self.slack.len()).filter(|&d| self.slack[d]).collect();
+            for &d in &slack {
+                self.ensure_dropper_column(d);
+            }
+            let m = contacts.len() + slack.len();
+            let mut s_vals = DVector::<f64>::zeros(m);
+            if m > 0 {
+                let mut amat = DMatrix::<f64>::zeros(m, m);
+                let mut rhs = DVector::<f64>::zeros(m);
+                // Columns z_j of the interface unknowns.
+                let zs: Vec<&[f64]> = contacts
+                    .iter()
+                    .map(|&p| self.slots[p].z.as_slice())
+                    .chain(slack.iter().map(|d| self.dropper_columns[d].as_slice()))
+                    .collect();
+                for (row, &p) in contacts.iter().enumerate() {
+                    let s = &self.slots[p];
+                    let kc = s.dynamics.contact_stiffness_n_per_m;
+                    amat[(row, row)] += 1.0 + kc * s.dynamics.head_flexibility();
+                    for (j, z) in zs.iter().enumerate() {
+                        amat[(row, j)] += kc * contact_dot(&s.dofs, &s.weights, z);
+                    }
+                    rhs[row] = kc * (s.head_static_height_m + s.head_free_m - s.static_cw_m - contact_dot(&s.dofs, &s.weights, &self.u_bar));
+                }
+                for (k, &d) in slack.iter().enumerate() {
+                    let row = contacts.len() + k;
+                    let e = &self.structure.droppers[d];
+                    let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
+                    amat[(row, row)] += 1.0;
+                    for (j, z) in zs.iter().enumerate() {
+                        amat[(row, j)] -= khat_d * dropper_dot(e.cw_dof, e.mw_dof, z);
+                    }
+                    rhs[row] = -e.tension_n - e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h) + khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.u_bar);
+                }
+                s_vals = amat.lu().solve(&rhs).ok_or(SimulationError::Singular { step: step_index })?;
+            }
+            // u = ū + Σ z_j s_j
+            self.work.copy_from_slice(&self.u_bar);
+            for (j, &p) in contacts.iter().enumerate() {
+                let sj = s_vals[j];
+                for (w, z) in self.work.iter_mut().zip(&self.slots[p].z) {
+                    *w += sj * z;
+                }
+            }
+            for (k, d) in slack.iter().enumerate() {
+                let sj = s_vals[contacts.len() + k];
+                for (w, z) in self.work.iter_mut().zip(&self.dropper_columns[d]) {
+                    *w += sj * z;
+                }
+            }
+            // Check the active set. Block pivoting (every violated constraint flips) for the
+            // first passes; then one flip per pass, the first violated constraint in a fixed
+            // order (Murty's least-index rule), which cannot cycle.
+            for (j, &p) in contacts.iter().enumerate() {
+                self.slots[p].force_n = s_vals[j];
+            }
+            let single = iterations > BLOCK_PIVOT_PASSES;
+            let mut changed = false;
+            for s in self.slots.iter_mut() {
+                if single && changed {
+                    break;
+                }
+                if s.in_contact {
+                    if s.force_n < 0.0 {
+                        s.in_contact = false;
+                        changed = true;
+                    }
+                } else {
+                    s.force_n = 0.0;
+                    let gap = s.head_static_height_m + s.head_free_m - s.static_cw_m - contact_dot(&s.dofs, &s.weights, &self.work);
+                    if gap > 0.0 {
+                        s.in_contact = true;
+                        changed = true;
+                    }
+                }
+            }
+            for (d, e) in self.structure.droppers.iter().enumerate() {
+                if single && changed {
+                    break;
+                }
+                // The force a taut dropper would carry, elastic plus damping, with the velocity
+                // that the candidate displacement implies: slack where it would push.
+                let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
+                let t = e.tension_n - khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.work) + e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h);
+                let want_slack = t < 0.0;
+                if want_slack != self.slack[d] {
+                    self.slack[d] = want_slack;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+
+        // Update the catenary state.
+        for i in 0..n {
+            let un = self.work[i];
+            let an = nm.acceleration(un, self.u[i], self.v[i], self.a[i]);
+            self.v[i] = nm.velocity(self.v[i], self.a[i], an);
+            self.a[i] = an;
+            self.u[i] = un;
+        }
+        let mut lost = false;
+        for s in self.slots.iter_mut() {
+            if !s.in_contact {
+                s.force_n = 0.0;
+                lost = true;
+            }
+            let f = s.force_n;
+            s.state.finish(&s.dynamics, &nm, f);
+        }
+        if !self.u.iter().all(|v| v.is_finite()) {
+            return Err(SimulationError::NonFinite { step: step_index });
+        }
+        self.time_s = t_new;
+        self.counters.steps += 1;
+        self.counters.solves += 1;
+        self.counters.iterations += iterations;
+        self.counters.max_iterations_in_step = self.counters.max_iterations_in_step.max(iterations);
+        if lost {
+            self.counters.contact_loss_steps += 1;
+        }
+        self.counters.max_slack_droppers = self.counters.max_slack_droppers.max(self.slack_count());
+        Ok(iterations)
+    }
+
+    fn ensure_dropper_column(&mut self, d: usize) {
+        if self.dropper_columns.contains_key(&d) {
+            return;
+        }
+        let e = &self.structure.droppers[d];
+        let mut col = vec![0.0; self.u.len()];
+        if let Some(i) = e.cw_dof {
+            col[i] += 1.0;
+        }
+        if let Some(i) = e.mw_dof {
+            col[i] -= 1.0;
+        }
+        self.khat.solve_in_place(&mut col);
+        self.counters.solves += 1;
+        self.dropper_columns.insert(d, col);
+    }
+}
+
+/// Nᵀ z at the contact point.
+#[inline]
+fn contact_dot(dofs: &[Option<usize>; 4], w: &[f64; 4], z: &[f64]) -> f64 {
+    dofs.iter().zip(w).map(|(d, w)| d.map_or(0.0, |i| w * z[i])).sum()
+}
+
+/// b_dᵀ z with b_d = e_cw − e_mw.
+#[inline]
+fn dropper_dot(cw: Option<usize>, mw: Option<usize>, z: &[f64]) -> f64 {
+    cw.map_or(0.0, |i| z[i]) - mw.map_or(0.0, |i| z[i])
+}

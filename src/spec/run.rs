@@ -1,0 +1,257 @@
+//! `configs/runs/*.toml`: a simulation run (line, pantographs, speed, section, time step).
+//! Paths inside a run file are relative to the run file.
+
+use super::error::{Checker, ConfigError, check_schema, read_toml};
+use super::{LineSpec, PantographSpec};
+use crate::model::{Line, Pantograph, kmh_to_mps};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Schema version of run files this build reads.
+pub const RUN_SCHEMA_VERSION: u32 = 1;
+
+/// A run as written in TOML.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Must equal [`RUN_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Name.
+    pub name: String,
+    /// Line config, relative to the run file.
+    pub line: PathBuf,
+    /// Train speed [km/h].
+    pub speed_kmh: f64,
+    /// Pantographs, leading first.
+    pub pantographs: Vec<RunPantographSpec>,
+    /// Evaluation section.
+    pub section: SectionSpec,
+    /// Integration settings.
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+}
+
+/// One pantograph of a run.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunPantographSpec {
+    /// Pantograph config, relative to the run file.
+    pub config: PathBuf,
+    /// Distance behind the leading pantograph [m] (0 for the leading one).
+    #[serde(default)]
+    pub behind_leading_m: f64,
+}
+
+/// Evaluation section (positions along the line).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionSpec {
+    /// First support of the section (index; 0 = start of the line).
+    pub first_support: usize,
+    /// Last support of the section (index).
+    pub last_support: usize,
+}
+
+/// Integration settings.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Time step [s] (default 1 ms).
+    #[serde(default = "default_dt")]
+    pub time_step_s: f64,
+    /// Newmark γ: 0.5 = average acceleration (default), > 0.5 adds numerical damping.
+    #[serde(default = "default_gamma")]
+    pub newmark_gamma: f64,
+    /// Contact-point position of the TRAILING pantograph at t = 0 [m]; default: one span
+    /// from the start of the line.
+    pub trailing_start_m: Option<f64>,
+    /// Distance the last pantograph runs past the end of the section [m] (default 30 m), so the
+    /// zero-phase filters see the section's end.
+    #[serde(default = "default_run_out")]
+    pub run_out_m: f64,
+    /// Maximum active-set iterations per step (default 100).
+    #[serde(default = "default_iter")]
+    pub max_iterations: usize,
+    /// Target element length override [m].
+    pub element_length_m: Option<f64>,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            time_step_s: default_dt(),
+            newmark_gamma: default_gamma(),
+            trailing_start_m: None,
+            run_out_m: default_run_out(),
+            max_iterations: default_iter(),
+            element_length_m: None,
+        }
+    }
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+fn default_gamma() -> f64 {
+    0.5
+}
+fn default_run_out() -> f64 {
+    30.0
+}
+fn default_iter() -> usize {
+    100
+}
+
+/// A validated run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Name.
+    pub name: String,
+    /// The line.
+    pub line: Line,
+    /// Train speed [m/s].
+    pub speed_mps: f64,
+    /// Pantographs and their distance behind the leading one [m], leading first.
+    pub pantographs: Vec<(Pantograph, f64)>,
+    /// Evaluation section [m].
+    pub section_m: (f64, f64),
+    /// Time step [s].
+    pub time_step_s: f64,
+    /// Newmark γ.
+    pub newmark_gamma: f64,
+    /// Trailing pantograph start [m].
+    pub trailing_start_m: f64,
+    /// Run-out past the section [m].
+    pub run_out_m: f64,
+    /// Active-set iteration limit.
+    pub max_iterations: usize,
+}
+
+impl Run {
+    /// Start positions of the pantographs (leading first) [m].
+    pub fn start_positions_m(&self) -> Vec<f64> {
+        let max_behind = self.pantographs.iter().map(|p| p.1).fold(0.0, f64::max);
+        self.pantographs.iter().map(|p| self.trailing_start_m + max_behind - p.1).collect()
+    }
+
+    /// Simulated duration: until the last pantograph is `run_out_m` past the section [s].
+    pub fn duration_s(&self) -> f64 {
+        (self.section_m.1 + self.run_out_m - self.trailing_start_m) / self.speed_mps
+    }
+
+    /// Checks that every pantograph stays on the line; `file` names the source in errors.
+    pub fn check_geometry(&self, file: &Path) -> Result<(), ConfigError> {
+        let c = Checker { file };
+        let len = self.line.length_m();
+        let starts = self.start_positions_m();
+        let lead_end = starts[0] + self.speed_mps * self.duration_s();
+        if lead_end > len - 1.0 {
+            return Err(c.fail(
+                "section.last_support",
+                format!("expected the leading pantograph to stay on the line: it would reach {lead_end:.1} m of a {len:.1} m line (shorten the section or lengthen the line)"),
+            ));
+        }
+        if self.trailing_start_m >= self.section_m.0 {
+            return Err(c.fail(
+                "simulation.trailing_start_m",
+                format!("expected a start before the section ({:.1} m), found {:.1} m", self.section_m.0, self.trailing_start_m),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A copy at another speed (sweeps).
+    pub fn with_speed_mps(&self, speed_mps: f64) -> Run {
+        Run { speed_mps, ..self.clone() }
+    }
+
+    /// A copy with pantograph `i` at `behind_m` behind the leading one (sweeps).
+    pub fn with_spacing(&self, i: usize, behind_m: f64) -> Run {
+        let mut r = self.clone();
+        r.pantographs[i].1 = behind_m;
+        r
+    }
+}
+
+impl RunSpec {
+    /// Reads and validates a run file and the files it names.
+    pub fn load(path: &Path) -> Result<Run, ConfigError> {
+        let spec: RunSpec = read_toml(path)?;
+        spec.validate(path)
+    }
+
+    /// Validates; relative paths resolve against `file`'s directory and are read from disk.
+    pub fn validate(&self, file: &Path) -> Result<Run, ConfigError> {
+        self.validate_with(file, &|p: &Path| {
+            std::fs::read_to_string(p).map_err(|e| ConfigError::new(p, "", format!("cannot read file: {e}")))
+        })
+    }
+
+    /// Parses run TOML text said to come from `file`, reading the files it names with `read`
+    /// (the built-in reference cases read embedded text).
+    pub fn parse_with(file: &Path, text: &str, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> Result<Run, ConfigError> {
+        let spec: RunSpec = super::error::parse_toml(file, text)?;
+        spec.validate_with(file, read)
+    }
+
+    /// Validates, reading the named line and pantograph files with `read`.
+    pub fn validate_with(&self, file: &Path, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> Result<Run, ConfigError> {
+        check_schema(file, self.schema_version, RUN_SCHEMA_VERSION)?;
+        let c = Checker { file };
+        let dir = file.parent().unwrap_or(Path::new("."));
+        let line_path = dir.join(&self.line);
+        let mut line = LineSpec::parse(&line_path, &read(&line_path)?)?;
+        if let Some(h) = self.simulation.element_length_m {
+            line = line.with_element_length(c.positive("simulation.element_length_m", h)?);
+        }
+        let speed_kmh = c.positive("speed_kmh", self.speed_kmh)?;
+        if self.pantographs.is_empty() {
+            return Err(c.fail("pantographs", "expected at least one pantograph"));
+        }
+        let mut pantographs = Vec::new();
+        for (i, p) in self.pantographs.iter().enumerate() {
+            let pp = dir.join(&p.config);
+            let model = PantographSpec::parse(&pp, &read(&pp)?)?;
+            let behind = c.non_negative(&format!("pantographs[{i}].behind_leading_m"), p.behind_leading_m)?;
+            pantographs.push((model, behind));
+        }
+        let supports = line.support_positions_m();
+        let (a, b) = (self.section.first_support, self.section.last_support);
+        if b >= supports.len() || a >= b {
+            return Err(c.fail(
+                "section",
+                format!("expected 0 <= first_support < last_support <= {} (the line's supports), found {a} and {b}", supports.len() - 1),
+            ));
+        }
+        let first_span = line.span_lengths_m[0];
+        let run = Run {
+            name: self.name.clone(),
+            speed_mps: kmh_to_mps(speed_kmh),
+            pantographs,
+            section_m: (supports[a], supports[b]),
+            time_step_s: c.positive("simulation.time_step_s", self.simulation.time_step_s)?,
+            newmark_gamma: {
+                let g = c.finite("simulation.newmark_gamma", self.simulation.newmark_gamma)?;
+                if !(0.5..=1.0).contains(&g) {
+                    return Err(c.fail("simulation.newmark_gamma", format!("expected 0.5 <= gamma <= 1, found {g}")));
+                }
+                g
+            },
+            trailing_start_m: match self.simulation.trailing_start_m {
+                Some(x) => c.non_negative("simulation.trailing_start_m", x)?,
+                None => first_span,
+            },
+            run_out_m: c.non_negative("simulation.run_out_m", self.simulation.run_out_m)?,
+            max_iterations: self.simulation.max_iterations.max(1),
+            line,
+        };
+        if run.speed_mps >= run.line.contact.wave_speed_mps() {
+            return Err(c.fail(
+                "speed_kmh",
+                format!("expected a speed below the contact-wire wave speed ({:.1} km/h), found {speed_kmh}", run.line.contact.wave_speed_mps() * 3.6),
+            ));
+        }
+        run.check_geometry(file)?;
+        Ok(run)
+    }
+}
