@@ -11,8 +11,8 @@
 
 use super::columns::ColumnCache;
 use super::newmark::Newmark;
-use crate::fem::banded::{BandedCholesky, SpdSolve};
-use crate::fem::sparse::{combine, matvec_into};
+use crate::fem::banded::{BandMatrix, BandedCholesky, SpdSolve};
+use crate::fem::sparse::combine;
 use crate::fem::{FemError, Structure};
 use crate::model::Pantograph;
 use crate::pantograph::{ChainDynamics, ChainState, PantographError};
@@ -124,6 +124,8 @@ pub struct Simulation<'a> {
     structure: &'a Structure,
     settings: SimulationSettings,
     khat: BandedCholesky,
+    mass: BandMatrix,
+    damping: BandMatrix,
     u: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
@@ -196,6 +198,8 @@ impl<'a> Simulation<'a> {
             structure,
             settings,
             khat,
+            mass: BandMatrix::from_sparse(&structure.mass),
+            damping: BandMatrix::from_sparse(&structure.damping),
             u: st.u,
             v: vec![0.0; n],
             a: vec![0.0; n],
@@ -294,8 +298,9 @@ impl<'a> Simulation<'a> {
             self.work[i] = nm.a0 * self.u[i] + nm.a2 * self.v[i] + nm.a3 * self.a[i];
             self.h[i] = nm.a1 * self.u[i] + nm.a4 * self.v[i] + nm.a5 * self.a[i];
         }
-        matvec_into(&self.structure.mass, &self.work, &mut self.u_bar, 0.0, 1.0);
-        matvec_into(&self.structure.damping, &self.h, &mut self.u_bar, 1.0, 1.0);
+        self.u_bar.iter_mut().for_each(|v| *v = 0.0);
+        self.mass.add_matvec(&self.work, &mut self.u_bar);
+        self.damping.add_matvec(&self.h, &mut self.u_bar);
         self.khat.solve_in_place(&mut self.u_bar);
 
         // Pantograph predictions and contact geometry at the new position.

@@ -25,20 +25,19 @@ impl SpdSolve for super::factor::Cholesky {
     }
 }
 
-/// LLᵀ of a symmetric positive definite band matrix.
+/// A symmetric band matrix: row i holds A[i][i−bw..=i] at `a[i*(bw+1) + (bw − (i − j))]`.
 #[derive(Debug, Clone)]
-pub struct BandedCholesky {
+pub struct BandMatrix {
     n: usize,
     bw: usize,
-    /// Row i holds L[i][i−bw..=i] at `l[i*(bw+1) + (bw − (i − j))]`.
-    l: Vec<f64>,
+    a: Vec<f64>,
 }
 
-impl BandedCholesky {
-    /// Factorises `a` (both triangles stored; the lower one is read).
-    pub fn new(a: &SymMatrix) -> Result<Self, FemError> {
-        let n = a.nrows();
-        let r = a.as_ref();
+impl BandMatrix {
+    /// Copies the lower band of a sparse symmetric matrix.
+    pub fn from_sparse(m: &SymMatrix) -> Self {
+        let n = m.nrows();
+        let r = m.as_ref();
         let cp = r.symbolic().col_ptr();
         let ri = r.symbolic().row_idx();
         let v = r.val();
@@ -51,15 +50,59 @@ impl BandedCholesky {
             }
         }
         let w = bw + 1;
-        let mut l = vec![0.0; n * w];
+        let mut a = vec![0.0; n * w];
         for j in 0..n {
             for p in cp[j]..cp[j + 1] {
                 let i = ri[p];
                 if i >= j {
-                    l[i * w + bw - (i - j)] += v[p];
+                    a[i * w + bw - (i - j)] += v[p];
                 }
             }
         }
+        Self { n, bw, a }
+    }
+
+    /// Half bandwidth.
+    pub fn bandwidth(&self) -> usize {
+        self.bw
+    }
+
+    /// y ← y + A x, without allocating.
+    pub fn add_matvec(&self, x: &[f64], y: &mut [f64]) {
+        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
+        for i in 0..n {
+            let j0 = i.saturating_sub(bw);
+            let row = &self.a[i * w + bw - (i - j0)..i * w + bw];
+            let xi = x[i];
+            let mut s = self.a[i * w + bw] * xi;
+            for ((aij, xj), yj) in row.iter().zip(&x[j0..i]).zip(y[j0..i].iter_mut()) {
+                s += aij * xj;
+                *yj += aij * xi;
+            }
+            y[i] += s;
+        }
+    }
+}
+
+/// LLᵀ of a symmetric positive definite band matrix.
+#[derive(Debug, Clone)]
+pub struct BandedCholesky {
+    n: usize,
+    bw: usize,
+    /// Row i holds L[i][i−bw..=i] at `l[i*(bw+1) + (bw − (i − j))]`.
+    l: Vec<f64>,
+}
+
+impl BandedCholesky {
+    /// Factorises `a` (both triangles stored; the lower one is read).
+    pub fn new(a: &SymMatrix) -> Result<Self, FemError> {
+        Self::from_band(BandMatrix::from_sparse(a))
+    }
+
+    /// Factorises a band matrix (consumed: the factor overwrites it).
+    pub fn from_band(a: BandMatrix) -> Result<Self, FemError> {
+        let BandMatrix { n, bw, a: mut l } = a;
+        let w = bw + 1;
         for i in 0..n {
             let j0 = i.saturating_sub(bw);
             for j in j0..=i {
@@ -93,24 +136,75 @@ impl SpdSolve for BandedCholesky {
     }
 
     fn solve_in_place(&self, x: &mut [f64]) {
-        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
-        let l = &self.l;
-        for i in 0..n {
-            let k0 = i.saturating_sub(bw);
-            let row = &l[i * w..(i + 1) * w];
-            let mut s = x[i];
-            for k in k0..i {
-                s -= row[bw - (i - k)] * x[k];
-            }
-            x[i] = s / row[bw];
+        // The catenary numbering gives bandwidth 7: a fixed-width kernel lets the compiler
+        // unroll and vectorise the inner products.
+        match self.bw {
+            7 => solve_fixed::<7>(&self.l, x),
+            3 => solve_fixed::<3>(&self.l, x),
+            _ => solve_general(self.n, self.bw, &self.l, x),
         }
-        for i in (0..n).rev() {
-            let mut s = x[i];
-            let k1 = (i + bw).min(n - 1);
-            for k in i + 1..=k1 {
-                s -= l[k * w + bw - (k - i)] * x[k];
-            }
-            x[i] = s / l[i * w + bw];
+    }
+}
+
+fn solve_general(n: usize, bw: usize, l: &[f64], x: &mut [f64]) {
+    let w = bw + 1;
+    // L y = b, row by row (contiguous rows).
+    for i in 0..n {
+        let k0 = i.saturating_sub(bw);
+        let row = &l[i * w + bw - (i - k0)..i * w + bw];
+        let s: f64 = row.iter().zip(&x[k0..i]).map(|(a, b)| a * b).sum();
+        x[i] = (x[i] - s) / l[i * w + bw];
+    }
+    // Lᵀ x = y, column-oriented so that row i of L is read contiguously.
+    for i in (0..n).rev() {
+        let xi = x[i] / l[i * w + bw];
+        x[i] = xi;
+        let k0 = i.saturating_sub(bw);
+        let row = &l[i * w + bw - (i - k0)..i * w + bw];
+        for (xk, a) in x[k0..i].iter_mut().zip(row) {
+            *xk -= a * xi;
+        }
+    }
+}
+
+fn solve_fixed<const B: usize>(l: &[f64], x: &mut [f64]) {
+    let n = x.len();
+    let w = B + 1;
+    if n <= B {
+        solve_general(n, B, l, x);
+        return;
+    }
+    for i in 0..B {
+        let row = &l[i * w + B - i..i * w + B];
+        let s: f64 = row.iter().zip(&x[..i]).map(|(a, b)| a * b).sum();
+        x[i] = (x[i] - s) / l[i * w + B];
+    }
+    for i in B..n {
+        let base = i * w;
+        let row: &[f64] = &l[base..base + B];
+        let xs: &[f64] = &x[i - B..i];
+        let mut s = 0.0;
+        for k in 0..B {
+            s += row[k] * xs[k];
+        }
+        x[i] = (x[i] - s) / l[base + B];
+    }
+    for i in (B..n).rev() {
+        let base = i * w;
+        let xi = x[i] / l[base + B];
+        x[i] = xi;
+        let row: &[f64] = &l[base..base + B];
+        let xs: &mut [f64] = &mut x[i - B..i];
+        for k in 0..B {
+            xs[k] -= row[k] * xi;
+        }
+    }
+    for i in (0..B).rev() {
+        let xi = x[i] / l[i * w + B];
+        x[i] = xi;
+        let row = &l[i * w + B - i..i * w + B];
+        for (xk, a) in x[..i].iter_mut().zip(row) {
+            *xk -= a * xi;
         }
     }
 }
@@ -143,6 +237,12 @@ mod tests {
         let mut ax = vec![0.0; n];
         matvec_into(&a, &x, &mut ax, 0.0, 1.0);
         for (p, q) in ax.iter().zip(&b) {
+            assert!((p - q).abs() < 1e-10);
+        }
+        let band_a = BandMatrix::from_sparse(&a);
+        let mut y2 = vec![0.0; n];
+        band_a.add_matvec(&x, &mut y2);
+        for (p, q) in y2.iter().zip(&b) {
             assert!((p - q).abs() < 1e-10);
         }
         let sparse = crate::fem::factor::Cholesky::new(&a).unwrap();

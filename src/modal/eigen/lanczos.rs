@@ -137,6 +137,48 @@ impl Work<'_> {
     }
 }
 
+/// Convergence checks during a restart cycle happen every this many steps.
+const CHECK_EVERY: usize = 8;
+
+/// Rayleigh–Ritz data of the current projection.
+struct Ritz {
+    theta: Vec<f64>,
+    y: Mat<f64>,
+    /// Indices by decreasing `|θ|` (nearest σ first).
+    order: Vec<usize>,
+    conv: Vec<bool>,
+    /// `σ + 1/θ`.
+    lam: Vec<f64>,
+    beta_last: f64,
+}
+
+impl Ritz {
+    fn new(h: &Mat<f64>, mcur: usize, beta_last: f64, sigma: f64, params: &LanczosParams) -> Result<Self, EigenError> {
+        let s = Mat::from_fn(mcur, mcur, |i, jj| 0.5 * (h[(i, jj)] + h[(jj, i)]));
+        let (theta, y) = sym_eig(s.as_ref(), params.par)?;
+        let mut order: Vec<usize> = (0..mcur).collect();
+        order.sort_by(|&a, &b| theta[b].abs().total_cmp(&theta[a].abs()));
+        let conv = (0..mcur)
+            .map(|i| (beta_last * y[(mcur - 1, i)]).abs() <= params.tol * theta[i].abs())
+            .collect();
+        let lam = theta.iter().map(|t| sigma + 1.0 / t).collect();
+        Ok(Self {
+            theta,
+            y,
+            order,
+            conv,
+            lam,
+            beta_last,
+        })
+    }
+
+    fn count_inside(&self, lower: f64, upper: f64) -> usize {
+        (0..self.lam.len())
+            .filter(|&i| self.conv[i] && self.lam[i] >= lower && self.lam[i] < upper)
+            .count()
+    }
+}
+
 /// Runs thick-restart shift-invert Lanczos at `op.sigma` for the `want`
 /// eigenvalues nearest σ inside `[lower, upper)`, deflated against the
 /// `n_locked` M-orthonormal columns of `locked` (column-major, `n × n_locked`).
@@ -214,6 +256,7 @@ pub(super) fn run(
     loop {
         let mut mcur = ncv;
         let mut exhausted = false;
+        let mut early: Option<Ritz> = None;
         for j in k..ncv {
             // w = Op v_j = (K − σM)⁻¹ M v_j
             let t0 = std::time::Instant::now();
@@ -264,6 +307,16 @@ pub(super) fn run(
                     *d = x * inv;
                 }
                 h[(j + 1, j)] = beta;
+                // early convergence check
+                let m_now = j + 1;
+                if m_now < ncv && m_now >= want + 2 && (m_now - k) % CHECK_EVERY == 0 {
+                    let rz = Ritz::new(&h, m_now, beta, sigma, params)?;
+                    if rz.count_inside(lower, upper) >= want {
+                        early = Some(rz);
+                        mcur = m_now;
+                        break;
+                    }
+                }
             } else if j + 1 < avail && work.random_orthogonal(&mut rng, &v, j + 1, &mut w, &mut z) {
                 // invariant subspace: continue with a fresh direction
                 v[dst..dst + n].copy_from_slice(&w);
@@ -278,15 +331,21 @@ pub(super) fn run(
 
         // Rayleigh–Ritz on the projection
         let t0 = std::time::Instant::now();
-        let s = Mat::from_fn(mcur, mcur, |i, jj| 0.5 * (h[(i, jj)] + h[(jj, i)]));
-        let (theta, y) = sym_eig(s.as_ref(), params.par)?;
-        let beta_last = if exhausted { 0.0 } else { h[(mcur, mcur - 1)] };
-        let mut order: Vec<usize> = (0..mcur).collect();
-        order.sort_by(|&a, &b| theta[b].abs().total_cmp(&theta[a].abs()));
-        let conv: Vec<bool> = (0..mcur)
-            .map(|i| (beta_last * y[(mcur - 1, i)]).abs() <= params.tol * theta[i].abs())
-            .collect();
-        let lam: Vec<f64> = theta.iter().map(|t| sigma + 1.0 / t).collect();
+        let rz = match early.take() {
+            Some(rz) => rz,
+            None => {
+                let beta_last = if exhausted { 0.0 } else { h[(mcur, mcur - 1)] };
+                Ritz::new(&h, mcur, beta_last, sigma, params)?
+            }
+        };
+        let Ritz {
+            theta,
+            y,
+            order,
+            conv,
+            lam,
+            beta_last,
+        } = rz;
         let inside = |i: usize| lam[i] >= lower && lam[i] < upper;
         let top = want.min(mcur);
         let top_conv = order[..top].iter().all(|&i| conv[i]);

@@ -1,0 +1,180 @@
+//! `catenary simulate <run.toml>`: runs the full FEM and writes a JSON report, CSV time
+//! histories and PNG plots.
+
+use super::output::csv::write_columns;
+use super::output::plot::{Band, LinePlot, LineSeries, SeriesStyle};
+use anyhow::{Context, Result};
+use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
+use catenary::spec::{Run, RunSpec};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// The JSON report of a run.
+#[derive(Debug, Serialize)]
+pub struct SimulateReport<'a> {
+    /// Run name.
+    pub run: &'a str,
+    /// Train speed [km/h].
+    pub speed_kmh: f64,
+    /// Time step [s].
+    pub time_step_s: f64,
+    /// Catenary DOFs.
+    pub dofs: usize,
+    /// Evaluation section [m].
+    pub section_m: (f64, f64),
+    /// Simulated time [s].
+    pub simulated_s: f64,
+    /// Wall time [s].
+    pub wall_s: f64,
+    /// Simulated time / wall time.
+    pub real_time_factor: f64,
+    /// Solver counters.
+    pub counters: catenary::dynamics::SimulationCounters,
+    /// Filter used for the statistics.
+    pub filter: &'static str,
+    /// Statistics per pantograph.
+    pub pantographs: &'a [catenary::dynamics::run::PantographStats],
+}
+
+/// Description of the statistics filter (shared by every report).
+pub const FILTER_NOTE: &str = "zero-phase Butterworth (forward-backward, scipy sosfiltfilt convention): 4th-order low-pass at 20 Hz (8th-order effective); sigma(0-5 Hz) from a 4th-order 5 Hz low-pass; sigma(5-20 Hz) from a 4th-order 5-20 Hz band-pass";
+
+/// Runs the command.
+pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
+    let run = RunSpec::load(path)?;
+    std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let bar = ProgressBar::new(1000);
+    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_message(run.name.clone());
+    let t0 = Instant::now();
+    let out = simulate(&run, RecordOptions::default(), &mut |f| bar.set_position((f * 1000.0) as u64))
+        .with_context(|| format!("simulating {}", path.display()))?;
+    bar.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    let report = SimulateReport {
+        run: &run.name,
+        speed_kmh: run.speed_mps * 3.6,
+        time_step_s: run.time_step_s,
+        dofs: out.dofs,
+        section_m: out.section_m,
+        simulated_s: run.duration_s(),
+        wall_s: wall,
+        real_time_factor: run.duration_s() / wall,
+        counters: out.counters,
+        filter: FILTER_NOTE,
+        pantographs: &out.stats,
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    std::fs::write(out_dir.join("report.json"), &json).context("writing report.json")?;
+    write_outputs(&run, &out, out_dir)?;
+    print_summary(&report);
+    println!("outputs in {}", out_dir.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(r: &SimulateReport<'_>) {
+    println!(
+        "{}: {:.0} km/h, {} DOFs, dt {} s, {:.2} s simulated in {:.2} s (real-time factor {:.2}), {} steps, {} active-set iterations (max {} in a step)",
+        r.run, r.speed_kmh, r.dofs, r.time_step_s, r.simulated_s, r.wall_s, r.real_time_factor, r.counters.steps, r.counters.iterations, r.counters.max_iterations_in_step
+    );
+    let mut t = super::table::Table::new(&["pantograph", "F_m", "sigma", "s(0-5)", "s(5-20)", "F_m+3s", "F_m-3s", "F_max", "F_min", "loss [%]", "uplift [mm]"]);
+    for p in r.pantographs {
+        let f = &p.force;
+        t.row(vec![
+            format!("{} ({:.0} m behind)", p.index + 1, p.behind_leading_m),
+            format!("{:.1}", f.mean_n),
+            format!("{:.1}", f.std_n),
+            format!("{:.1}", f.std_0_5hz_n),
+            format!("{:.1}", f.std_5_20hz_n),
+            format!("{:.1}", f.stat_max_n),
+            format!("{:.1}", f.stat_min_n),
+            format!("{:.1}", f.max_n),
+            format!("{:.1}", f.min_n),
+            format!("{:.2}", f.contact_loss_percent),
+            format!("{:.1}", p.max_support_uplift_m * 1e3),
+        ]);
+    }
+    print!("{}", t.render());
+    println!("forces in N; section {:.0}-{:.0} m; {}", r.section_m.0, r.section_m.1, FILTER_NOTE);
+}
+
+fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
+    let h = &out.history;
+    let fs = 1.0 / run.time_step_s;
+    // Contact-force histories.
+    let mut headers: Vec<String> = vec!["time_s".into()];
+    let mut cols: Vec<Vec<f64>> = vec![h.time_s.clone()];
+    for (p, ph) in h.pantographs.iter().enumerate() {
+        let filtered = catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
+        headers.extend([format!("p{}_x_m", p + 1), format!("p{}_contact_force_n", p + 1), format!("p{}_contact_force_20hz_n", p + 1), format!("p{}_head_displacement_m", p + 1)]);
+        cols.extend([ph.x_m.clone(), ph.contact_force_n.clone(), filtered, ph.head_displacement_m.clone()]);
+    }
+    let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
+    let cr: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+    write_columns(&dir.join("pantographs.csv"), &hr, &cr)?;
+    // Support uplift.
+    let mut headers: Vec<String> = vec!["time_s".into()];
+    let mut cols: Vec<&[f64]> = vec![&h.time_s];
+    for (k, x) in h.support_x_m.iter().enumerate() {
+        headers.push(format!("uplift_m_at_{x:.1}m"));
+        cols.push(&h.support_uplift_m[k]);
+    }
+    let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
+    write_columns(&dir.join("support_uplift.csv"), &hr, &cols)?;
+    // Dropper forces (decimated).
+    if !h.dropper_force_n.is_empty() {
+        let mut headers: Vec<String> = vec!["time_s".into()];
+        let mut cols: Vec<Vec<f64>> = vec![h.dropper_sample_time_s.clone()];
+        for (d, x) in h.dropper_x_m.iter().enumerate() {
+            headers.push(format!("dropper_force_n_at_{x:.2}m"));
+            cols.push(h.dropper_force_n.iter().map(|row| row[d]).collect());
+        }
+        let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
+        let cr: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+        write_columns(&dir.join("dropper_forces.csv"), &hr, &cr)?;
+    }
+    // Plots: contact force over position, per pantograph.
+    for (p, ph) in h.pantographs.iter().enumerate() {
+        let filtered = catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
+        let plot = LinePlot {
+            title: format!("{}: pantograph {} contact force", run.name, p + 1),
+            x_label: "position of the contact point [m]".into(),
+            y_label: "contact force [N]".into(),
+            series: vec![
+                LineSeries { label: "raw".into(), points: ph.x_m.iter().copied().zip(ph.contact_force_n.iter().copied()).collect(), style: SeriesStyle::Line, colour: 7 },
+                LineSeries { label: "0-20 Hz".into(), points: ph.x_m.iter().copied().zip(filtered.iter().copied()).collect(), style: SeriesStyle::Line, colour: 0 },
+            ],
+            vertical_markers: vec![],
+            bands: vec![Band { x0: out.section_m.0, x1: out.section_m.1, label: "evaluation section".into() }],
+            y_range: None,
+        };
+        plot.write_png(&dir.join(format!("contact_force_p{}.png", p + 1)), 1400, 600)?;
+    }
+    // Uplift at the supports of the section.
+    let mut series = Vec::new();
+    for (k, x) in h.support_x_m.iter().enumerate() {
+        if *x < out.section_m.0 - 1e-9 || *x > out.section_m.1 + 1e-9 {
+            continue;
+        }
+        series.push(LineSeries {
+            label: format!("support at {x:.0} m"),
+            points: h.time_s.iter().copied().zip(h.support_uplift_m[k].iter().map(|u| u * 1e3)).collect(),
+            style: SeriesStyle::Line,
+            colour: series.len(),
+        });
+    }
+    let plot = LinePlot {
+        title: format!("{}: contact-wire uplift at the supports of the section", run.name),
+        x_label: "time [s]".into(),
+        y_label: "uplift [mm]".into(),
+        series,
+        vertical_markers: vec![],
+        bands: vec![],
+        y_range: None,
+    };
+    plot.write_png(&dir.join("support_uplift.png"), 1400, 600)?;
+    Ok(())
+}
