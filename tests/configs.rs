@@ -1,0 +1,487 @@
+//! Every shipped config loads, and invalid configs are rejected with a message that names the
+//! file, the key path and what was expected.
+//!
+//! The invalid cases are built by editing the text of the shipped EN 50318 files, so each one
+//! differs from a valid file by exactly one mistake.
+
+use catenary::reference::en50318;
+use catenary::spec::{LineSpec, PantographSpec};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The `configs/` directory of this package.
+fn configs_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("configs")
+}
+
+/// Every `*.toml` file directly under `dir`, sorted.
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
+        .map(|entry| entry.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_shipped_line_config_loads() {
+    let files = toml_files(&configs_dir().join("lines"));
+    assert!(!files.is_empty(), "no line configs found");
+    for f in &files {
+        let line = LineSpec::load(f).unwrap_or_else(|e| panic!("{e}"));
+        assert!(line.span_count() >= 1, "{}", f.display());
+    }
+}
+
+#[test]
+fn every_shipped_pantograph_config_loads() {
+    let files = toml_files(&configs_dir().join("pantographs"));
+    assert!(!files.is_empty(), "no pantograph configs found");
+    for f in &files {
+        let p = PantographSpec::load(f).unwrap_or_else(|e| panic!("{e}"));
+        assert!(p.dof_count() >= 1, "{}", f.display());
+    }
+}
+
+/// Walks every subdirectory of `configs/`: the kinds this build knows must load, files of other
+/// kinds (`runs/`, `rigs/`, `can/`, … as they appear) are skipped, not failed.
+#[test]
+fn every_config_of_a_known_kind_loads_and_others_are_skipped() {
+    let mut loaded = 0;
+    let mut skipped = Vec::new();
+    let mut kinds: Vec<PathBuf> = fs::read_dir(configs_dir())
+        .expect("configs/ exists")
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.is_dir())
+        .collect();
+    kinds.sort();
+    for kind in kinds {
+        let name = kind
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
+        for f in toml_files(&kind) {
+            match name.as_str() {
+                "lines" => {
+                    LineSpec::load(&f).unwrap_or_else(|e| panic!("{e}"));
+                    loaded += 1;
+                }
+                "pantographs" => {
+                    PantographSpec::load(&f).unwrap_or_else(|e| panic!("{e}"));
+                    loaded += 1;
+                }
+                _ => skipped.push(f),
+            }
+        }
+    }
+    assert!(
+        loaded >= 4,
+        "expected at least the 4 shipped files, loaded {loaded}"
+    );
+    if !skipped.is_empty() {
+        eprintln!(
+            "skipped {} config file(s) of a kind this test does not know: {skipped:?}",
+            skipped.len()
+        );
+    }
+}
+
+#[test]
+fn shipped_en50318_files_equal_the_built_in_reference() {
+    let dir = configs_dir();
+    let line = LineSpec::load(&dir.join("lines/en50318-2018.toml")).expect("line loads");
+    assert_eq!(line, en50318::line().expect("built-in line"));
+    let pan =
+        PantographSpec::load(&dir.join("pantographs/en50318-2018.toml")).expect("pantograph loads");
+    assert_eq!(pan, en50318::pantograph().expect("built-in pantograph"));
+}
+
+/// Serialising a parsed spec and reading it back gives the same model (no key is lost or
+/// renamed on the way).
+#[test]
+fn specs_round_trip_through_toml() {
+    let spec: LineSpec = toml::from_str(en50318::LINE_TOML).expect("line spec");
+    let text = toml::to_string(&spec).expect("serialise line spec");
+    let again = LineSpec::parse(Path::new("roundtrip.toml"), &text).expect("re-parse line");
+    assert_eq!(again, en50318::line().expect("built-in line"));
+
+    let spec: PantographSpec = toml::from_str(en50318::PANTOGRAPH_TOML).expect("pantograph spec");
+    let text = toml::to_string(&spec).expect("serialise pantograph spec");
+    let again =
+        PantographSpec::parse(Path::new("roundtrip.toml"), &text).expect("re-parse pantograph");
+    assert_eq!(again, en50318::pantograph().expect("built-in pantograph"));
+}
+
+#[test]
+fn a_missing_file_names_the_file() {
+    let e =
+        LineSpec::load(Path::new("configs/lines/does-not-exist.toml")).expect_err("missing file");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("does-not-exist.toml") && msg.contains("cannot read file"),
+        "{msg}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Invalid configs
+// ---------------------------------------------------------------------------------------------
+
+/// Which file kind a case edits.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Line,
+    Pantograph,
+}
+
+/// One invalid config: the edit made to the shipped EN 50318 text and the substrings its
+/// message must contain (besides the file name).
+struct Case {
+    what: &'static str,
+    kind: Kind,
+    /// (exact text of the shipped file, its replacement); each `from` must occur exactly once.
+    edits: &'static [(&'static str, &'static str)],
+    /// Substrings of the Display message: the key path and the expectation.
+    expect: &'static [&'static str],
+}
+
+/// Replaces the single occurrence of each `from` by its `to`.
+fn edit(text: &str, edits: &[(&str, &str)]) -> String {
+    let mut out = text.to_string();
+    for (from, to) in edits {
+        assert_eq!(
+            out.matches(from).count(),
+            1,
+            "edit target `{from}` must occur exactly once"
+        );
+        out = out.replacen(from, to, 1);
+    }
+    out
+}
+
+/// The pantograph text with its `[[masses]]` tables replaced by `masses = []`.
+fn pantograph_without_masses() -> String {
+    let t = en50318::PANTOGRAPH_TOML;
+    let first = t.find("[[masses]]").expect("masses tables");
+    let uplift = t.find("[static_uplift]").expect("uplift table");
+    format!("{}masses = []\n\n{}", &t[..first], &t[uplift..])
+}
+
+const FILE: &str = "bad.toml";
+
+const CASES: &[Case] = &[
+    // --- deserialisation errors (serde / toml) ---------------------------------------------
+    // The key is named by its field name and the line; see `parse_errors_name_the_dotted_key_path`
+    // for the dotted path these messages still lack.
+    Case {
+        what: "unknown key",
+        kind: Kind::Line,
+        edits: &[(
+            "tension_n = 22000.0",
+            "tension_n = 22000.0\ncolour = \"red\"",
+        )],
+        // The line is not asserted: see `parse_error_line_is_the_line_of_the_key`.
+        expect: &["unknown field `colour`", "expected one of `tension_n`"],
+    },
+    Case {
+        what: "missing key",
+        kind: Kind::Line,
+        edits: &[("line_density_kg_per_m = 1.08 ", "# removed ")],
+        expect: &["missing field `line_density_kg_per_m`"],
+    },
+    Case {
+        what: "wrong type",
+        kind: Kind::Line,
+        edits: &[("tension_n = 16000.0", "tension_n = \"16 kN\"")],
+        expect: &["line 17", "invalid type: string \"16 kN\", expected f64"],
+    },
+    Case {
+        what: "unknown enum value",
+        kind: Kind::Line,
+        edits: &[("static_load = \"no_load\"", "static_load = \"floating\"")],
+        expect: &[
+            "unknown variant `floating`",
+            "expected `no_load` or `holds_design_height`",
+        ],
+    },
+    // --- validation errors --------------------------------------------------------------------
+    Case {
+        what: "negative tension",
+        kind: Kind::Line,
+        edits: &[("tension_n = 16000.0", "tension_n = -16000.0")],
+        expect: &[
+            "key `messenger_wire.tension_n`",
+            "expected a finite number > 0, found -16000",
+        ],
+    },
+    Case {
+        what: "schema_version 2",
+        kind: Kind::Line,
+        edits: &[("schema_version = 1", "schema_version = 2")],
+        expect: &[
+            "key `schema_version`",
+            "expected 1 (the version this build reads), found 2",
+        ],
+    },
+    Case {
+        what: "pre-sag count does not match the droppers",
+        kind: Kind::Line,
+        edits: &[("0.02406, 0.0]", "0.02406]")],
+        expect: &[
+            "key `droppers.presag_m`",
+            "expected one pre-sag per dropper (9 values), found 8",
+        ],
+    },
+    Case {
+        what: "dropper positions not increasing",
+        kind: Kind::Line,
+        edits: &[("[4.5, 10.25, 16.0,", "[4.5, 16.0, 10.25,")],
+        expect: &[
+            "key `droppers.positions_m[2]`",
+            "expected positions in increasing order, found 10.25 after 16",
+        ],
+    },
+    Case {
+        what: "dropper beyond the span",
+        kind: Kind::Line,
+        edits: &[("44.75, 50.5]", "44.75, 56.0]")],
+        expect: &[
+            "key `droppers.positions_m[8]`",
+            "expected a position inside the shortest span (< 55 m), found 56",
+        ],
+    },
+    Case {
+        what: "pre-sag larger than the encumbrance",
+        kind: Kind::Line,
+        edits: &[("0.04125, 0.05156, 0.055,", "0.04125, 0.05156, 1.5,")],
+        expect: &[
+            "key `droppers.presag_m[4]`",
+            "expected a pre-sag smaller than the encumbrance (1.2 m), found 1.5",
+        ],
+    },
+    Case {
+        what: "both dropper stiffness forms",
+        kind: Kind::Line,
+        edits: &[(
+            "axial_stiffness_n = 2.0e5",
+            "axial_stiffness_n = 2.0e5\nstiffness_n_per_m = 2.0e5",
+        )],
+        expect: &[
+            "key `droppers`",
+            "expected exactly one of `axial_stiffness_n` (EA) or `stiffness_n_per_m`",
+        ],
+    },
+    Case {
+        what: "neither dropper stiffness form",
+        kind: Kind::Line,
+        edits: &[("axial_stiffness_n = 2.0e5", "# no stiffness")],
+        expect: &[
+            "key `droppers`",
+            "expected exactly one of `axial_stiffness_n` (EA) or `stiffness_n_per_m`",
+        ],
+    },
+    Case {
+        what: "span count 0",
+        kind: Kind::Line,
+        edits: &[("count = 20", "count = 0")],
+        expect: &["key `spans.count`", "expected at least 1 span, found 0"],
+    },
+    Case {
+        what: "span count and explicit lengths together",
+        kind: Kind::Line,
+        edits: &[("count = 20", "count = 20\nlengths_m = [55.0, 55.0]")],
+        expect: &[
+            "key `spans`",
+            "expected either `count` and `length_m`, or `lengths_m` alone",
+        ],
+    },
+    Case {
+        what: "element longer than the span",
+        kind: Kind::Line,
+        edits: &[(
+            "target_element_length_m = 0.5",
+            "target_element_length_m = 60.0",
+        )],
+        expect: &[
+            "key `mesh.target_element_length_m`",
+            "expected at most the shortest span (55 m), found 60",
+        ],
+    },
+    Case {
+        what: "zero messenger-support stiffness",
+        kind: Kind::Line,
+        edits: &[("stiffness_n_per_m = 5.0e5", "stiffness_n_per_m = 0.0")],
+        expect: &[
+            "key `messenger_support.stiffness_n_per_m`",
+            "expected a finite number > 0, found 0",
+        ],
+    },
+    Case {
+        what: "unknown applied_to mass",
+        kind: Kind::Pantograph,
+        edits: &[("applied_to = \"lower_frame\"", "applied_to = \"pan_head\"")],
+        expect: &[
+            "key `static_uplift.applied_to`",
+            "expected one of the mass names [\"head\", \"upper_frame\", \"lower_frame\"], found `pan_head`",
+        ],
+    },
+    Case {
+        what: "duplicated mass name",
+        kind: Kind::Pantograph,
+        edits: &[("name = \"upper_frame\"", "name = \"head\"")],
+        expect: &[
+            "key `masses[1].name`",
+            "expected a unique name, `head` appears twice",
+        ],
+    },
+    Case {
+        what: "uplift with both forms",
+        kind: Kind::Pantograph,
+        edits: &[("a_n = 70.0", "constant_n = 70.0\na_n = 70.0")],
+        expect: &[
+            "key `static_uplift`",
+            "expected either `constant_n` alone, or `a_n` and `b_n_per_kmh2` together",
+        ],
+    },
+    Case {
+        what: "uplift with half of the speed law",
+        kind: Kind::Pantograph,
+        edits: &[("b_n_per_kmh2 = 0.00097", "# no b")],
+        expect: &[
+            "key `static_uplift`",
+            "expected either `constant_n` alone, or `a_n` and `b_n_per_kmh2` together",
+        ],
+    },
+    Case {
+        what: "zero mass",
+        kind: Kind::Pantograph,
+        edits: &[("mass_kg = 9.0 ", "mass_kg = 0.0 ")],
+        expect: &[
+            "key `masses[1].mass_kg`",
+            "expected a finite number > 0, found 0",
+        ],
+    },
+    Case {
+        what: "pantograph schema_version 2",
+        kind: Kind::Pantograph,
+        edits: &[("schema_version = 1", "schema_version = 2")],
+        expect: &[
+            "key `schema_version`",
+            "expected 1 (the version this build reads), found 2",
+        ],
+    },
+];
+
+/// Parses `text` as `kind` from `bad.toml` and returns the error message.
+fn error_message(kind: Kind, text: &str) -> Result<String, String> {
+    let path = Path::new(FILE);
+    match kind {
+        Kind::Line => LineSpec::parse(path, text).map(|_| ()),
+        Kind::Pantograph => PantographSpec::parse(path, text).map(|_| ()),
+    }
+    .map_or_else(|e| Ok(e.to_string()), |()| Err("accepted".to_string()))
+}
+
+#[test]
+fn invalid_configs_are_rejected_naming_file_key_and_expectation() {
+    assert!(CASES.len() >= 12);
+    let mut failures = Vec::new();
+    for case in CASES {
+        let shipped = match case.kind {
+            Kind::Line => en50318::LINE_TOML,
+            Kind::Pantograph => en50318::PANTOGRAPH_TOML,
+        };
+        let text = edit(shipped, case.edits);
+        match error_message(case.kind, &text) {
+            Err(_) => failures.push(format!("{}: the invalid config was accepted", case.what)),
+            Ok(msg) => {
+                if !msg.starts_with(FILE) {
+                    failures.push(format!(
+                        "{}: message does not start with the file name: {msg}",
+                        case.what
+                    ));
+                }
+                for want in case.expect {
+                    if !msg.contains(want) {
+                        failures.push(format!("{}: `{want}` not in: {msg}", case.what));
+                    }
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn empty_masses_are_rejected() {
+    let msg = error_message(Kind::Pantograph, &pantograph_without_masses()).expect("rejected");
+    assert!(msg.starts_with(FILE), "{msg}");
+    assert!(
+        msg.contains("key `masses`: expected at least one mass (the head)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_unedited_texts_are_valid() {
+    // Guards the table above: each case fails because of its edit, not because of the base.
+    assert!(LineSpec::parse(Path::new(FILE), en50318::LINE_TOML).is_ok());
+    assert!(PantographSpec::parse(Path::new(FILE), en50318::PANTOGRAPH_TOML).is_ok());
+}
+
+/// KNOWN GAP (reported): errors raised while deserialising (unknown key, missing key, wrong
+/// type) carry an empty key path; the message names the field and the line but not the table,
+/// so `colour` under `[contact_wire]` is not reported as `contact_wire.colour`. The toml crate
+/// knows the path (it prints `in \`…\`` when it has no span) but does not expose it; a fix in
+/// `spec::error::parse_toml` is needed. Un-ignore when fixed.
+#[test]
+#[ignore = "known gap: deserialisation errors lack the dotted key path"]
+fn parse_errors_name_the_dotted_key_path() {
+    let cases: [(&[(&str, &str)], &str); 3] = [
+        (
+            &[(
+                "tension_n = 22000.0",
+                "tension_n = 22000.0\ncolour = \"red\"",
+            )],
+            "key `contact_wire.colour`",
+        ),
+        (
+            &[("line_density_kg_per_m = 1.08 ", "# removed ")],
+            "key `messenger_wire.line_density_kg_per_m`",
+        ),
+        (
+            &[("tension_n = 16000.0", "tension_n = \"16 kN\"")],
+            "key `messenger_wire.tension_n`",
+        ),
+    ];
+    for (edits, want) in cases {
+        let msg = error_message(Kind::Line, &edit(en50318::LINE_TOML, edits)).expect("rejected");
+        assert!(msg.contains(want), "`{want}` not in: {msg}");
+    }
+}
+
+/// KNOWN BUG (reported): `spec::error::parse_toml` computes the line as
+/// `text[..span.start].lines().count()`, which is one short when the span starts at the
+/// beginning of a line (an unknown key): `colour` on line 12 is reported on line 11. Spans that
+/// start inside a line (a value of the wrong type) are right. Un-ignore when fixed.
+#[test]
+#[ignore = "known bug: the line of an error at column 1 is one short"]
+fn parse_error_line_is_the_line_of_the_key() {
+    let text = edit(
+        en50318::LINE_TOML,
+        &[(
+            "tension_n = 22000.0",
+            "tension_n = 22000.0\ncolour = \"red\"",
+        )],
+    );
+    assert_eq!(
+        text.lines().position(|l| l.starts_with("colour")),
+        Some(11),
+        "0-based line 11 is line 12"
+    );
+    let msg = error_message(Kind::Line, &text).expect("rejected");
+    assert!(msg.contains("line 12: unknown field `colour`"), "{msg}");
+}
