@@ -1,5 +1,10 @@
 //! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
 
+// The contour and multi-panel figures are used by the wave-analysis commands, which land with
+// the double-pantograph method; until then parts of this module are unused.
+#[allow(dead_code)]
+mod output;
+mod simulate;
 mod static_cmd;
 mod table;
 mod validate;
@@ -30,6 +35,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Full nonlinear FEM run: JSON report, CSV histories, PNG plots.
+    Simulate {
+        /// Run config (TOML).
+        run: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "out/simulate")]
+        out: PathBuf,
+    },
     /// Validation against a standard.
     Validate {
         #[command(subcommand)]
@@ -55,6 +68,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Static { line, force_n, json }) => static_cmd::run(&line, force_n, json),
+        Some(Command::Simulate { run, out }) => simulate::run(&run, &out),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),

@@ -2,7 +2,7 @@
 //! histories and PNG plots.
 
 use super::output::csv::write_columns;
-use super::output::plot::{Band, LinePlot, LineSeries, SeriesStyle};
+use super::output::plot::{Band, LegendPosition, LinePlot, LineSeries, SeriesStyle};
 use anyhow::{Context, Result};
 use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
 use catenary::spec::{Run, RunSpec};
@@ -149,7 +149,9 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
             ],
             vertical_markers: vec![],
             bands: vec![Band { x0: out.section_m.0, x1: out.section_m.1, label: "evaluation section".into() }],
+            x_range: None,
             y_range: None,
+            legend: LegendPosition::default(),
         };
         plot.write_png(&dir.join(format!("contact_force_p{}.png", p + 1)), 1400, 600)?;
     }
@@ -173,7 +175,9 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
         series,
         vertical_markers: vec![],
         bands: vec![],
+        x_range: None,
         y_range: None,
+        legend: LegendPosition::default(),
     };
     plot.write_png(&dir.join("support_uplift.png"), 1400, 600)?;
     Ok(())

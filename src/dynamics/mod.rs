@@ -6,4 +6,4 @@ pub mod run;
 pub mod simulation;
 
 pub use newmark::Newmark;
-pub use simulation::{PantographPlacement, Simulation, SimulationCounters, SimulationError, SimulationSettings};
+pub use simulation::{MovingForce, PantographPlacement, Simulation, SimulationCounters, SimulationError, SimulationSettings};

@@ -78,6 +78,16 @@ pub struct SimulationSettings {
     pub max_iterations: usize,
 }
 
+/// A constant vertical force moving along the contact wire at the train speed (the wave
+/// analysis of the double-pantograph method, and analytic tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovingForce {
+    /// Upward force [N].
+    pub force_n: f64,
+    /// Position at t = 0 [m].
+    pub start_x_m: f64,
+}
+
 /// One pantograph on the line.
 #[derive(Debug, Clone)]
 pub struct PantographPlacement {
@@ -139,6 +149,7 @@ pub struct Simulation<'a> {
     time_s: f64,
     counters: SimulationCounters,
     line_length_m: f64,
+    forces: Vec<MovingForce>,
 }
 
 impl<'a> Simulation<'a> {
@@ -147,6 +158,17 @@ impl<'a> Simulation<'a> {
     pub fn new(
         structure: &'a Structure,
         pantographs: &[PantographPlacement],
+        settings: SimulationSettings,
+    ) -> Result<Self, SimulationError> {
+        Self::with_forces(structure, pantographs, &[], settings)
+    }
+
+    /// As [`Simulation::new`], with constant moving forces besides the pantographs; the start
+    /// is the static equilibrium under all of them.
+    pub fn with_forces(
+        structure: &'a Structure,
+        pantographs: &[PantographPlacement],
+        forces: &[MovingForce],
         settings: SimulationSettings,
     ) -> Result<Self, SimulationError> {
         let nm = settings.newmark;
@@ -184,6 +206,17 @@ impl<'a> Simulation<'a> {
                 head_free_m: 0.0,
             });
         }
+        for (i, mf) in forces.iter().enumerate() {
+            if !(0.0..=line_length_m).contains(&mf.start_x_m) {
+                return Err(SimulationError::OffLine { index: pantographs.len() + i, x_m: mf.start_x_m, length_m: line_length_m });
+            }
+            let (dofs, w) = structure.contact_weights(mf.start_x_m);
+            for (d, wk) in dofs.iter().zip(&w) {
+                if let Some(d) = d {
+                    f[*d] += wk * mf.force_n;
+                }
+            }
+        }
         let st = solve_static(structure, &f)?;
         let mut slack = vec![false; structure.droppers.len()];
         for &d in &st.slack {
@@ -213,6 +246,7 @@ impl<'a> Simulation<'a> {
             time_s: 0.0,
             counters: SimulationCounters::default(),
             line_length_m,
+            forces: forces.to_vec(),
         })
     }
 
@@ -246,6 +280,28 @@ impl<'a> Simulation<'a> {
     /// Number of pantographs.
     pub fn pantograph_count(&self) -> usize {
         self.slots.len()
+    }
+
+    /// Position of moving force `i` [m].
+    pub fn force_x_m(&self, i: usize) -> f64 {
+        self.forces[i].start_x_m + self.settings.speed_mps * self.time_s
+    }
+
+    /// Total energy of the catenary's linear part, ½vᵀMv + ½uᵀKu [J] (exact for taut droppers).
+    pub fn linear_energy_j(&self) -> f64 {
+        let n = self.u.len();
+        let mut mv = vec![0.0; n];
+        let mut ku = vec![0.0; n];
+        crate::fem::sparse::matvec_into(&self.structure.mass, &self.v, &mut mv, 0.0, 1.0);
+        crate::fem::sparse::matvec_into(&self.structure.stiffness, &self.u, &mut ku, 0.0, 1.0);
+        0.5 * (mv.iter().zip(&self.v).map(|(a, b)| a * b).sum::<f64>() + ku.iter().zip(&self.u).map(|(a, b)| a * b).sum::<f64>())
+    }
+
+    /// Sets the catenary state (tests and restarts).
+    pub fn set_state(&mut self, u: &[f64], v: &[f64]) {
+        self.u.copy_from_slice(u);
+        self.v.copy_from_slice(v);
+        self.a.iter_mut().for_each(|a| *a = 0.0);
     }
 
     /// Contact-point position of pantograph `i` [m].
@@ -301,6 +357,18 @@ impl<'a> Simulation<'a> {
         self.u_bar.iter_mut().for_each(|v| *v = 0.0);
         self.mass.add_matvec(&self.work, &mut self.u_bar);
         self.damping.add_matvec(&self.h, &mut self.u_bar);
+        for (i, mf) in self.forces.iter().enumerate() {
+            let x = mf.start_x_m + self.settings.speed_mps * t_new;
+            if !(0.0..=self.line_length_m).contains(&x) {
+                return Err(SimulationError::OffLine { index: self.slots.len() + i, x_m: x, length_m: self.line_length_m });
+            }
+            let (dofs, w) = self.structure.contact_weights(x);
+            for (d, wk) in dofs.iter().zip(&w) {
+                if let Some(d) = d {
+                    self.u_bar[*d] += wk * mf.force_n;
+                }
+            }
+        }
         self.khat.solve_in_place(&mut self.u_bar);
 
         // Pantograph predictions and contact geometry at the new position.

@@ -21,6 +21,10 @@
 
 use std::f64::consts::PI;
 
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef};
+
+use super::dense::{cholesky, lower_solve, sym_eig, upper_t_solve};
 use super::factor::{Factorizer, ShiftFactor};
 use super::lanczos::{self, LanczosParams, StopReason};
 use super::report::{EigenReport, OrthogonalityScope, SliceReport, gram_error, m_times, rayleigh, to_mat};
@@ -474,7 +478,99 @@ impl Driver<'_> {
                 found,
             });
         }
+        self.polish_slice(begin)?;
         Ok((b, nu_b, b - a))
+    }
+
+    /// M-orthogonalises the modes of the slice starting at `begin` against
+    /// those of the previous slice (two classical Gram–Schmidt passes; the
+    /// components removed are at the level of the Lanczos tolerance divided
+    /// by the eigenvalue gap, so this only matters for close modes on either
+    /// side of the boundary that fell outside the lock window), then does a
+    /// Rayleigh–Ritz step with `K` and `M` on the slice block, which restores
+    /// `ΦᵀMΦ = I`, `ΦᵀKΦ = diag` exactly within the slice.
+    fn polish_slice(&mut self, begin: usize) -> Result<(), EigenError> {
+        let n = self.n;
+        let c = self.vals.len() - begin;
+        if c == 0 {
+            return Ok(());
+        }
+        let par = self.opts.parallelism;
+        let prev_begin = match self.slice_begin.len() {
+            0 | 1 => begin,
+            l => self.slice_begin[l - 2],
+        };
+        let cp = begin - prev_begin;
+        let (head, x) = self.vecs.split_at_mut(begin * n);
+        if cp > 0 {
+            let pmat = MatRef::from_column_major_slice(&head[prev_begin * n..], n, cp);
+            let mut coef = Mat::<f64>::zeros(cp, c);
+            for _ in 0..2 {
+                let mx = m_times(self.m, x, c);
+                matmul(
+                    coef.as_mut(),
+                    Accum::Replace,
+                    pmat.transpose(),
+                    MatRef::from_column_major_slice(&mx, n, c),
+                    1.0,
+                    par,
+                );
+                matmul(
+                    MatMut::from_column_major_slice_mut(x, n, c),
+                    Accum::Add,
+                    pmat,
+                    coef.as_ref(),
+                    -1.0,
+                    par,
+                );
+            }
+        }
+        // Rayleigh–Ritz: G_K y = θ G_M y on span(X)
+        let xr = MatRef::from_column_major_slice(&*x, n, c);
+        let mx = m_times(self.m, x, c);
+        let kx = m_times(self.k, x, c);
+        let mut gm = Mat::<f64>::zeros(c, c);
+        let mut gk = Mat::<f64>::zeros(c, c);
+        matmul(gm.as_mut(), Accum::Replace, xr.transpose(), MatRef::from_column_major_slice(&mx, n, c), 1.0, par);
+        matmul(gk.as_mut(), Accum::Replace, xr.transpose(), MatRef::from_column_major_slice(&kx, n, c), 1.0, par);
+        let Some(l) = cholesky(&gm) else {
+            self.report
+                .warnings
+                .push("slice Gram matrix not positive definite; Rayleigh-Ritz skipped".into());
+            return Ok(());
+        };
+        // C = L⁻¹ G_K L⁻ᵀ
+        let mut t = gk.clone();
+        lower_solve(&l, &mut t);
+        let mut cmat = t.transpose().to_owned();
+        lower_solve(&l, &mut cmat);
+        let cmat = Mat::from_fn(c, c, |i, j| 0.5 * (cmat[(i, j)] + cmat[(j, i)]));
+        let (_, q) = sym_eig(cmat.as_ref(), par)?;
+        // T = L⁻ᵀ Q, X ← X T
+        let mut tq = q;
+        upper_t_solve(&l, &mut tq);
+        let mut xn = vec![0.0f64; n * c];
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut xn, n, c),
+            Accum::Replace,
+            xr,
+            tq.as_ref(),
+            1.0,
+            par,
+        );
+        x.copy_from_slice(&xn);
+        let norms = (self.k.norm1(), self.m.norm1());
+        let mut kv = vec![0.0; n];
+        let mut mv = vec![0.0; n];
+        for j in 0..c {
+            let col = &mut self.vecs[(begin + j) * n..(begin + j + 1) * n];
+            let q = rayleigh(self.k, self.m, norms, col, &mut kv, &mut mv);
+            self.vals[begin + j] = q.lambda;
+            self.res[begin + j] = q.residual;
+            self.bwd[begin + j] = q.backward_error;
+        }
+        self.sort_slice(begin);
+        Ok(())
     }
 
     /// Upper end for the one-sided first slice: the widest gap among the
