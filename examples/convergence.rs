@@ -31,12 +31,26 @@ fn row(label: &str, s: &[PantographStats], base: Option<&[PantographStats]>) -> 
     let mut out = format!("| {label} |");
     for (i, p) in s.iter().enumerate() {
         let f = &p.force;
-        let vals = [f.mean_n, f.std_n, f.std_0_5hz_n, f.std_5_20hz_n, f.max_n, f.min_n];
+        let vals = [
+            f.mean_n,
+            f.std_n,
+            f.std_0_5hz_n,
+            f.std_5_20hz_n,
+            f.max_n,
+            f.min_n,
+        ];
         for (k, v) in vals.iter().enumerate() {
             match base {
                 Some(b) => {
                     let bf = &b[i].force;
-                    let bv = [bf.mean_n, bf.std_n, bf.std_0_5hz_n, bf.std_5_20hz_n, bf.max_n, bf.min_n][k];
+                    let bv = [
+                        bf.mean_n,
+                        bf.std_n,
+                        bf.std_0_5hz_n,
+                        bf.std_5_20hz_n,
+                        bf.max_n,
+                        bf.min_n,
+                    ][k];
                     out.push_str(&format!(" {v:.1} ({:+.2} %) |", 100.0 * (v - bv) / bv));
                 }
                 None => out.push_str(&format!(" {v:.1} |")),
@@ -47,11 +61,20 @@ fn row(label: &str, s: &[PantographStats], base: Option<&[PantographStats]>) -> 
 }
 
 fn main() -> anyhow::Result<()> {
-    let path = std::env::args().nth(1).unwrap_or_else(|| "configs/runs/en50318-double-320.toml".into());
-    let which = std::env::args().nth(2).unwrap_or_else(|| "convergence".into());
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "configs/runs/en50318-double-320.toml".into());
+    let which = std::env::args()
+        .nth(2)
+        .unwrap_or_else(|| "convergence".into());
     let base = RunSpec::load(std::path::Path::new(&path))?;
     let labels: Vec<&str> = if which == "sensitivity" {
-        vec!["base", "+4 spans", "section +1 span", "section shifted -1 span"]
+        vec![
+            "base",
+            "+4 spans",
+            "section +1 span",
+            "section shifted -1 span",
+        ]
     } else {
         vec!["base", "dt/2", "h/2", "dt/2, h/2"]
     };
@@ -59,11 +82,20 @@ fn main() -> anyhow::Result<()> {
         .par_iter()
         .map(|l| {
             let (label, r) = variant(&base, l);
-            let out = simulate(&r, RecordOptions { dropper_every: 0 }, &mut |_| {}).expect("run failed");
+            let out =
+                simulate(&r, RecordOptions { dropper_every: 0 }, &mut |_| {}).expect("run failed");
             (label, out.stats)
         })
         .collect();
-    println!("{} (dt = {} s, element {} m, {} spans, section {:.0}-{:.0} m)\n", base.name, base.time_step_s, base.line.element_length_m, base.line.span_count(), base.section_m.0, base.section_m.1);
+    println!(
+        "{} (dt = {} s, element {} m, {} spans, section {:.0}-{:.0} m)\n",
+        base.name,
+        base.time_step_s,
+        base.line.element_length_m,
+        base.line.span_count(),
+        base.section_m.0,
+        base.section_m.1
+    );
     let mut head = "| variant |".to_string();
     let mut sep = "|---|".to_string();
     for p in 0..results[0].1.len() {

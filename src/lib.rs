@@ -15,9 +15,12 @@
 //! }
 //! ```
 
+// Index loops mirror the matrix notation of the element and solver formulas.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
-pub mod fem;
 pub mod dynamics;
+pub mod fem;
 pub mod model;
 pub mod pantograph;
 pub mod reference;

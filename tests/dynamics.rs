@@ -10,7 +10,13 @@ use std::path::Path;
 
 /// A line whose contact wire behaves as a taut string pinned at both ends: no bending, no
 /// damping, steady arms without stiffness, droppers so soft that they decouple the messenger.
-fn string_line(tension_n: f64, rho: f64, spans: usize, span_m: f64, element_m: f64) -> catenary::model::Line {
+fn string_line(
+    tension_n: f64,
+    rho: f64,
+    spans: usize,
+    span_m: f64,
+    element_m: f64,
+) -> catenary::model::Line {
     let text = format!(
         r#"
 schema_version = 1
@@ -57,14 +63,20 @@ target_element_length_m = {element_m}
 
 #[test]
 fn undamped_linear_system_conserves_energy() {
-    let line = catenary::reference::en50318::line().unwrap().with_span_count(4);
+    let line = catenary::reference::en50318::line()
+        .unwrap()
+        .with_span_count(4);
     let mut line = line;
     line.rayleigh_alpha_per_s = 0.0;
     line.rayleigh_beta_s = 0.0;
     line.messenger_support.damping_n_s_per_m = 0.0;
     let p = prepare(&line).unwrap();
     let n = p.structure.dof_count();
-    let settings = SimulationSettings { speed_mps: 0.0, newmark: Newmark::average_acceleration(1e-3), max_iterations: 50 };
+    let settings = SimulationSettings {
+        speed_mps: 0.0,
+        newmark: Newmark::average_acceleration(1e-3),
+        max_iterations: 50,
+    };
     let mut sim = Simulation::new(&p.structure, &[], settings).unwrap();
     // A smooth 1 mm initial velocity field on the contact wire (small: no dropper goes slack).
     let mut v0 = vec![0.0; n];
@@ -88,7 +100,22 @@ fn undamped_linear_system_conserves_energy() {
 
 /// Analytic response of a pinned string of length L to a force F moving from x = 0 at speed v
 /// (modal superposition, sub-critical speed).
-fn string_moving_force(x: f64, t: f64, f: f64, v: f64, l: f64, t_n: f64, rho: f64, modes: usize) -> f64 {
+struct StringCase {
+    force_n: f64,
+    speed_mps: f64,
+    length_m: f64,
+    tension_n: f64,
+    rho: f64,
+}
+
+fn string_moving_force(case: &StringCase, x: f64, t: f64, modes: usize) -> f64 {
+    let StringCase {
+        force_n: f,
+        speed_mps: v,
+        length_m: l,
+        tension_n: t_n,
+        rho,
+    } = *case;
     let c = (t_n / rho).sqrt();
     let mut w = 0.0;
     for n in 1..=modes {
@@ -109,8 +136,21 @@ fn moving_force_on_a_taut_string_matches_the_analytic_solution() {
     let p = prepare(&line).unwrap();
     let (force, v) = (100.0, 50.0);
     let dt = 1e-4;
-    let settings = SimulationSettings { speed_mps: v, newmark: Newmark::average_acceleration(dt), max_iterations: 50 };
-    let mut sim = Simulation::with_forces(&p.structure, &[], &[MovingForce { force_n: force, start_x_m: 0.0 }], settings).unwrap();
+    let settings = SimulationSettings {
+        speed_mps: v,
+        newmark: Newmark::average_acceleration(dt),
+        max_iterations: 50,
+    };
+    let mut sim = Simulation::with_forces(
+        &p.structure,
+        &[],
+        &[MovingForce {
+            force_n: force,
+            start_x_m: 0.0,
+        }],
+        settings,
+    )
+    .unwrap();
     let probes = [0.25 * l, 0.5 * l, 0.7 * l];
     let mut worst: f64 = 0.0;
     let mut peak: f64 = 0.0;
@@ -121,12 +161,22 @@ fn moving_force_on_a_taut_string_matches_the_analytic_solution() {
             let t = sim.time_s();
             for &x in &probes {
                 let fem = p.structure.cw_displacement_m(sim.displacement(), x);
-                let exact = string_moving_force(x, t, force, v, l, t_n, rho, 400);
+                let case = StringCase {
+                    force_n: force,
+                    speed_mps: v,
+                    length_m: l,
+                    tension_n: t_n,
+                    rho,
+                };
+                let exact = string_moving_force(&case, x, t, 400);
                 worst = worst.max((fem - exact).abs());
                 peak = peak.max(exact.abs());
             }
         }
     }
     assert!(peak > 1e-3, "the test must deflect the string ({peak} m)");
-    assert!(worst < 0.01 * peak, "max error {worst:e} m vs peak {peak:e} m");
+    assert!(
+        worst < 0.01 * peak,
+        "max error {worst:e} m vs peak {peak:e} m"
+    );
 }

@@ -67,7 +67,11 @@ enum ValidateTarget {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Static { line, force_n, json }) => static_cmd::run(&line, force_n, json),
+        Some(Command::Static {
+            line,
+            force_n,
+            json,
+        }) => static_cmd::run(&line, force_n, json),
         Some(Command::Simulate { run, out }) => simulate::run(&run, &out),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },

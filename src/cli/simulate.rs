@@ -47,11 +47,16 @@ pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
     let run = RunSpec::load(path)?;
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let bar = ProgressBar::new(1000);
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     bar.set_message(run.name.clone());
     let t0 = Instant::now();
-    let out = simulate(&run, RecordOptions::default(), &mut |f| bar.set_position((f * 1000.0) as u64))
-        .with_context(|| format!("simulating {}", path.display()))?;
+    let out = simulate(&run, RecordOptions::default(), &mut |f| {
+        bar.set_position((f * 1000.0) as u64)
+    })
+    .with_context(|| format!("simulating {}", path.display()))?;
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
     let report = SimulateReport {
@@ -78,9 +83,30 @@ pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
 fn print_summary(r: &SimulateReport<'_>) {
     println!(
         "{}: {:.0} km/h, {} DOFs, dt {} s, {:.2} s simulated in {:.2} s (real-time factor {:.2}), {} steps, {} active-set iterations (max {} in a step)",
-        r.run, r.speed_kmh, r.dofs, r.time_step_s, r.simulated_s, r.wall_s, r.real_time_factor, r.counters.steps, r.counters.iterations, r.counters.max_iterations_in_step
+        r.run,
+        r.speed_kmh,
+        r.dofs,
+        r.time_step_s,
+        r.simulated_s,
+        r.wall_s,
+        r.real_time_factor,
+        r.counters.steps,
+        r.counters.iterations,
+        r.counters.max_iterations_in_step
     );
-    let mut t = super::table::Table::new(&["pantograph", "F_m", "sigma", "s(0-5)", "s(5-20)", "F_m+3s", "F_m-3s", "F_max", "F_min", "loss [%]", "uplift [mm]"]);
+    let mut t = super::table::Table::new(&[
+        "pantograph",
+        "F_m",
+        "sigma",
+        "s(0-5)",
+        "s(5-20)",
+        "F_m+3s",
+        "F_m-3s",
+        "F_max",
+        "F_min",
+        "loss [%]",
+        "uplift [mm]",
+    ]);
     for p in r.pantographs {
         let f = &p.force;
         t.row(vec![
@@ -98,7 +124,10 @@ fn print_summary(r: &SimulateReport<'_>) {
         ]);
     }
     print!("{}", t.render());
-    println!("forces in N; section {:.0}-{:.0} m; {}", r.section_m.0, r.section_m.1, FILTER_NOTE);
+    println!(
+        "forces in N; section {:.0}-{:.0} m; {}",
+        r.section_m.0, r.section_m.1, FILTER_NOTE
+    );
 }
 
 fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
@@ -108,9 +137,20 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
     let mut headers: Vec<String> = vec!["time_s".into()];
     let mut cols: Vec<Vec<f64>> = vec![h.time_s.clone()];
     for (p, ph) in h.pantographs.iter().enumerate() {
-        let filtered = catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
-        headers.extend([format!("p{}_x_m", p + 1), format!("p{}_contact_force_n", p + 1), format!("p{}_contact_force_20hz_n", p + 1), format!("p{}_head_displacement_m", p + 1)]);
-        cols.extend([ph.x_m.clone(), ph.contact_force_n.clone(), filtered, ph.head_displacement_m.clone()]);
+        let filtered =
+            catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
+        headers.extend([
+            format!("p{}_x_m", p + 1),
+            format!("p{}_contact_force_n", p + 1),
+            format!("p{}_contact_force_20hz_n", p + 1),
+            format!("p{}_head_displacement_m", p + 1),
+        ]);
+        cols.extend([
+            ph.x_m.clone(),
+            ph.contact_force_n.clone(),
+            filtered,
+            ph.head_displacement_m.clone(),
+        ]);
     }
     let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
     let cr: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
@@ -138,22 +178,51 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
     }
     // Plots: contact force over position, per pantograph.
     for (p, ph) in h.pantographs.iter().enumerate() {
-        let filtered = catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
+        let filtered =
+            catenary::analysis::stats::lowpass_zero_phase(&ph.contact_force_n, fs, 20.0, 4)?;
         let plot = LinePlot {
             title: format!("{}: pantograph {} contact force", run.name, p + 1),
             x_label: "position of the contact point [m]".into(),
             y_label: "contact force [N]".into(),
             series: vec![
-                LineSeries { label: "raw".into(), points: ph.x_m.iter().copied().zip(ph.contact_force_n.iter().copied()).collect(), style: SeriesStyle::Line, colour: 7 },
-                LineSeries { label: "0-20 Hz".into(), points: ph.x_m.iter().copied().zip(filtered.iter().copied()).collect(), style: SeriesStyle::Line, colour: 0 },
+                LineSeries {
+                    label: "raw".into(),
+                    points: ph
+                        .x_m
+                        .iter()
+                        .copied()
+                        .zip(ph.contact_force_n.iter().copied())
+                        .collect(),
+                    style: SeriesStyle::Line,
+                    colour: 7,
+                },
+                LineSeries {
+                    label: "0-20 Hz".into(),
+                    points: ph
+                        .x_m
+                        .iter()
+                        .copied()
+                        .zip(filtered.iter().copied())
+                        .collect(),
+                    style: SeriesStyle::Line,
+                    colour: 0,
+                },
             ],
             vertical_markers: vec![],
-            bands: vec![Band { x0: out.section_m.0, x1: out.section_m.1, label: "evaluation section".into() }],
+            bands: vec![Band {
+                x0: out.section_m.0,
+                x1: out.section_m.1,
+                label: "evaluation section".into(),
+            }],
             x_range: None,
             y_range: None,
             legend: LegendPosition::default(),
         };
-        plot.write_png(&dir.join(format!("contact_force_p{}.png", p + 1)), 1400, 600)?;
+        plot.write_png(
+            &dir.join(format!("contact_force_p{}.png", p + 1)),
+            1400,
+            600,
+        )?;
     }
     // Uplift at the supports of the section.
     let mut series = Vec::new();
@@ -163,13 +232,21 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
         }
         series.push(LineSeries {
             label: format!("support at {x:.0} m"),
-            points: h.time_s.iter().copied().zip(h.support_uplift_m[k].iter().map(|u| u * 1e3)).collect(),
+            points: h
+                .time_s
+                .iter()
+                .copied()
+                .zip(h.support_uplift_m[k].iter().map(|u| u * 1e3))
+                .collect(),
             style: SeriesStyle::Line,
             colour: series.len(),
         });
     }
     let plot = LinePlot {
-        title: format!("{}: contact-wire uplift at the supports of the section", run.name),
+        title: format!(
+            "{}: contact-wire uplift at the supports of the section",
+            run.name
+        ),
         x_label: "time [s]".into(),
         y_label: "uplift [mm]".into(),
         series,

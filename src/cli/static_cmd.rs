@@ -10,7 +10,8 @@ use std::process::ExitCode;
 /// Runs the command.
 pub fn run(path: &Path, force_n: f64, json: bool) -> Result<ExitCode> {
     let line = LineSpec::load(path)?;
-    let report = analyse(&line, force_n).with_context(|| format!("static analysis of {}", path.display()))?;
+    let report = analyse(&line, force_n)
+        .with_context(|| format!("static analysis of {}", path.display()))?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -33,7 +34,14 @@ pub fn render(r: &StaticReport) -> String {
         r.spans,
         r.elasticity_force_n
     );
-    let mut t = Table::new(&["dropper", "x in span [m]", "length [m]", "to cut [m]", "tension [N]", "stiffness [kN/m]"]);
+    let mut t = Table::new(&[
+        "dropper",
+        "x in span [m]",
+        "length [m]",
+        "to cut [m]",
+        "tension [N]",
+        "stiffness [kN/m]",
+    ]);
     for d in &r.droppers {
         t.row(vec![
             format!("{}", d.index + 1),
@@ -46,7 +54,15 @@ pub fn render(r: &StaticReport) -> String {
     }
     out.push_str(&t.render());
     out.push('\n');
-    let mut t = Table::new(&["point", "x in span [m]", "pre-sag [mm]", "design [mm]", "elasticity [mm/N]", "linear [mm/N]", "slack droppers"]);
+    let mut t = Table::new(&[
+        "point",
+        "x in span [m]",
+        "pre-sag [mm]",
+        "design [mm]",
+        "elasticity [mm/N]",
+        "linear [mm/N]",
+        "slack droppers",
+    ]);
     for p in &r.points {
         t.row(vec![
             p.label.clone(),

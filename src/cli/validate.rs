@@ -36,7 +36,11 @@ pub fn static_checks() -> Result<(Vec<Check>, catenary::statics::StaticReport)> 
     let line = en::line()?;
     let report = analyse(&line, 200.0)?;
     if report.points.len() != en::STATIC_POINTS.len() {
-        bail!("the reference span has {} evaluation points, expected {}", report.points.len(), en::STATIC_POINTS.len());
+        bail!(
+            "the reference span has {} evaluation points, expected {}",
+            report.points.len(),
+            en::STATIC_POINTS.len()
+        );
     }
     let mut checks = Vec::new();
     for (i, p) in report.points.iter().enumerate() {
@@ -48,7 +52,14 @@ pub fn static_checks() -> Result<(Vec<Check>, catenary::statics::StaticReport)> 
     for (i, p) in report.points.iter().enumerate() {
         let value = p.elasticity_m_per_n * 1e3;
         let target = en::ELASTICITY_MM_PER_N[i];
-        checks.push(check("elasticity", &p.label, value, target, en::ELASTICITY_TOLERANCE_REL * target, "mm/N"));
+        checks.push(check(
+            "elasticity",
+            &p.label,
+            value,
+            target,
+            en::ELASTICITY_TOLERANCE_REL * target,
+            "mm/N",
+        ));
     }
     Ok((checks, report))
 }
@@ -62,7 +73,14 @@ impl Check {
     }
 }
 
-fn check(quantity: &str, point: &str, value: f64, target: f64, tolerance: f64, unit: &str) -> Check {
+fn check(
+    quantity: &str,
+    point: &str,
+    value: f64,
+    target: f64,
+    tolerance: f64,
+    unit: &str,
+) -> Check {
     let error = value - target;
     Check {
         quantity: quantity.into(),
@@ -70,7 +88,11 @@ fn check(quantity: &str, point: &str, value: f64, target: f64, tolerance: f64, u
         value,
         target,
         error,
-        error_rel: if target != 0.0 { error / target } else { f64::NAN },
+        error_rel: if target != 0.0 {
+            error / target
+        } else {
+            f64::NAN
+        },
         tolerance,
         unit: unit.into(),
         pass: error.abs() <= tolerance,
@@ -79,7 +101,16 @@ fn check(quantity: &str, point: &str, value: f64, target: f64, tolerance: f64, u
 
 /// Renders checks as a table.
 pub fn render_checks(title: &str, checks: &[Check]) -> String {
-    let mut t = Table::new(&["quantity", "point", "value", "target", "error", "error [%]", "tolerance", "verdict"]);
+    let mut t = Table::new(&[
+        "quantity",
+        "point",
+        "value",
+        "target",
+        "error",
+        "error [%]",
+        "tolerance",
+        "verdict",
+    ]);
     for c in checks {
         t.row(vec![
             c.quantity.clone(),
@@ -87,7 +118,11 @@ pub fn render_checks(title: &str, checks: &[Check]) -> String {
             format!("{:.4} {}", c.value, c.unit),
             format!("{:.4}", c.target),
             format!("{:+.4}", c.error),
-            if c.error_rel.is_finite() { format!("{:+.2}", 100.0 * c.error_rel) } else { "-".into() },
+            if c.error_rel.is_finite() {
+                format!("{:+.2}", 100.0 * c.error_rel)
+            } else {
+                "-".into()
+            },
             format!("{:.4}", c.tolerance),
             if c.pass { "pass".into() } else { "FAIL".into() },
         ]);
@@ -118,8 +153,16 @@ struct StaticJson<'a> {
 pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
     let (checks, report) = static_checks()?;
     let pass = checks.iter().all(|c| c.pass);
-    let max_presag = checks.iter().filter(|c| c.quantity == "pre-sag").map(|c| c.error.abs()).fold(0.0, f64::max);
-    let max_el = checks.iter().filter(|c| c.quantity == "elasticity").map(|c| c.error_rel.abs() * 100.0).fold(0.0, f64::max);
+    let max_presag = checks
+        .iter()
+        .filter(|c| c.quantity == "pre-sag")
+        .map(|c| c.error.abs())
+        .fold(0.0, f64::max);
+    let max_el = checks
+        .iter()
+        .filter(|c| c.quantity == "elasticity")
+        .map(|c| c.error_rel.abs() * 100.0)
+        .fold(0.0, f64::max);
     let lengths: Vec<f64> = report.droppers.iter().map(|d| d.length_m).collect();
     let statics = StaticJson {
         checks: &checks,
@@ -135,34 +178,79 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
         }
         let cases = super::validate_dynamic::run_cases()?;
         let n: usize = cases.iter().map(|c| c.checks.len()).sum();
-        let failed: usize = cases.iter().map(|c| c.checks.iter().filter(|k| !k.pass).count()).sum();
+        let failed: usize = cases
+            .iter()
+            .map(|c| c.checks.iter().filter(|k| !k.pass).count())
+            .sum();
         let all = pass && failed == 0;
         if json {
-            let j = FullJson { statics, cases, double_pantograph_checks: n, double_pantograph_failures: failed, pass: all };
+            let j = FullJson {
+                statics,
+                cases,
+                double_pantograph_checks: n,
+                double_pantograph_failures: failed,
+                pass: all,
+            };
             println!("{}", serde_json::to_string_pretty(&j)?);
         } else {
-            print!("{}", render_checks("EN 50318:2018 statics (span in the middle of the line, 200 N)", &checks));
+            print!(
+                "{}",
+                render_checks(
+                    "EN 50318:2018 statics (span in the middle of the line, 200 N)",
+                    &checks
+                )
+            );
             println!("statics: {}", if pass { "PASS" } else { "FAIL" });
             for c in &cases {
                 print!("{}", super::validate_dynamic::render(c));
             }
-            println!("
-double-pantograph values inside their ranges: {}/{}", n - failed, n);
-            println!("EN 50318:2018 validation: {}", if all { "PASS" } else { "FAIL" });
+            println!(
+                "
+double-pantograph values inside their ranges: {}/{}",
+                n - failed,
+                n
+            );
+            println!(
+                "EN 50318:2018 validation: {}",
+                if all { "PASS" } else { "FAIL" }
+            );
         }
-        return Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) });
+        return Ok(if all {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        });
     }
     if json {
         println!("{}", serde_json::to_string_pretty(&statics)?);
     } else {
-        print!("{}", render_checks("EN 50318:2018 statics (span in the middle of the line, 200 N)", &checks));
+        print!(
+            "{}",
+            render_checks(
+                "EN 50318:2018 statics (span in the middle of the line, 200 N)",
+                &checks
+            )
+        );
         println!("\nmax pre-sag error {max_presag:.3} mm, max elasticity error {max_el:.2} %");
         let mut t = Table::new(&["dropper", "length [m]", "nominal [m]", "difference [mm]"]);
-        for (i, (l, n)) in lengths.iter().zip(en::NOMINAL_DROPPER_LENGTHS_M).enumerate() {
-            t.row(vec![format!("{}", i + 1), format!("{l:.4}"), format!("{n:.3}"), format!("{:+.1}", (l - n) * 1e3)]);
+        for (i, (l, n)) in lengths
+            .iter()
+            .zip(en::NOMINAL_DROPPER_LENGTHS_M)
+            .enumerate()
+        {
+            t.row(vec![
+                format!("{}", i + 1),
+                format!("{l:.4}"),
+                format!("{n:.3}"),
+                format!("{:+.1}", (l - n) * 1e3),
+            ]);
         }
         print!("\n{}", t.render());
         println!("\nstatics: {}", if pass { "PASS" } else { "FAIL" });
     }
-    Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -37,7 +37,11 @@ pub fn run_cases() -> Result<Vec<CaseResult>> {
             if let Some((_, ranges)) = en::DOUBLE_RANGES.iter().find(|(c, _)| c == name) {
                 for (p, r) in out.stats.iter().zip(ranges) {
                     let f = &p.force;
-                    let who = if p.index == 0 { "pantograph 1 (leading)" } else { "pantograph 2 (trailing)" };
+                    let who = if p.index == 0 {
+                        "pantograph 1 (leading)"
+                    } else {
+                        "pantograph 2 (trailing)"
+                    };
                     for (q, v, range) in [
                         ("F_m", f.mean_n, r.mean_n),
                         ("sigma", f.std_n, r.std_n),
@@ -70,7 +74,19 @@ pub fn render(c: &CaseResult) -> String {
         c.case, c.speed_kmh, c.section_m.0, c.section_m.1, c.dofs, c.simulated_s
     );
     if c.checks.is_empty() {
-        let mut t = super::table::Table::new(&["pantograph", "F_m", "sigma", "s(0-5)", "s(5-20)", "F_m+3s", "F_m-3s", "F_max", "F_min", "loss [%]", "uplift [mm]"]);
+        let mut t = super::table::Table::new(&[
+            "pantograph",
+            "F_m",
+            "sigma",
+            "s(0-5)",
+            "s(5-20)",
+            "F_m+3s",
+            "F_m-3s",
+            "F_max",
+            "F_min",
+            "loss [%]",
+            "uplift [mm]",
+        ]);
         for p in &c.pantographs {
             let f = &p.force;
             t.row(vec![
@@ -90,13 +106,23 @@ pub fn render(c: &CaseResult) -> String {
         s.push_str("(no acceptance ranges known: reported without a verdict)\n");
         s.push_str(&t.render());
     } else {
-        let mut t = super::table::Table::new(&["pantograph", "quantity", "value [N]", "range [N]", "verdict"]);
+        let mut t = super::table::Table::new(&[
+            "pantograph",
+            "quantity",
+            "value [N]",
+            "range [N]",
+            "verdict",
+        ]);
         for k in &c.checks {
             t.row(vec![
                 k.point.clone(),
                 k.quantity.clone(),
                 format!("{:.1}", k.value),
-                format!("{:.1} - {:.1}", k.target - k.tolerance, k.target + k.tolerance),
+                format!(
+                    "{:.1} - {:.1}",
+                    k.target - k.tolerance,
+                    k.target + k.tolerance
+                ),
                 if k.pass { "pass".into() } else { "FAIL".into() },
             ]);
         }

@@ -42,7 +42,12 @@ impl ColumnCache {
 
     /// Drops the columns tagged with a position below `x_m` (kept for reuse).
     pub fn evict_before(&mut self, x_m: f64) {
-        let old: Vec<usize> = self.columns.iter().filter(|(_, (x, _))| *x < x_m).map(|(d, _)| *d).collect();
+        let old: Vec<usize> = self
+            .columns
+            .iter()
+            .filter(|(_, (x, _))| *x < x_m)
+            .map(|(d, _)| *d)
+            .collect();
         for d in old {
             if let Some((_, c)) = self.columns.remove(&d) {
                 self.spare.push(c);

@@ -6,4 +6,7 @@ pub mod run;
 pub mod simulation;
 
 pub use newmark::Newmark;
-pub use simulation::{MovingForce, PantographPlacement, Simulation, SimulationCounters, SimulationError, SimulationSettings};
+pub use simulation::{
+    MovingForce, PantographPlacement, Simulation, SimulationCounters, SimulationError,
+    SimulationSettings,
+};

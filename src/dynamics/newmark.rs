@@ -106,7 +106,10 @@ mod tests {
         let (period, amp) = oscillate(Newmark::average_acceleration(dt), omega, 50.0);
         let exact = 2.0 * std::f64::consts::PI / omega;
         let predicted = exact * (1.0 + (omega * dt).powi(2) / 12.0);
-        assert!((period - predicted).abs() / exact < 1e-5, "{period} vs {predicted}");
+        assert!(
+            (period - predicted).abs() / exact < 1e-5,
+            "{period} vs {predicted}"
+        );
         assert!((period - exact).abs() / exact < 1e-3);
         assert!((amp - 1.0).abs() < 1e-9, "{amp}");
     }

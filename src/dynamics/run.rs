@@ -2,7 +2,9 @@
 //! the EN 50318 statistics over the evaluation section.
 
 use super::newmark::Newmark;
-use super::simulation::{PantographPlacement, Simulation, SimulationCounters, SimulationError, SimulationSettings};
+use super::simulation::{
+    PantographPlacement, Simulation, SimulationCounters, SimulationError, SimulationSettings,
+};
 use crate::analysis::stats::{ForceStats, StatsConfig, StatsError, contact_force_stats};
 use crate::fem::{Dof, Structure};
 use crate::spec::Run;
@@ -102,13 +104,22 @@ impl Default for RecordOptions {
 }
 
 /// Runs `run`, calling `progress(fraction)` now and then.
-pub fn simulate(run: &Run, options: RecordOptions, progress: &mut dyn FnMut(f64)) -> Result<RunOutcome, RunError> {
+pub fn simulate(
+    run: &Run,
+    options: RecordOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunOutcome, RunError> {
     let prepared = prepare(&run.line)?;
     simulate_on(run, &prepared.structure, options, progress)
 }
 
 /// Runs `run` on an already assembled structure (sweeps reuse it).
-pub fn simulate_on(run: &Run, structure: &Structure, options: RecordOptions, progress: &mut dyn FnMut(f64)) -> Result<RunOutcome, RunError> {
+pub fn simulate_on(
+    run: &Run,
+    structure: &Structure,
+    options: RecordOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunOutcome, RunError> {
     let newmark = if run.newmark_gamma > 0.5 {
         Newmark::damped(run.newmark_gamma, run.time_step_s)
     } else {
@@ -123,19 +134,30 @@ pub fn simulate_on(run: &Run, structure: &Structure, options: RecordOptions, pro
         .pantographs
         .iter()
         .zip(run.start_positions_m())
-        .map(|((model, _), x)| PantographPlacement { model: model.clone(), start_x_m: x })
+        .map(|((model, _), x)| PantographPlacement {
+            model: model.clone(),
+            start_x_m: x,
+        })
         .collect();
     let mut sim = Simulation::new(structure, &placements, settings)?;
     let steps = (run.duration_s() / run.time_step_s).ceil() as usize;
     let np = placements.len();
     let mesh = &structure.mesh;
-    let support_dofs: Vec<Option<usize>> = mesh.support_stations.iter().map(|&s| mesh.dof(s, Dof::ContactW)).collect();
+    let support_dofs: Vec<Option<usize>> = mesh
+        .support_stations
+        .iter()
+        .map(|&s| mesh.dof(s, Dof::ContactW))
+        .collect();
     let mut history = RunHistory {
         time_s: Vec::with_capacity(steps + 1),
         pantographs: vec![PantographHistory::default(); np],
         support_x_m: mesh.support_stations.iter().map(|&s| mesh.x_m[s]).collect(),
         support_uplift_m: vec![Vec::with_capacity(steps + 1); support_dofs.len()],
-        dropper_x_m: structure.droppers.iter().map(|d| mesh.x_m[d.station]).collect(),
+        dropper_x_m: structure
+            .droppers
+            .iter()
+            .map(|d| mesh.x_m[d.station])
+            .collect(),
         dropper_sample_time_s: Vec::new(),
         dropper_force_n: Vec::new(),
     };
@@ -185,9 +207,21 @@ pub fn statistics(run: &Run, h: &RunHistory) -> Result<Vec<PantographStats>, Run
     let mut out = Vec::new();
     for (p, ph) in h.pantographs.iter().enumerate() {
         let first = ph.x_m.iter().position(|&x| x >= a).unwrap_or(ph.x_m.len());
-        let last = ph.x_m.iter().rposition(|&x| x <= b).map_or(first, |i| i + 1);
-        let force = contact_force_stats(&ph.contact_force_n, fs, first..last, &StatsConfig::default())
-            .map_err(|source| RunError::Stats { pantograph: p, source })?;
+        let last = ph
+            .x_m
+            .iter()
+            .rposition(|&x| x <= b)
+            .map_or(first, |i| i + 1);
+        let force = contact_force_stats(
+            &ph.contact_force_n,
+            fs,
+            first..last,
+            &StatsConfig::default(),
+        )
+        .map_err(|source| RunError::Stats {
+            pantograph: p,
+            source,
+        })?;
         let mut max_uplift: f64 = 0.0;
         for (k, &xs) in h.support_x_m.iter().enumerate() {
             if xs < a - 1e-9 || xs > b + 1e-9 {

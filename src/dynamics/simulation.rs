@@ -34,7 +34,9 @@ pub enum SimulationError {
     #[error(transparent)]
     Pantograph(#[from] PantographError),
     /// The active set did not settle within the step.
-    #[error("step {step} (t = {time_s:.4} s): contact/dropper active set did not settle in {iterations} iterations")]
+    #[error(
+        "step {step} (t = {time_s:.4} s): contact/dropper active set did not settle in {iterations} iterations"
+    )]
     ActiveSet {
         /// Step index.
         step: usize,
@@ -182,7 +184,11 @@ impl<'a> Simulation<'a> {
         let mut f = vec![0.0; n];
         for (i, p) in pantographs.iter().enumerate() {
             if !(0.0..=line_length_m).contains(&p.start_x_m) {
-                return Err(SimulationError::OffLine { index: i, x_m: p.start_x_m, length_m: line_length_m });
+                return Err(SimulationError::OffLine {
+                    index: i,
+                    x_m: p.start_x_m,
+                    length_m: line_length_m,
+                });
             }
             let dynamics = ChainDynamics::new(&p.model, settings.speed_mps, &nm)?;
             let (dofs, w) = structure.contact_weights(p.start_x_m);
@@ -208,7 +214,11 @@ impl<'a> Simulation<'a> {
         }
         for (i, mf) in forces.iter().enumerate() {
             if !(0.0..=line_length_m).contains(&mf.start_x_m) {
-                return Err(SimulationError::OffLine { index: pantographs.len() + i, x_m: mf.start_x_m, length_m: line_length_m });
+                return Err(SimulationError::OffLine {
+                    index: pantographs.len() + i,
+                    x_m: mf.start_x_m,
+                    length_m: line_length_m,
+                });
             }
             let (dofs, w) = structure.contact_weights(mf.start_x_m);
             for (d, wk) in dofs.iter().zip(&w) {
@@ -223,8 +233,10 @@ impl<'a> Simulation<'a> {
             slack[d] = true;
         }
         for s in &mut slots {
-            let cw = structure.static_cw_height_m(s.start_x_m) + structure.cw_displacement_m(&st.u, s.start_x_m);
-            s.head_static_height_m = cw + s.dynamics.static_force_n / s.dynamics.contact_stiffness_n_per_m;
+            let cw = structure.static_cw_height_m(s.start_x_m)
+                + structure.cw_displacement_m(&st.u, s.start_x_m);
+            s.head_static_height_m =
+                cw + s.dynamics.static_force_n / s.dynamics.contact_stiffness_n_per_m;
             s.force_n = s.dynamics.static_force_n;
         }
         Ok(Self {
@@ -294,7 +306,8 @@ impl<'a> Simulation<'a> {
         let mut ku = vec![0.0; n];
         crate::fem::sparse::matvec_into(&self.structure.mass, &self.v, &mut mv, 0.0, 1.0);
         crate::fem::sparse::matvec_into(&self.structure.stiffness, &self.u, &mut ku, 0.0, 1.0);
-        0.5 * (mv.iter().zip(&self.v).map(|(a, b)| a * b).sum::<f64>() + ku.iter().zip(&self.u).map(|(a, b)| a * b).sum::<f64>())
+        0.5 * (mv.iter().zip(&self.v).map(|(a, b)| a * b).sum::<f64>()
+            + ku.iter().zip(&self.u).map(|(a, b)| a * b).sum::<f64>())
     }
 
     /// Sets the catenary state (tests and restarts).
@@ -327,7 +340,11 @@ impl<'a> Simulation<'a> {
 
     /// Dropper forces now (0 when slack) [N].
     pub fn dropper_forces_into(&self, out: &mut [f64]) {
-        for ((o, d), s) in out.iter_mut().zip(&self.structure.droppers).zip(&self.slack) {
+        for ((o, d), s) in out
+            .iter_mut()
+            .zip(&self.structure.droppers)
+            .zip(&self.slack)
+        {
             *o = if *s {
                 0.0
             } else {
@@ -360,7 +377,11 @@ impl<'a> Simulation<'a> {
         for (i, mf) in self.forces.iter().enumerate() {
             let x = mf.start_x_m + self.settings.speed_mps * t_new;
             if !(0.0..=self.line_length_m).contains(&x) {
-                return Err(SimulationError::OffLine { index: self.slots.len() + i, x_m: x, length_m: self.line_length_m });
+                return Err(SimulationError::OffLine {
+                    index: self.slots.len() + i,
+                    x_m: x,
+                    length_m: self.line_length_m,
+                });
             }
             let (dofs, w) = self.structure.contact_weights(x);
             for (d, wk) in dofs.iter().zip(&w) {
@@ -376,11 +397,16 @@ impl<'a> Simulation<'a> {
         for (i, s) in self.slots.iter_mut().enumerate() {
             let x = s.start_x_m + self.settings.speed_mps * t_new;
             if !(0.0..=self.line_length_m).contains(&x) {
-                return Err(SimulationError::OffLine { index: i, x_m: x, length_m: self.line_length_m });
+                return Err(SimulationError::OffLine {
+                    index: i,
+                    x_m: x,
+                    length_m: self.line_length_m,
+                });
             }
             min_x = min_x.min(x);
             s.state.predict(&s.dynamics, &nm);
-            s.head_free_m = s.state.head_prediction_m() + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
+            s.head_free_m = s.state.head_prediction_m()
+                + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
             let (dofs, w) = self.structure.contact_weights(x);
             s.dofs = dofs;
             s.weights = w;
@@ -404,9 +430,15 @@ impl<'a> Simulation<'a> {
         loop {
             iterations += 1;
             if iterations > self.settings.max_iterations {
-                return Err(SimulationError::ActiveSet { step: step_index, time_s: t_new, iterations: iterations - 1 });
+                return Err(SimulationError::ActiveSet {
+                    step: step_index,
+                    time_s: t_new,
+                    iterations: iterations - 1,
+                });
             }
-            let contacts: Vec<usize> = (0..self.slots.len()).filter(|&p| self.slots[p].in_contact).collect();
+            let contacts: Vec<usize> = (0..self.slots.len())
+                .filter(|&p| self.slots[p].in_contact)
+                .collect();
             let slack: Vec<usize> = (0..self.slack.len()).filter(|&d| self.slack[d]).collect();
             for &d in &slack {
                 self.ensure_dropper_column(d);
@@ -429,7 +461,10 @@ impl<'a> Simulation<'a> {
                     for (j, z) in zs.iter().enumerate() {
                         amat[(row, j)] += kc * contact_dot(&s.dofs, &s.weights, z);
                     }
-                    rhs[row] = kc * (s.head_static_height_m + s.head_free_m - s.static_cw_m - contact_dot(&s.dofs, &s.weights, &self.u_bar));
+                    rhs[row] = kc
+                        * (s.head_static_height_m + s.head_free_m
+                            - s.static_cw_m
+                            - contact_dot(&s.dofs, &s.weights, &self.u_bar));
                 }
                 for (k, &d) in slack.iter().enumerate() {
                     let row = contacts.len() + k;
@@ -439,9 +474,14 @@ impl<'a> Simulation<'a> {
                     for (j, z) in zs.iter().enumerate() {
                         amat[(row, j)] -= khat_d * dropper_dot(e.cw_dof, e.mw_dof, z);
                     }
-                    rhs[row] = -e.tension_n - e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h) + khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.u_bar);
+                    rhs[row] = -e.tension_n
+                        - e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h)
+                        + khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.u_bar);
                 }
-                s_vals = amat.lu().solve(&rhs).ok_or(SimulationError::Singular { step: step_index })?;
+                s_vals = amat
+                    .lu()
+                    .solve(&rhs)
+                    .ok_or(SimulationError::Singular { step: step_index })?;
             }
             // u = ū + Σ z_j s_j
             self.work.copy_from_slice(&self.u_bar);
@@ -476,7 +516,9 @@ impl<'a> Simulation<'a> {
                     }
                 } else {
                     s.force_n = 0.0;
-                    let gap = s.head_static_height_m + s.head_free_m - s.static_cw_m - contact_dot(&s.dofs, &s.weights, &self.work);
+                    let gap = s.head_static_height_m + s.head_free_m
+                        - s.static_cw_m
+                        - contact_dot(&s.dofs, &s.weights, &self.work);
                     if gap > 0.0 {
                         s.in_contact = true;
                         changed = true;
@@ -490,7 +532,8 @@ impl<'a> Simulation<'a> {
                 // The force a taut dropper would carry, elastic plus damping, with the velocity
                 // that the candidate displacement implies: slack where it would push.
                 let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
-                let t = e.tension_n - khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.work) + e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h);
+                let t = e.tension_n - khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.work)
+                    + e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h);
                 let want_slack = t < 0.0;
                 if want_slack != self.slack[d] {
                     self.slack[d] = want_slack;
@@ -555,7 +598,10 @@ impl<'a> Simulation<'a> {
 /// Nᵀ z at the contact point.
 #[inline]
 fn contact_dot(dofs: &[Option<usize>; 4], w: &[f64; 4], z: &[f64]) -> f64 {
-    dofs.iter().zip(w).map(|(d, w)| d.map_or(0.0, |i| w * z[i])).sum()
+    dofs.iter()
+        .zip(w)
+        .map(|(d, w)| d.map_or(0.0, |i| w * z[i]))
+        .sum()
 }
 
 /// b_dᵀ z with b_d = e_cw − e_mw.

@@ -113,7 +113,9 @@ impl BandedCholesky {
                 }
                 if i == j {
                     if s <= 0.0 || !s.is_finite() {
-                        return Err(FemError::Factorization(format!("non-positive pivot {s:e} at row {i}")));
+                        return Err(FemError::Factorization(format!(
+                            "non-positive pivot {s:e} at row {i}"
+                        )));
                     }
                     l[i * w + bw] = s.sqrt();
                 } else {

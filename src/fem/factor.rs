@@ -1,8 +1,8 @@
 //! Sparse Cholesky factorisation (faer) of a symmetric positive definite matrix, with the
 //! symbolic analysis kept for refactorisations of the same pattern.
 
-use super::sparse::SymMatrix;
 use super::FemError;
+use super::sparse::SymMatrix;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::{MatMut, Side};

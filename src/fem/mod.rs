@@ -18,7 +18,9 @@ pub enum FemError {
     #[error("sparse assembly failed: {0}")]
     Assembly(String),
     /// The matrix is not positive definite (a mechanism, or a wrong constraint).
-    #[error("factorisation failed (matrix not positive definite: is the structure a mechanism?): {0}")]
+    #[error(
+        "factorisation failed (matrix not positive definite: is the structure a mechanism?): {0}"
+    )]
     Factorization(String),
     /// Shape finding has no physical solution.
     #[error("shape finding failed: {0}")]

@@ -1,8 +1,8 @@
 //! Sparse symmetric matrices: triplet assembly into faer's compressed-column format and an
 //! allocation-free matrix–vector product.
 
-use super::element::Mat4;
 use super::FemError;
+use super::element::Mat4;
 use faer::sparse::{SparseColMat, Triplet};
 
 /// A symmetric sparse matrix stored with both triangles (faer CSC).
@@ -65,7 +65,7 @@ impl Triplets {
     /// Builds the compressed-column matrix.
     pub fn to_matrix(&self) -> Result<SymMatrix, FemError> {
         let mut e = self.entries.clone();
-        e.sort_by(|a, b| (a.1, a.0).cmp(&(b.1, b.0)));
+        e.sort_by_key(|a| (a.1, a.0));
         let mut merged: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(e.len());
         for (i, j, v) in e {
             match merged.last_mut() {

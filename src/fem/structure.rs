@@ -4,10 +4,10 @@
 //! Unknowns are displacements from the static state. Droppers enter the matrices taut; their
 //! slackening is handled by the solvers as a correction (a dropper's force may not go below 0).
 
+use super::FemError;
 use super::element::{beam_mass, beam_stiffness};
 use super::mesh::{Dof, Mesh};
 use super::sparse::{SymMatrix, Triplets, combine};
-use super::FemError;
 use crate::model::Line;
 use crate::statics::StaticState;
 
@@ -73,7 +73,10 @@ impl Structure {
             let h = mesh.element_length_m(e);
             for (wire, contact) in [(&line.contact, true), (&line.messenger, false)] {
                 let dofs = mesh.element_dofs(e, contact);
-                k.add_element(&dofs, &beam_stiffness(h, wire.tension_n, wire.bending_stiffness_n_m2));
+                k.add_element(
+                    &dofs,
+                    &beam_stiffness(h, wire.tension_n, wire.bending_stiffness_n_m2),
+                );
                 m.add_element(&dofs, &beam_mass(h, wire.line_density_kg_per_m));
             }
         }
@@ -111,7 +114,12 @@ impl Structure {
         }
         let stiffness = k.to_matrix()?;
         let mass = m.to_matrix()?;
-        let rayleigh = combine(line.rayleigh_alpha_per_s, &mass, line.rayleigh_beta_s, &stiffness)?;
+        let rayleigh = combine(
+            line.rayleigh_alpha_per_s,
+            &mass,
+            line.rayleigh_beta_s,
+            &stiffness,
+        )?;
         let damping = combine(1.0, &rayleigh, 1.0, &c_discrete.to_matrix()?)?;
         // Static slopes of the contact wire: the shape is smooth, use central differences.
         let x = &mesh.x_m;
@@ -119,7 +127,13 @@ impl Structure {
         let ns = x.len();
         let cw_slope = (0..ns)
             .map(|i| {
-                let (a, b) = if i == 0 { (0, 1) } else if i == ns - 1 { (ns - 2, ns - 1) } else { (i - 1, i + 1) };
+                let (a, b) = if i == 0 {
+                    (0, 1)
+                } else if i == ns - 1 {
+                    (ns - 2, ns - 1)
+                } else {
+                    (i - 1, i + 1)
+                };
                 (y[b] - y[a]) / (x[b] - x[a])
             })
             .collect();
@@ -144,7 +158,10 @@ impl Structure {
     pub fn contact_weights(&self, x_m: f64) -> ([Option<usize>; 4], [f64; 4]) {
         let (e, xi) = self.mesh.locate(x_m);
         let h = self.mesh.element_length_m(e);
-        (self.mesh.element_dofs(e, true), super::element::hermite(h, xi))
+        (
+            self.mesh.element_dofs(e, true),
+            super::element::hermite(h, xi),
+        )
     }
 
     /// Static contact-wire height at `x_m` (Hermite interpolation of the static shape) [m].
@@ -152,12 +169,18 @@ impl Structure {
         let (e, xi) = self.mesh.locate(x_m);
         let h = self.mesh.element_length_m(e);
         let n = super::element::hermite(h, xi);
-        n[0] * self.cw_height_m[e] + n[1] * self.cw_slope[e] + n[2] * self.cw_height_m[e + 1] + n[3] * self.cw_slope[e + 1]
+        n[0] * self.cw_height_m[e]
+            + n[1] * self.cw_slope[e]
+            + n[2] * self.cw_height_m[e + 1]
+            + n[3] * self.cw_slope[e + 1]
     }
 
     /// Contact-wire displacement at `x_m` for displacements `u` [m].
     pub fn cw_displacement_m(&self, u: &[f64], x_m: f64) -> f64 {
         let (dofs, w) = self.contact_weights(x_m);
-        dofs.iter().zip(&w).map(|(d, w)| d.map_or(0.0, |i| w * u[i])).sum()
+        dofs.iter()
+            .zip(&w)
+            .map(|(d, w)| d.map_or(0.0, |i| w * u[i]))
+            .sum()
     }
 }

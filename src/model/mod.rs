@@ -4,7 +4,9 @@
 pub mod line;
 pub mod pantograph;
 
-pub use line::{Anchoring, DropperStiffness, Line, MessengerSupport, SteadyArm, SteadyArmStatic, Wire};
+pub use line::{
+    Anchoring, DropperStiffness, Line, MessengerSupport, SteadyArm, SteadyArmStatic, Wire,
+};
 pub use pantograph::{LumpedMass, Pantograph, StaticUplift};
 
 /// Standard gravity [m/s²].

@@ -29,7 +29,9 @@ pub struct ChainDynamics {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PantographError {
     /// The chain has no stiffness to the roof: its static pose is undefined.
-    #[error("pantograph `{0}`: the chain is not held (the lowest mass needs a spring to the roof > 0)")]
+    #[error(
+        "pantograph `{0}`: the chain is not held (the lowest mass needs a spring to the roof > 0)"
+    )]
     Unsupported(String),
 }
 
@@ -37,14 +39,19 @@ impl ChainDynamics {
     /// Prepares `p` for speed `speed_mps` and integrator `nm`.
     pub fn new(p: &Pantograph, speed_mps: f64, nm: &Newmark) -> Result<Self, PantographError> {
         let n = p.dof_count();
-        let mass = DMatrix::from_diagonal(&DVector::from_iterator(n, p.masses.iter().map(|m| m.mass_kg)));
+        let mass = DMatrix::from_diagonal(&DVector::from_iterator(
+            n,
+            p.masses.iter().map(|m| m.mass_kg),
+        ));
         let stiffness = DMatrix::from_row_slice(n, n, &p.stiffness_matrix());
         let damping = DMatrix::from_row_slice(n, n, &p.damping_matrix());
         if stiffness.clone().cholesky().is_none() {
             return Err(PantographError::Unsupported(p.name.clone()));
         }
         let khat = &stiffness + &mass * nm.a0 + &damping * nm.a1;
-        let khat_inv = khat.try_inverse().ok_or_else(|| PantographError::Unsupported(p.name.clone()))?;
+        let khat_inv = khat
+            .try_inverse()
+            .ok_or_else(|| PantographError::Unsupported(p.name.clone()))?;
         Ok(Self {
             mass,
             stiffness,

@@ -249,7 +249,10 @@ impl LineSpec {
 
         let d = &self.droppers;
         if d.positions_m.is_empty() {
-            return Err(c.fail("droppers.positions_m", "expected at least one dropper per span"));
+            return Err(c.fail(
+                "droppers.positions_m",
+                "expected at least one dropper per span",
+            ));
         }
         if d.presag_m.len() != d.positions_m.len() {
             return Err(c.fail(
@@ -266,7 +269,10 @@ impl LineSpec {
             let key = format!("droppers.positions_m[{i}]");
             c.positive(&key, *x)?;
             if *x <= prev && i > 0 {
-                return Err(c.fail(&key, format!("expected positions in increasing order, found {x} after {prev}")));
+                return Err(c.fail(
+                    &key,
+                    format!("expected positions in increasing order, found {x} after {prev}"),
+                ));
             }
             if *x >= shortest_span {
                 return Err(c.fail(&key, format!("expected a position inside the shortest span (< {shortest_span} m), found {x}")));
@@ -277,12 +283,22 @@ impl LineSpec {
             let key = format!("droppers.presag_m[{i}]");
             let s = c.finite(&key, *s)?;
             if s.abs() >= self.geometry.encumbrance_m {
-                return Err(c.fail(&key, format!("expected a pre-sag smaller than the encumbrance ({} m), found {s}", self.geometry.encumbrance_m)));
+                return Err(c.fail(
+                    &key,
+                    format!(
+                        "expected a pre-sag smaller than the encumbrance ({} m), found {s}",
+                        self.geometry.encumbrance_m
+                    ),
+                ));
             }
         }
         let dropper_stiffness = match (d.axial_stiffness_n, d.stiffness_n_per_m) {
-            (Some(ea), None) => DropperStiffness::AxialRigidity(c.positive("droppers.axial_stiffness_n", ea)?),
-            (None, Some(k)) => DropperStiffness::Fixed(c.positive("droppers.stiffness_n_per_m", k)?),
+            (Some(ea), None) => {
+                DropperStiffness::AxialRigidity(c.positive("droppers.axial_stiffness_n", ea)?)
+            }
+            (None, Some(k)) => {
+                DropperStiffness::Fixed(c.positive("droppers.stiffness_n_per_m", k)?)
+            }
             _ => {
                 return Err(c.fail(
                     "droppers",
@@ -296,7 +312,9 @@ impl LineSpec {
         let length_m = c.positive("steady_arm.length_m", s.length_m)?;
         let mass_kg = match (s.mass_kg, s.line_density_kg_per_m) {
             (Some(m), None) => c.non_negative("steady_arm.mass_kg", m)?,
-            (None, Some(rho)) => c.non_negative("steady_arm.line_density_kg_per_m", rho)? * length_m,
+            (None, Some(rho)) => {
+                c.non_negative("steady_arm.line_density_kg_per_m", rho)? * length_m
+            }
             _ => {
                 return Err(c.fail(
                     "steady_arm",
@@ -322,36 +340,66 @@ impl LineSpec {
             dropper_positions_m: d.positions_m.clone(),
             dropper_presag_m: d.presag_m.clone(),
             dropper_stiffness,
-            dropper_line_density_kg_per_m: c.non_negative("droppers.line_density_kg_per_m", d.line_density_kg_per_m)?,
-            clamp_mass_contact_kg: c.non_negative("droppers.clamp_mass_contact_kg", d.clamp_mass_contact_kg)?,
-            clamp_mass_messenger_kg: c.non_negative("droppers.clamp_mass_messenger_kg", d.clamp_mass_messenger_kg)?,
+            dropper_line_density_kg_per_m: c
+                .non_negative("droppers.line_density_kg_per_m", d.line_density_kg_per_m)?,
+            clamp_mass_contact_kg: c
+                .non_negative("droppers.clamp_mass_contact_kg", d.clamp_mass_contact_kg)?,
+            clamp_mass_messenger_kg: c.non_negative(
+                "droppers.clamp_mass_messenger_kg",
+                d.clamp_mass_messenger_kg,
+            )?,
             steady_arm: SteadyArm {
                 length_m,
                 mass_kg,
                 vertical_stiffness_n_per_m,
-                vertical_damping_n_s_per_m: c.non_negative("steady_arm.vertical_damping_n_s_per_m", s.vertical_damping_n_s_per_m)?,
+                vertical_damping_n_s_per_m: c.non_negative(
+                    "steady_arm.vertical_damping_n_s_per_m",
+                    s.vertical_damping_n_s_per_m,
+                )?,
                 static_load: match s.static_load {
                     SteadyArmStaticSpec::NoLoad => SteadyArmStatic::NoLoad,
                     SteadyArmStaticSpec::HoldsDesignHeight => SteadyArmStatic::HoldsDesignHeight,
                 },
             },
             messenger_support: MessengerSupport {
-                stiffness_n_per_m: c.positive("messenger_support.stiffness_n_per_m", self.messenger_support.stiffness_n_per_m)?,
-                damping_n_s_per_m: c.non_negative("messenger_support.damping_n_s_per_m", self.messenger_support.damping_n_s_per_m)?,
+                stiffness_n_per_m: c.positive(
+                    "messenger_support.stiffness_n_per_m",
+                    self.messenger_support.stiffness_n_per_m,
+                )?,
+                damping_n_s_per_m: c.non_negative(
+                    "messenger_support.damping_n_s_per_m",
+                    self.messenger_support.damping_n_s_per_m,
+                )?,
             },
             encumbrance_m: c.positive("geometry.encumbrance_m", self.geometry.encumbrance_m)?,
             stagger_m,
-            contact_wire_height_m: c.finite("geometry.contact_wire_height_m", self.geometry.contact_wire_height_m)?,
-            rayleigh_alpha_per_s: c.non_negative("damping.rayleigh_alpha_per_s", self.damping.rayleigh_alpha_per_s)?,
-            rayleigh_beta_s: c.non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?,
+            contact_wire_height_m: c.finite(
+                "geometry.contact_wire_height_m",
+                self.geometry.contact_wire_height_m,
+            )?,
+            rayleigh_alpha_per_s: c.non_negative(
+                "damping.rayleigh_alpha_per_s",
+                self.damping.rayleigh_alpha_per_s,
+            )?,
+            rayleigh_beta_s: c
+                .non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?,
             anchoring: match self.ends.anchoring {
                 AnchoringSpec::Pinned => Anchoring::Pinned,
                 AnchoringSpec::Clamped => Anchoring::Clamped,
             },
-            element_length_m: c.positive("mesh.target_element_length_m", self.mesh.target_element_length_m)?,
+            element_length_m: c.positive(
+                "mesh.target_element_length_m",
+                self.mesh.target_element_length_m,
+            )?,
         };
         if line.element_length_m > shortest_span {
-            return Err(c.fail("mesh.target_element_length_m", format!("expected at most the shortest span ({shortest_span} m), found {}", line.element_length_m)));
+            return Err(c.fail(
+                "mesh.target_element_length_m",
+                format!(
+                    "expected at most the shortest span ({shortest_span} m), found {}",
+                    line.element_length_m
+                ),
+            ));
         }
         Ok(line)
     }
@@ -360,8 +408,14 @@ impl LineSpec {
 fn wire(c: &Checker<'_>, key: &str, w: &WireSpec) -> Result<Wire, ConfigError> {
     Ok(Wire {
         tension_n: c.positive(&format!("{key}.tension_n"), w.tension_n)?,
-        line_density_kg_per_m: c.positive(&format!("{key}.line_density_kg_per_m"), w.line_density_kg_per_m)?,
+        line_density_kg_per_m: c.positive(
+            &format!("{key}.line_density_kg_per_m"),
+            w.line_density_kg_per_m,
+        )?,
         axial_stiffness_n: c.positive(&format!("{key}.axial_stiffness_n"), w.axial_stiffness_n)?,
-        bending_stiffness_n_m2: c.non_negative(&format!("{key}.bending_stiffness_n_m2"), w.bending_stiffness_n_m2)?,
+        bending_stiffness_n_m2: c.non_negative(
+            &format!("{key}.bending_stiffness_n_m2"),
+            w.bending_stiffness_n_m2,
+        )?,
     })
 }

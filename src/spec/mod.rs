@@ -9,9 +9,7 @@ pub mod line;
 pub mod pantograph;
 pub mod run;
 
-
 pub use error::ConfigError;
 pub use line::LineSpec;
 pub use pantograph::PantographSpec;
 pub use run::{Run, RunSpec};
-

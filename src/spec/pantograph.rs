@@ -81,14 +81,22 @@ impl PantographSpec {
         for (i, m) in self.masses.iter().enumerate() {
             let key = |k: &str| format!("masses[{i}].{k}");
             if masses.iter().any(|x: &LumpedMass| x.name == m.name) {
-                return Err(c.fail(&key("name"), format!("expected a unique name, `{}` appears twice", m.name)));
+                return Err(c.fail(
+                    &key("name"),
+                    format!("expected a unique name, `{}` appears twice", m.name),
+                ));
             }
             masses.push(LumpedMass {
                 name: m.name.clone(),
                 mass_kg: c.positive(&key("mass_kg"), m.mass_kg)?,
-                stiffness_below_n_per_m: c.non_negative(&key("stiffness_below_n_per_m"), m.stiffness_below_n_per_m)?,
-                damping_below_n_s_per_m: c.non_negative(&key("damping_below_n_s_per_m"), m.damping_below_n_s_per_m)?,
-                aero_coefficient_n_s2_per_m2: c.finite(&key("aero_coefficient_n_s2_per_m2"), m.aero_coefficient_n_s2_per_m2)?,
+                stiffness_below_n_per_m: c
+                    .non_negative(&key("stiffness_below_n_per_m"), m.stiffness_below_n_per_m)?,
+                damping_below_n_s_per_m: c
+                    .non_negative(&key("damping_below_n_s_per_m"), m.damping_below_n_s_per_m)?,
+                aero_coefficient_n_s2_per_m2: c.finite(
+                    &key("aero_coefficient_n_s2_per_m2"),
+                    m.aero_coefficient_n_s2_per_m2,
+                )?,
             });
         }
         let u = &self.static_uplift;
@@ -109,7 +117,10 @@ impl PantographSpec {
             None => masses.len() - 1,
             Some(name) => masses.iter().position(|m| &m.name == name).ok_or_else(|| {
                 let names: Vec<&str> = masses.iter().map(|m| m.name.as_str()).collect();
-                c.fail("static_uplift.applied_to", format!("expected one of the mass names {names:?}, found `{name}`"))
+                c.fail(
+                    "static_uplift.applied_to",
+                    format!("expected one of the mass names {names:?}, found `{name}`"),
+                )
             })?,
         };
         Ok(Pantograph {
@@ -121,7 +132,8 @@ impl PantographSpec {
                 speed_coefficient_n_s2_per_m2: b_kmh * 3.6 * 3.6,
                 applied_to,
             },
-            contact_stiffness_n_per_m: c.positive("contact_stiffness_n_per_m", self.contact_stiffness_n_per_m)?,
+            contact_stiffness_n_per_m: c
+                .positive("contact_stiffness_n_per_m", self.contact_stiffness_n_per_m)?,
         })
     }
 }

@@ -131,7 +131,10 @@ impl Run {
     /// Start positions of the pantographs (leading first) [m].
     pub fn start_positions_m(&self) -> Vec<f64> {
         let max_behind = self.pantographs.iter().map(|p| p.1).fold(0.0, f64::max);
-        self.pantographs.iter().map(|p| self.trailing_start_m + max_behind - p.1).collect()
+        self.pantographs
+            .iter()
+            .map(|p| self.trailing_start_m + max_behind - p.1)
+            .collect()
     }
 
     /// Simulated duration: until the last pantograph is `run_out_m` past the section [s].
@@ -154,7 +157,10 @@ impl Run {
         if self.trailing_start_m >= self.section_m.0 {
             return Err(c.fail(
                 "simulation.trailing_start_m",
-                format!("expected a start before the section ({:.1} m), found {:.1} m", self.section_m.0, self.trailing_start_m),
+                format!(
+                    "expected a start before the section ({:.1} m), found {:.1} m",
+                    self.section_m.0, self.trailing_start_m
+                ),
             ));
         }
         Ok(())
@@ -162,7 +168,10 @@ impl Run {
 
     /// A copy at another speed (sweeps).
     pub fn with_speed_mps(&self, speed_mps: f64) -> Run {
-        Run { speed_mps, ..self.clone() }
+        Run {
+            speed_mps,
+            ..self.clone()
+        }
     }
 
     /// A copy with pantograph `i` at `behind_m` behind the leading one (sweeps).
@@ -183,19 +192,28 @@ impl RunSpec {
     /// Validates; relative paths resolve against `file`'s directory and are read from disk.
     pub fn validate(&self, file: &Path) -> Result<Run, ConfigError> {
         self.validate_with(file, &|p: &Path| {
-            std::fs::read_to_string(p).map_err(|e| ConfigError::new(p, "", format!("cannot read file: {e}")))
+            std::fs::read_to_string(p)
+                .map_err(|e| ConfigError::new(p, "", format!("cannot read file: {e}")))
         })
     }
 
     /// Parses run TOML text said to come from `file`, reading the files it names with `read`
     /// (the built-in reference cases read embedded text).
-    pub fn parse_with(file: &Path, text: &str, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> Result<Run, ConfigError> {
+    pub fn parse_with(
+        file: &Path,
+        text: &str,
+        read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+    ) -> Result<Run, ConfigError> {
         let spec: RunSpec = super::error::parse_toml(file, text)?;
         spec.validate_with(file, read)
     }
 
     /// Validates, reading the named line and pantograph files with `read`.
-    pub fn validate_with(&self, file: &Path, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> Result<Run, ConfigError> {
+    pub fn validate_with(
+        &self,
+        file: &Path,
+        read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+    ) -> Result<Run, ConfigError> {
         check_schema(file, self.schema_version, RUN_SCHEMA_VERSION)?;
         let c = Checker { file };
         let dir = file.parent().unwrap_or(Path::new("."));
@@ -212,7 +230,10 @@ impl RunSpec {
         for (i, p) in self.pantographs.iter().enumerate() {
             let pp = dir.join(&p.config);
             let model = PantographSpec::parse(&pp, &read(&pp)?)?;
-            let behind = c.non_negative(&format!("pantographs[{i}].behind_leading_m"), p.behind_leading_m)?;
+            let behind = c.non_negative(
+                &format!("pantographs[{i}].behind_leading_m"),
+                p.behind_leading_m,
+            )?;
             pantographs.push((model, behind));
         }
         let supports = line.support_positions_m();
@@ -233,7 +254,10 @@ impl RunSpec {
             newmark_gamma: {
                 let g = c.finite("simulation.newmark_gamma", self.simulation.newmark_gamma)?;
                 if !(0.5..=1.0).contains(&g) {
-                    return Err(c.fail("simulation.newmark_gamma", format!("expected 0.5 <= gamma <= 1, found {g}")));
+                    return Err(c.fail(
+                        "simulation.newmark_gamma",
+                        format!("expected 0.5 <= gamma <= 1, found {g}"),
+                    ));
                 }
                 g
             },

@@ -55,7 +55,12 @@ pub fn solve_static(structure: &Structure, f: &[f64]) -> Result<NonlinearStatic,
         if !changed {
             return Ok(NonlinearStatic {
                 u,
-                slack: slack.iter().enumerate().filter(|(_, s)| **s).map(|(i, _)| i).collect(),
+                slack: slack
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| **s)
+                    .map(|(i, _)| i)
+                    .collect(),
                 iterations: it,
             });
         }

@@ -90,7 +90,8 @@ pub fn prepare(line: &Line) -> Result<Prepared, FemError> {
 pub fn span_points(line: &Line, mesh: &Mesh, span: usize) -> Vec<(String, f64, usize)> {
     let x0 = line.support_positions_m()[span];
     let len = line.span_lengths_m[span];
-    let mut pts: Vec<(String, f64, usize)> = vec![("support".into(), 0.0, mesh.support_stations[span])];
+    let mut pts: Vec<(String, f64, usize)> =
+        vec![("support".into(), 0.0, mesh.support_stations[span])];
     let mid = 0.5 * len;
     let mut mid_done = false;
     for (i, p) in line.dropper_positions_m.iter().enumerate() {
@@ -126,7 +127,9 @@ pub fn analyse(line: &Line, force_n: f64) -> Result<StaticReport, FemError> {
     let linear = Cholesky::new(&p.structure.stiffness)?;
     for (label, x_in, st) in span_points(line, &p.mesh, span) {
         let mut f = vec![0.0; n];
-        let dof = p.mesh.dof(st, Dof::ContactW).ok_or_else(|| FemError::Assembly(format!("station {st} has no free contact-wire DOF")))?;
+        let dof = p.mesh.dof(st, Dof::ContactW).ok_or_else(|| {
+            FemError::Assembly(format!("station {st} has no free contact-wire DOF"))
+        })?;
         f[dof] = force_n;
         let sol = solve_static(&p.structure, &f)?;
         let mut lin = f.clone();

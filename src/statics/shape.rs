@@ -9,8 +9,8 @@
 //! weight depends on length, the two steps repeat until the lengths settle.
 
 use super::wire::solve_wire;
-use crate::fem::mesh::{DropperSite, Mesh};
 use crate::fem::FemError;
+use crate::fem::mesh::{DropperSite, Mesh};
 use crate::model::{Anchoring, GRAVITY_MPS2, Line, SteadyArmStatic};
 
 /// The static state of one dropper.
@@ -65,7 +65,11 @@ pub fn find_shape(line: &Line, mesh: &Mesh) -> Result<StaticState, FemError> {
     let last = n_st - 1;
 
     let design_cw = |d: &DropperSite| h_cw - line.dropper_presag_m[d.index];
-    let mut cw_prescribed: Vec<(usize, f64)> = mesh.droppers.iter().map(|d| (d.station, design_cw(d))).collect();
+    let mut cw_prescribed: Vec<(usize, f64)> = mesh
+        .droppers
+        .iter()
+        .map(|d| (d.station, design_cw(d)))
+        .collect();
     let n_droppers = cw_prescribed.len();
     let holds = line.steady_arm.static_load == SteadyArmStatic::HoldsDesignHeight;
     // Support stations whose CW height is prescribed (the ends always are: anchors).
@@ -78,26 +82,52 @@ pub fn find_shape(line: &Line, mesh: &Mesh) -> Result<StaticState, FemError> {
     for &s in &cw_support_fixed {
         cw_prescribed.push((s, h_cw));
     }
-    let mw_prescribed: Vec<(usize, f64)> = mesh.support_stations.iter().map(|&s| (s, h_mw)).collect();
+    let mw_prescribed: Vec<(usize, f64)> =
+        mesh.support_stations.iter().map(|&s| (s, h_mw)).collect();
 
     let mut lengths: Vec<f64> = vec![line.encumbrance_m; n_droppers];
     let mut iterations = 0;
     loop {
         iterations += 1;
-        let dropper_weight: Vec<f64> = lengths.iter().map(|l| line.dropper_line_density_kg_per_m * l * g).collect();
+        let dropper_weight: Vec<f64> = lengths
+            .iter()
+            .map(|l| line.dropper_line_density_kg_per_m * l * g)
+            .collect();
         let mut cw_loads = vec![0.0; n_st];
         for (d, w) in mesh.droppers.iter().zip(&dropper_weight) {
             cw_loads[d.station] -= line.clamp_mass_contact_kg * g + 0.5 * w;
         }
-        let cw = solve_wire(&line.contact, &mesh.x_m, g, &cw_loads, &cw_prescribed, clamp)?;
+        let cw = solve_wire(
+            &line.contact,
+            &mesh.x_m,
+            g,
+            &cw_loads,
+            &cw_prescribed,
+            clamp,
+        )?;
         let tension: Vec<f64> = cw.reactions_n[..n_droppers].to_vec();
         let mut mw_loads = vec![0.0; n_st];
         for ((d, w), t) in mesh.droppers.iter().zip(&dropper_weight).zip(&tension) {
             mw_loads[d.station] -= line.clamp_mass_messenger_kg * g + 0.5 * w + t;
         }
-        let mw = solve_wire(&line.messenger, &mesh.x_m, g, &mw_loads, &mw_prescribed, clamp)?;
-        let new_lengths: Vec<f64> = mesh.droppers.iter().map(|d| mw.height_m[d.station] - cw.height_m[d.station]).collect();
-        let change = new_lengths.iter().zip(&lengths).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let mw = solve_wire(
+            &line.messenger,
+            &mesh.x_m,
+            g,
+            &mw_loads,
+            &mw_prescribed,
+            clamp,
+        )?;
+        let new_lengths: Vec<f64> = mesh
+            .droppers
+            .iter()
+            .map(|d| mw.height_m[d.station] - cw.height_m[d.station])
+            .collect();
+        let change = new_lengths
+            .iter()
+            .zip(&lengths)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         lengths = new_lengths;
         if change < 1e-12 || iterations >= 50 {
             if let Some((i, l)) = lengths.iter().enumerate().find(|(_, l)| **l <= 0.0) {

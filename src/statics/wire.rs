@@ -1,10 +1,10 @@
 //! Static equilibrium of one tensioned wire on its own, with prescribed heights at some
 //! stations: the building block of shape finding.
 
+use crate::fem::FemError;
 use crate::fem::element::{beam_stiffness, uniform_load};
 use crate::fem::factor::Cholesky;
 use crate::fem::sparse::{Triplets, matvec_into};
-use crate::fem::FemError;
 use crate::model::Wire;
 
 /// Result of a single-wire static solve.
@@ -53,7 +53,12 @@ pub fn solve_wire(
     for e in 0..n_st - 1 {
         let h = x_m[e + 1] - x_m[e];
         let k = beam_stiffness(h, wire.tension_n, wire.bending_stiffness_n_m2);
-        let dofs = [Some(2 * e), Some(2 * e + 1), Some(2 * e + 2), Some(2 * e + 3)];
+        let dofs = [
+            Some(2 * e),
+            Some(2 * e + 1),
+            Some(2 * e + 2),
+            Some(2 * e + 3),
+        ];
         full.add_element(&dofs, &k);
         let q = uniform_load(h, wire.line_density_kg_per_m * gravity_mps2);
         for a in 0..4 {
@@ -142,7 +147,10 @@ mod tests {
         let s = solve_wire(&wire, &x, 9.81, &loads, &[(0, 0.0), (n - 1, 0.0)], false).unwrap();
         let expected = 1.08 * 9.81 * l * l / (8.0 * 16_000.0);
         let sag = -s.height_m[n / 2];
-        assert!((sag - expected).abs() / expected < 1e-9, "{sag} vs {expected}");
+        assert!(
+            (sag - expected).abs() / expected < 1e-9,
+            "{sag} vs {expected}"
+        );
         // Each support carries half the weight.
         for r in &s.reactions_n {
             assert!((r - 1.08 * 9.81 * l / 2.0).abs() < 1e-6);
@@ -166,7 +174,15 @@ mod tests {
         let l = 55.0;
         let n = 111;
         let x: Vec<f64> = (0..n).map(|i| l * i as f64 / (n - 1) as f64).collect();
-        let s = solve_wire(&wire, &x, 9.81, &vec![0.0; n], &[(0, 0.0), (n - 1, 0.0)], false).unwrap();
+        let s = solve_wire(
+            &wire,
+            &x,
+            9.81,
+            &vec![0.0; n],
+            &[(0, 0.0), (n - 1, 0.0)],
+            false,
+        )
+        .unwrap();
         let cable = 1.35 * 9.81 * l * l / (8.0 * 22_000.0);
         let sag = -s.height_m[n / 2];
         let rel = (cable - sag) / cable;
