@@ -302,7 +302,7 @@ const CASES: &[Case] = &[
         what: "element longer than the span",
         kind: Kind::Line,
         edits: &[(
-            "target_element_length_m = 0.5",
+            "target_element_length_m = 0.25",
             "target_element_length_m = 60.0",
         )],
         expect: &[
@@ -432,13 +432,12 @@ fn the_unedited_texts_are_valid() {
     assert!(PantographSpec::parse(Path::new(FILE), en50318::PANTOGRAPH_TOML).is_ok());
 }
 
-/// KNOWN GAP (reported): errors raised while deserialising (unknown key, missing key, wrong
+/// Regression (was a gap): errors raised while deserialising (unknown key, missing key, wrong
 /// type) carry an empty key path; the message names the field and the line but not the table,
 /// so `colour` under `[contact_wire]` is not reported as `contact_wire.colour`. The toml crate
 /// knows the path (it prints `in \`…\`` when it has no span) but does not expose it; a fix in
 /// `spec::error::parse_toml` is needed. Un-ignore when fixed.
 #[test]
-#[ignore = "known gap: deserialisation errors lack the dotted key path"]
 fn parse_errors_name_the_dotted_key_path() {
     let cases: [(&[(&str, &str)], &str); 3] = [
         (
@@ -463,12 +462,11 @@ fn parse_errors_name_the_dotted_key_path() {
     }
 }
 
-/// KNOWN BUG (reported): `spec::error::parse_toml` computes the line as
+/// Regression (was a bug): `spec::error::parse_toml` computes the line as
 /// `text[..span.start].lines().count()`, which is one short when the span starts at the
 /// beginning of a line (an unknown key): `colour` on line 12 is reported on line 11. Spans that
 /// start inside a line (a value of the wrong type) are right. Un-ignore when fixed.
 #[test]
-#[ignore = "known bug: the line of an error at column 1 is one short"]
 fn parse_error_line_is_the_line_of_the_key() {
     let text = edit(
         en50318::LINE_TOML,

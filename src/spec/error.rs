@@ -121,14 +121,54 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
     text: &str,
 ) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
         let msg = e.message().to_string();
-        let message = match line {
-            Some(l) => format!("line {l}: {msg}"),
-            None => msg,
-        };
-        ConfigError::new(path, "", message)
+        match e.span() {
+            Some(span) => {
+                let start = span.start.min(text.len());
+                let line = text[..start].matches('\n').count() + 1;
+                let key = key_path_at(text, start, &msg);
+                ConfigError::new(path, key, format!("line {line}: {msg}"))
+            }
+            None => ConfigError::new(path, "", msg),
+        }
     })
+}
+
+/// The dotted key path of the TOML item at byte `offset`: the enclosing table (array tables
+/// indexed, `masses[1]`) and the key on that line; for a missing field, the field named in the
+/// message.
+fn key_path_at(text: &str, offset: usize, message: &str) -> String {
+    let mut table = String::new();
+    let mut counts: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut pos = 0;
+    let mut key = String::new();
+    for raw in text.split_inclusive('\n') {
+        let line = raw.trim();
+        let end = pos + raw.len();
+        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.split("]]").next()) {
+            let name = name.trim().to_string();
+            let c = counts.entry(name.clone()).or_insert(0);
+            table = format!("{name}[{c}]");
+            *c += 1;
+        } else if let Some(name) = line.strip_prefix('[').and_then(|l| l.split(']').next()) {
+            table = name.trim().to_string();
+        }
+        if offset < end || end == text.len() {
+            if !line.starts_with('[') {
+                if let Some((lhs, _)) = line.split_once('=') {
+                    key = lhs.trim().to_string();
+                }
+            }
+            break;
+        }
+        pos = end;
+    }
+    if let Some(field) = message.strip_prefix("missing field `").and_then(|m| m.split('`').next()) {
+        key = field.to_string();
+    }
+    match (table.is_empty(), key.is_empty()) {
+        (true, _) => key,
+        (false, true) => table,
+        (false, false) => format!("{table}.{key}"),
+    }
 }

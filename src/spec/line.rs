@@ -185,7 +185,7 @@ pub struct EndsSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshSpec {
-    /// Target element length [m] (default 0.5 m).
+    /// Target element length [m] (default 0.25 m).
     #[serde(default = "default_element_length")]
     pub target_element_length_m: f64,
 }
@@ -199,7 +199,7 @@ impl Default for MeshSpec {
 }
 
 fn default_element_length() -> f64 {
-    0.5
+    0.25
 }
 
 impl LineSpec {

@@ -56,7 +56,7 @@ pub struct SectionSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Time step [s] (default 1 ms).
+    /// Time step [s] (default 0.5 ms).
     #[serde(default = "default_dt")]
     pub time_step_s: f64,
     /// Newmark γ: 0.5 = average acceleration (default), > 0.5 adds numerical damping.
@@ -90,7 +90,7 @@ impl Default for SimulationSpec {
 }
 
 fn default_dt() -> f64 {
-    1e-3
+    5e-4
 }
 fn default_gamma() -> f64 {
     0.5

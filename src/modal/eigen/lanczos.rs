@@ -59,7 +59,8 @@ pub(super) enum StopReason {
 /// Result of one Lanczos run.
 #[derive(Debug)]
 pub(super) struct LanczosOutcome {
-    /// `σ + 1/θ` of the converged Ritz pairs inside the interval, ascending.
+    /// `σ + 1/θ` of the converged Ritz pairs in `[lower, return_upper)`,
+    /// ascending.
     pub(super) values: Vec<f64>,
     /// Their Ritz vectors, `n × values.len()`, column-major, M-orthonormal.
     pub(super) vectors: Vec<f64>,
@@ -182,6 +183,9 @@ impl Ritz {
 /// Runs thick-restart shift-invert Lanczos at `op.sigma` for the `want`
 /// eigenvalues nearest σ inside `[lower, upper)`, deflated against the
 /// `n_locked` M-orthonormal columns of `locked` (column-major, `n × n_locked`).
+/// All converged pairs in `[lower, return_upper)` are returned
+/// (`return_upper ≥ upper`), so that converged neighbours above the interval
+/// can be handed to the next slice.
 ///
 /// `nev` Ritz values are targeted (`want` plus a guard), the basis holds at
 /// most `ncv` vectors.
@@ -192,6 +196,7 @@ pub(super) fn run(
     locked: &[f64],
     n_locked: usize,
     (lower, upper): (f64, f64),
+    return_upper: f64,
     want: usize,
     nev: usize,
     ncv: usize,
@@ -364,7 +369,8 @@ pub(super) fn run(
             None
         };
         if let Some(reason) = stop {
-            let mut sel: Vec<usize> = (0..mcur).filter(|&i| conv[i] && inside(i)).collect();
+            let returned = |i: usize| lam[i] >= lower && lam[i] < return_upper.max(upper);
+            let mut sel: Vec<usize> = (0..mcur).filter(|&i| conv[i] && returned(i)).collect();
             sel.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
             let ysel = Mat::from_fn(mcur, sel.len(), |i, c| y[(i, sel[c])]);
             let mut x = vec![0.0f64; n * sel.len()];
@@ -481,7 +487,7 @@ mod tests {
             par: Par::Seq,
             seed: 1,
         };
-        let out = run(&mut op, &m, &[], 0, (0.8, 1.0), want, want + 4, want + 14, &params).unwrap();
+        let out = run(&mut op, &m, &[], 0, (0.8, 1.0), 1.0, want, want + 4, want + 14, &params).unwrap();
         assert_eq!(out.stop, StopReason::Converged);
         assert_eq!(out.values.len(), want);
         assert!(out.restarts > 0);
@@ -489,7 +495,7 @@ mod tests {
         // lock the first half; a second run must find exactly the rest
         let half = want / 2;
         let locked = out.vectors[..n * half].to_vec();
-        let out2 = run(&mut op, &m, &locked, half, (0.8, 1.0), want - half, want - half + 4, want + 14, &params).unwrap();
+        let out2 = run(&mut op, &m, &locked, half, (0.8, 1.0), 1.0, want - half, want - half + 4, want + 14, &params).unwrap();
         assert_eq!(out2.values.len(), want - half);
         for (a, b) in out2.values.iter().zip(&out.values[half..]) {
             assert!((a - b).abs() < 1e-10 * b.abs());
@@ -508,7 +514,7 @@ mod tests {
             par: Par::Seq,
             seed: 3,
         };
-        let out = run(&mut op, &m, &[], 0, (-0.1, f64::INFINITY), 6, 10, 20, &params).unwrap();
+        let out = run(&mut op, &m, &[], 0, (-0.1, f64::INFINITY), f64::INFINITY, 6, 10, 20, &params).unwrap();
         assert_eq!(out.values.len(), 6);
         check_pairs(&k, &m, &out);
     }

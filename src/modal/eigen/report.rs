@@ -22,6 +22,9 @@ pub struct SliceReport {
     /// Lanczos runs needed (more than one when a deflated rerun had to find
     /// missed eigenvalues, e.g. of multiplicity > 1).
     pub attempts: usize,
+    /// Converged modes of this slice found by the previous slice's run
+    /// (handed over, locked and counted here).
+    pub carried: usize,
     /// Operator applications spent in this slice.
     pub lanczos_steps: usize,
 }

@@ -38,6 +38,15 @@ const MAX_LOCKED_PREVIOUS: usize = 64;
 /// Perturbation attempts for a shift whose factorisation is unacceptable.
 const SHIFT_RETRIES: usize = 6;
 
+/// A converged eigenpair above the slice that found it, handed over to the
+/// next slice (where it is locked and counted).
+struct Carried {
+    lambda: f64,
+    residual: f64,
+    backward_error: f64,
+    vector: Vec<f64>,
+}
+
 struct Driver<'a> {
     k: &'a SymCsc,
     m: &'a SymCsc,
@@ -52,6 +61,7 @@ struct Driver<'a> {
     /// First mode index of every slice.
     slice_begin: Vec<usize>,
     hi: Option<(f64, usize)>,
+    carry: Vec<Carried>,
 }
 
 /// Lower end of the search: a tiny negative multiple of the largest
@@ -109,6 +119,7 @@ pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigen
         vecs: Vec::new(),
         slice_begin: Vec::new(),
         hi: None,
+        carry: Vec::new(),
     };
     d.sweep(lo, hi_omega2)?;
     d.finish()
@@ -359,6 +370,21 @@ impl Driver<'_> {
         {
             lock_from -= 1;
         }
+        // converged modes handed over by the previous slice
+        let carried = std::mem::take(&mut self.carry);
+        let mut n_carried = 0usize;
+        if let Some((b, _)) = upper {
+            for c in carried {
+                if c.lambda >= a && c.lambda < b {
+                    self.vals.push(c.lambda);
+                    self.res.push(c.residual);
+                    self.bwd.push(c.backward_error);
+                    self.vecs.extend_from_slice(&c.vector);
+                    n_carried += 1;
+                }
+            }
+            self.sort_slice(begin);
+        }
         let mut attempts = 0usize;
         let mut steps = 0usize;
         let mut kx = vec![0.0; n];
@@ -400,6 +426,7 @@ impl Driver<'_> {
                 &self.vecs[lock_from * n..],
                 n_locked,
                 (a, b_run),
+                b_run + 2.0 * (b_run - a),
                 want,
                 nev,
                 ncv,
@@ -414,6 +441,9 @@ impl Driver<'_> {
                 ));
             }
             let mut x = out.vectors;
+            // converged neighbours above the slice from an earlier attempt
+            // are not deflated in this one: keep only this attempt's
+            self.carry.clear();
             for c in 0..out.values.len() {
                 let col = &mut x[c * n..(c + 1) * n];
                 let q = rayleigh(self.k, self.m, norms, col, &mut kx, &mut mx);
@@ -423,6 +453,13 @@ impl Driver<'_> {
                     self.res.push(q.residual);
                     self.bwd.push(q.backward_error);
                     self.vecs.extend_from_slice(col);
+                } else if lam >= b_run {
+                    self.carry.push(Carried {
+                        lambda: lam,
+                        residual: q.residual,
+                        backward_error: q.backward_error,
+                        vector: col.to_vec(),
+                    });
                 }
             }
             self.sort_slice(begin);
@@ -436,8 +473,16 @@ impl Driver<'_> {
                     }
                 };
                 upper = Some((b, nu_b));
-                // drop modes at or above the chosen end
+                // modes at or above the chosen end go to the next slice
                 let keep = self.vals[begin..].iter().filter(|&&l| l < b).count();
+                for i in begin + keep..self.vals.len() {
+                    self.carry.push(Carried {
+                        lambda: self.vals[i],
+                        residual: self.res[i],
+                        backward_error: self.bwd[i],
+                        vector: self.vecs[i * n..(i + 1) * n].to_vec(),
+                    });
+                }
                 self.truncate(begin + keep);
             }
         }
@@ -468,6 +513,7 @@ impl Driver<'_> {
             expected,
             found,
             attempts,
+            carried: n_carried,
             lanczos_steps: steps,
         });
         if found != expected {
