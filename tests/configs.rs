@@ -435,8 +435,9 @@ fn the_unedited_texts_are_valid() {
 /// Regression (was a gap): errors raised while deserialising (unknown key, missing key, wrong
 /// type) carry an empty key path; the message names the field and the line but not the table,
 /// so `colour` under `[contact_wire]` is not reported as `contact_wire.colour`. The toml crate
-/// knows the path (it prints `in \`…\`` when it has no span) but does not expose it; a fix in
-/// `spec::error::parse_toml` is needed. Un-ignore when fixed.
+/// tracks the path internally but does not expose it; `spec::error::parse_toml` would have to
+/// recover it (the last table header before the error's span, or `serde_path_to_error`).
+/// Un-ignore when fixed.
 #[test]
 fn parse_errors_name_the_dotted_key_path() {
     let cases: [(&[(&str, &str)], &str); 3] = [
