@@ -21,6 +21,7 @@
 pub mod analysis;
 pub mod dynamics;
 pub mod fem;
+pub mod method;
 pub mod model;
 pub mod pantograph;
 pub mod reference;
