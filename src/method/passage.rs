@@ -10,12 +10,12 @@
 //! the forward–backward filter has zero phase, so the times of the velocity extrema, which
 //! define `L_c`, are not shifted; its cut-off is a physical frequency, independent of the
 //! sampling rate (a Savitzky–Golay window is a number of samples), and 20 Hz is the band of
-//! EN 50318 contact-force analysis, which keeps the post-passage fluctuation (`f_c` is expected at a
-//! few hertz) and the dropper-passing ripple (`v`/dropper spacing, about 10 Hz at 350 km/h) while
-//! removing element-passing and integration noise; and the filter is already implemented and
-//! tested against SciPy. Filtering and differencing are linear and time-invariant, so smoothing
-//! the uplift and then differencing equals differencing and then smoothing (away from the
-//! record ends). The forward–backward gain at the cut-off is 1/2.
+//! EN 50318 contact-force analysis, which keeps the post-passage fluctuation (`f_c` is expected
+//! at a few hertz) and the dropper-passing ripple (`v`/dropper spacing, about 10 Hz at
+//! 350 km/h) while removing element-passing and integration noise; and the filter is already
+//! implemented and tested against SciPy. Filtering and differencing are linear and
+//! time-invariant, so smoothing the uplift and then differencing equals differencing and then
+//! smoothing (away from the record ends). The forward–backward gain at the cut-off is 1/2.
 //!
 //! (b) **Passing stage.** With `W = search_half_width_spans · L / v` (default one span of
 //! travel), the stage starts at the global maximum of the velocity in
