@@ -163,7 +163,10 @@ fn key_path_at(text: &str, offset: usize, message: &str) -> String {
         }
         pos = end;
     }
-    if let Some(field) = message.strip_prefix("missing field `").and_then(|m| m.split('`').next()) {
+    if let Some(field) = message
+        .strip_prefix("missing field `")
+        .and_then(|m| m.split('`').next())
+    {
         key = field.to_string();
     }
     match (table.is_empty(), key.is_empty()) {

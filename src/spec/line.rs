@@ -279,6 +279,7 @@ impl LineSpec {
             }
             prev = *x;
         }
+        c.positive("geometry.encumbrance_m", self.geometry.encumbrance_m)?;
         for (i, s) in d.presag_m.iter().enumerate() {
             let key = format!("droppers.presag_m[{i}]");
             let s = c.finite(&key, *s)?;

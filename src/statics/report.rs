@@ -88,7 +88,6 @@ pub fn prepare(line: &Line) -> Result<Prepared, FemError> {
 
 /// Evaluation points of span `span`: both supports, every dropper and the mid-span.
 pub fn span_points(line: &Line, mesh: &Mesh, span: usize) -> Vec<(String, f64, usize)> {
-    let x0 = line.support_positions_m()[span];
     let len = line.span_lengths_m[span];
     let mut pts: Vec<(String, f64, usize)> =
         vec![("support".into(), 0.0, mesh.support_stations[span])];
@@ -112,7 +111,6 @@ pub fn span_points(line: &Line, mesh: &Mesh, span: usize) -> Vec<(String, f64, u
         pts.push(("mid-span".into(), mid, mesh.midspan_stations[span]));
     }
     pts.push(("support".into(), len, mesh.support_stations[span + 1]));
-    let _ = x0;
     pts
 }
 
@@ -134,7 +132,7 @@ pub fn analyse(line: &Line, force_n: f64) -> Result<StaticReport, FemError> {
         let sol = solve_static(&p.structure, &f)?;
         let mut lin = f.clone();
         linear.solve_in_place(&mut lin);
-        let design = design_presag(line, x_in);
+        let design = design_presag(line, span, x_in);
         points.push(SpanPoint {
             label,
             x_in_span_m: x_in,
@@ -166,14 +164,14 @@ pub fn analyse(line: &Line, force_n: f64) -> Result<StaticReport, FemError> {
 
 /// Design pre-sag at `x_in_span_m`: the given values at the droppers, 0 at the supports, and
 /// linear between (only used to label points that are not droppers).
-pub fn design_presag(line: &Line, x_in_span_m: f64) -> f64 {
+pub fn design_presag(line: &Line, span: usize, x_in_span_m: f64) -> f64 {
     let mut xs = vec![0.0];
     let mut ys = vec![0.0];
     for (x, y) in line.dropper_positions_m.iter().zip(&line.dropper_presag_m) {
         xs.push(*x);
         ys.push(*y);
     }
-    xs.push(line.span_lengths_m[0]);
+    xs.push(line.span_lengths_m[span]);
     ys.push(0.0);
     for i in 0..xs.len() - 1 {
         if x_in_span_m <= xs[i + 1] + 1e-12 {

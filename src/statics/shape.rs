@@ -129,7 +129,13 @@ pub fn find_shape(line: &Line, mesh: &Mesh) -> Result<StaticState, FemError> {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         lengths = new_lengths;
-        if change < 1e-12 || iterations >= 50 {
+        if change >= 1e-12 && iterations >= 50 {
+            return Err(FemError::NoConvergence {
+                what: "shape finding (dropper length / weight)",
+                iterations,
+            });
+        }
+        if change < 1e-12 {
             if let Some((i, l)) = lengths.iter().enumerate().find(|(_, l)| **l <= 0.0) {
                 return Err(FemError::ShapeFinding(format!(
                     "dropper {} of span {} would have length {l:.4} m: the messenger hangs below the contact wire (encumbrance too small for the pre-sag and loads)",

@@ -455,6 +455,14 @@ fn benchmark_two_wire_line_60hz() {
     for w in &rep.warnings {
         eprintln!("warning: {w}");
     }
+    if std::env::var("EIGEN_SLICES").is_ok() {
+        for s in &rep.slices {
+            eprintln!(
+                "slice [{:.4e}, {:.4e}) shift {:.4e}: {} modes ({} carried), {} attempt(s), {} steps",
+                s.lower, s.upper, s.shift, s.found, s.carried, s.attempts, s.lanczos_steps
+            );
+        }
+    }
     assert_eq!(rep.expected_modes, r.omega2.len());
     assert!(rep.max_orthogonality_error < 1e-10);
     super::export_matrix_market(dir.join("K.mtx"), p.k.as_ref()).unwrap();

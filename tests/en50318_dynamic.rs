@@ -1,0 +1,84 @@
+//! The EN 50318:2018 double-pantograph reference cases, run in CI.
+//!
+//! Source of the ranges: shared/reference/en50318-2018.md (the study's Table III, quoting the
+//! standard). 16 of the 24 values fall inside their ranges with the documented parameters; the
+//! other 8 are KNOWN GAPS, analysed in docs/validation.md and NOT tuned away:
+//! - F_m of three pantographs is 0.4–1.1 N below its range: the lower frame's roof spring
+//!   (160 N/m, UNCONFIRMED reference height) is preset at each pantograph's static pose at its
+//!   start, and the pantographs run on average higher than that, so the spring takes a few
+//!   newtons of the uplift;
+//! - F_min at 320 km/h and the trailing σ, σ(5–20 Hz), F_max at 275 km/h are outside.
+//!
+//! The test asserts every in-range value stays in range and every known gap stays within 2 %
+//! (or 2 N) of the value documented, so a change of the physics shows up here either way.
+
+use catenary::dynamics::run::{RecordOptions, simulate};
+use catenary::reference::en50318 as en;
+
+/// (case, pantograph index, quantity, documented value) of the known gaps.
+const KNOWN_GAPS: [(&str, usize, &str, f64); 8] = [
+    ("double_275", 0, "F_m", 140.8),
+    ("double_275", 1, "sigma", 57.5),
+    ("double_275", 1, "sigma(5-20 Hz)", 36.0),
+    ("double_275", 1, "F_max", 314.8),
+    ("double_320", 0, "F_m", 165.4),
+    ("double_320", 0, "F_min", 49.6),
+    ("double_320", 1, "F_m", 166.1),
+    ("double_320", 1, "F_min", 46.6),
+];
+
+fn check_case(name: &str) {
+    let run = en::case(name).unwrap();
+    let out = simulate(&run, RecordOptions { dropper_every: 0 }, &mut |_| {}).unwrap();
+    let (_, ranges) = en::DOUBLE_RANGES.iter().find(|(c, _)| *c == name).unwrap();
+    let mut report = Vec::new();
+    for (p, r) in out.stats.iter().zip(ranges) {
+        let f = &p.force;
+        for (q, v, (lo, hi)) in [
+            ("F_m", f.mean_n, r.mean_n),
+            ("sigma", f.std_n, r.std_n),
+            ("sigma(0-5 Hz)", f.std_0_5hz_n, r.std_0_5hz_n),
+            ("sigma(5-20 Hz)", f.std_5_20hz_n, r.std_5_20hz_n),
+            ("F_max", f.max_n, r.max_n),
+            ("F_min", f.min_n, r.min_n),
+        ] {
+            let gap = KNOWN_GAPS
+                .iter()
+                .find(|g| g.0 == name && g.1 == p.index && g.2 == q);
+            match gap {
+                Some(&(_, _, _, documented)) => {
+                    let tol = (0.02 * documented.abs()).max(2.0);
+                    if (v - documented).abs() > tol {
+                        report.push(format!("{name} p{} {q}: {v:.1} N moved from the documented {documented:.1} N (range {lo}-{hi})", p.index + 1));
+                    }
+                }
+                None => {
+                    if !(lo..=hi).contains(&v) {
+                        report.push(format!(
+                            "{name} p{} {q}: {v:.1} N outside {lo}-{hi}",
+                            p.index + 1
+                        ));
+                    }
+                }
+            }
+        }
+        // Physical sanity: no loss of contact in the section, positive mean force.
+        assert!(
+            f.contact_loss_percent < 1e-9,
+            "{name} p{}: contact loss {}",
+            p.index + 1,
+            f.contact_loss_percent
+        );
+    }
+    assert!(report.is_empty(), "{}", report.join("\n"));
+}
+
+#[test]
+fn en50318_double_pantograph_275_kmh() {
+    check_case("double_275");
+}
+
+#[test]
+fn en50318_double_pantograph_320_kmh() {
+    check_case("double_320");
+}
