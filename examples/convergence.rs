@@ -17,7 +17,8 @@ fn variant(base: &Run, label: &str) -> (String, Run) {
             r.line = r.line.with_element_length(r.line.element_length_m * 0.5);
         }
         "+4 spans" => r.line = r.line.with_span_count(r.line.span_count() + 4),
-        "section +1 span" => r.section_m.1 += r.line.span_lengths_m[0],
+        "section -1 span at its end" => r.section_m.1 -= r.line.span_lengths_m[0],
+        "start +half span" => r.trailing_start_m += 0.5 * r.line.span_lengths_m[0],
         "section shifted -1 span" => {
             r.section_m.0 -= r.line.span_lengths_m[0];
             r.section_m.1 -= r.line.span_lengths_m[0];

@@ -33,84 +33,9 @@ pub(super) fn sym_eig(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<f64>, Mat<f64
     Ok((vals, u))
 }
 
-/// Lower Cholesky factor of a small symmetric positive definite matrix
-/// (lower triangle read); `None` if a pivot is not positive.
-pub(super) fn cholesky(a: &Mat<f64>) -> Option<Mat<f64>> {
-    let n = a.nrows();
-    let mut l = Mat::<f64>::zeros(n, n);
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for p in 0..j {
-            d -= l[(j, p)] * l[(j, p)];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return None;
-        }
-        let d = d.sqrt();
-        l[(j, j)] = d;
-        for i in j + 1..n {
-            let mut v = a[(i, j)];
-            for p in 0..j {
-                v -= l[(i, p)] * l[(j, p)];
-            }
-            l[(i, j)] = v / d;
-        }
-    }
-    Some(l)
-}
-
-/// `B ← L⁻¹ B` for lower triangular `L`.
-pub(super) fn lower_solve(l: &Mat<f64>, b: &mut Mat<f64>) {
-    let n = l.nrows();
-    for c in 0..b.ncols() {
-        for i in 0..n {
-            let mut v = b[(i, c)];
-            for p in 0..i {
-                v -= l[(i, p)] * b[(p, c)];
-            }
-            b[(i, c)] = v / l[(i, i)];
-        }
-    }
-}
-
-/// `B ← L⁻ᵀ B` for lower triangular `L`.
-pub(super) fn upper_t_solve(l: &Mat<f64>, b: &mut Mat<f64>) {
-    let n = l.nrows();
-    for c in 0..b.ncols() {
-        for i in (0..n).rev() {
-            let mut v = b[(i, c)];
-            for p in i + 1..n {
-                v -= l[(p, i)] * b[(p, c)];
-            }
-            b[(i, c)] = v / l[(i, i)];
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn cholesky_and_triangular_solves() {
-        let a = Mat::from_fn(4, 4, |i, j| if i == j { 4.0 } else { 1.0 / (1.0 + (i + j) as f64) });
-        let l = cholesky(&a).unwrap();
-        let llt = &l * l.transpose();
-        let b = Mat::from_fn(4, 2, |i, j| (i + 3 * j) as f64);
-        let mut x = b.clone();
-        lower_solve(&l, &mut x);
-        upper_t_solve(&l, &mut x);
-        let ax = &a * &x;
-        for i in 0..4 {
-            for j in 0..4 {
-                assert!((llt[(i, j)] - a[(i, j)]).abs() < 1e-14);
-            }
-            for j in 0..2 {
-                assert!((ax[(i, j)] - b[(i, j)]).abs() < 1e-12);
-            }
-        }
-        assert!(cholesky(&Mat::from_fn(2, 2, |i, j| if i == j { -1.0 } else { 0.0 })).is_none());
-    }
 
     #[test]
     fn eig_of_small_matrix() {

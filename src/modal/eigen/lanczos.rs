@@ -24,6 +24,8 @@ pub static T_SOLVE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64:
 pub static T_ORTH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static T_RR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static T_RESTART: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_FACT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_POLISH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;

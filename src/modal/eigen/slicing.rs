@@ -24,7 +24,7 @@ use std::f64::consts::PI;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef};
 
-use super::dense::{cholesky, lower_solve, sym_eig, upper_t_solve};
+
 use super::factor::{Factorizer, ShiftFactor};
 use super::lanczos::{self, LanczosParams, StopReason};
 use super::report::{EigenReport, OrthogonalityScope, SliceReport, gram_error, m_times, rayleigh, to_mat};
@@ -140,7 +140,9 @@ impl Driver<'_> {
                 }
             };
             let sigma = x + step * 1e-7 * scale;
+            let t0 = std::time::Instant::now();
             let r = self.fz.factorize(sigma)?;
+            super::lanczos::T_FACT.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
             self.report.factorizations = self.fz.count;
             match r {
                 Ok(f) => {
@@ -524,87 +526,56 @@ impl Driver<'_> {
                 found,
             });
         }
-        self.polish_slice(begin)?;
+        let t0 = std::time::Instant::now();
+        self.polish_slice(begin);
+        super::lanczos::T_POLISH.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
         Ok((b, nu_b, b - a))
     }
 
     /// M-orthogonalises the modes of the slice starting at `begin` against
-    /// those of the previous slice (two classical Gram–Schmidt passes; the
-    /// components removed are at the level of the Lanczos tolerance divided
-    /// by the eigenvalue gap, so this only matters for close modes on either
-    /// side of the boundary that fell outside the lock window), then does a
-    /// Rayleigh–Ritz step with `K` and `M` on the slice block, which restores
-    /// `ΦᵀMΦ = I`, `ΦᵀKΦ = diag` exactly within the slice.
-    fn polish_slice(&mut self, begin: usize) -> Result<(), EigenError> {
+    /// the upper half of the previous slice (one classical Gram–Schmidt
+    /// pass). The modes nearest the common boundary were locked during the
+    /// Lanczos run and are orthogonal already; for the others the components
+    /// removed are of the order of the Lanczos tolerance over the eigenvalue
+    /// gap, so one pass is exact to rounding and leaves the Rayleigh
+    /// quotients unchanged to second order (they are recomputed anyway).
+    fn polish_slice(&mut self, begin: usize) {
         let n = self.n;
         let c = self.vals.len() - begin;
-        if c == 0 {
-            return Ok(());
-        }
-        let par = self.opts.parallelism;
         let prev_begin = match self.slice_begin.len() {
             0 | 1 => begin,
             l => self.slice_begin[l - 2],
         };
-        let cp = begin - prev_begin;
-        let (head, x) = self.vecs.split_at_mut(begin * n);
-        if cp > 0 {
-            let pmat = MatRef::from_column_major_slice(&head[prev_begin * n..], n, cp);
-            let mut coef = Mat::<f64>::zeros(cp, c);
-            for _ in 0..2 {
-                let mx = m_times(self.m, x, c);
-                matmul(
-                    coef.as_mut(),
-                    Accum::Replace,
-                    pmat.transpose(),
-                    MatRef::from_column_major_slice(&mx, n, c),
-                    1.0,
-                    par,
-                );
-                matmul(
-                    MatMut::from_column_major_slice_mut(x, n, c),
-                    Accum::Add,
-                    pmat,
-                    coef.as_ref(),
-                    -1.0,
-                    par,
-                );
-            }
+        if c == 0 || prev_begin == begin {
+            return;
         }
-        // Rayleigh–Ritz: G_K y = θ G_M y on span(X)
-        let xr = MatRef::from_column_major_slice(&*x, n, c);
+        let par = self.opts.parallelism;
+        let prev_mid = 0.5 * (self.vals[prev_begin] + self.vals[begin - 1]);
+        let p0 = prev_begin + self.vals[prev_begin..begin].partition_point(|&l| l < prev_mid);
+        let cp = begin - p0;
+        if cp == 0 {
+            return;
+        }
+        let (head, x) = self.vecs.split_at_mut(begin * n);
+        let pmat = MatRef::from_column_major_slice(&head[p0 * n..], n, cp);
+        let mut coef = Mat::<f64>::zeros(cp, c);
         let mx = m_times(self.m, x, c);
-        let kx = m_times(self.k, x, c);
-        let mut gm = Mat::<f64>::zeros(c, c);
-        let mut gk = Mat::<f64>::zeros(c, c);
-        matmul(gm.as_mut(), Accum::Replace, xr.transpose(), MatRef::from_column_major_slice(&mx, n, c), 1.0, par);
-        matmul(gk.as_mut(), Accum::Replace, xr.transpose(), MatRef::from_column_major_slice(&kx, n, c), 1.0, par);
-        let Some(l) = cholesky(&gm) else {
-            self.report
-                .warnings
-                .push("slice Gram matrix not positive definite; Rayleigh-Ritz skipped".into());
-            return Ok(());
-        };
-        // C = L⁻¹ G_K L⁻ᵀ
-        let mut t = gk.clone();
-        lower_solve(&l, &mut t);
-        let mut cmat = t.transpose().to_owned();
-        lower_solve(&l, &mut cmat);
-        let cmat = Mat::from_fn(c, c, |i, j| 0.5 * (cmat[(i, j)] + cmat[(j, i)]));
-        let (_, q) = sym_eig(cmat.as_ref(), par)?;
-        // T = L⁻ᵀ Q, X ← X T
-        let mut tq = q;
-        upper_t_solve(&l, &mut tq);
-        let mut xn = vec![0.0f64; n * c];
         matmul(
-            MatMut::from_column_major_slice_mut(&mut xn, n, c),
+            coef.as_mut(),
             Accum::Replace,
-            xr,
-            tq.as_ref(),
+            pmat.transpose(),
+            MatRef::from_column_major_slice(&mx, n, c),
             1.0,
             par,
         );
-        x.copy_from_slice(&xn);
+        matmul(
+            MatMut::from_column_major_slice_mut(x, n, c),
+            Accum::Add,
+            pmat,
+            coef.as_ref(),
+            -1.0,
+            par,
+        );
         let norms = (self.k.norm1(), self.m.norm1());
         let mut kv = vec![0.0; n];
         let mut mv = vec![0.0; n];
@@ -616,7 +587,6 @@ impl Driver<'_> {
             self.bwd[begin + j] = q.backward_error;
         }
         self.sort_slice(begin);
-        Ok(())
     }
 
     /// Upper end for the one-sided first slice: the widest gap among the
