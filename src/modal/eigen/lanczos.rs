@@ -26,6 +26,8 @@ pub static T_RR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::ne
 pub static T_RESTART: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static T_FACT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static T_POLISH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static T_P1: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static SKIPPED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;
@@ -87,25 +89,53 @@ struct Work<'a> {
 
 impl Work<'_> {
     /// One classical Gram–Schmidt pass of `w` against the locked vectors and
-    /// the first `k` basis vectors, given `z = M w`. Adds the basis
-    /// coefficients to `h_col` (when given) and recomputes `z`; returns the
-    /// new M-norm of `w`.
-    fn cgs_pass(&mut self, basis: &[f64], k: usize, w: &mut [f64], z: &mut [f64], h_col: Option<&mut [f64]>) -> f64 {
+    /// the first `k` basis vectors, given `z = M w` and `norm = ‖w‖_M`.
+    /// Adds the basis coefficients to `h_col` (when given) and recomputes
+    /// `z`; returns the new M-norm of `w`.
+    ///
+    /// With `skip = Some(t)` the update is skipped (and `w`, `z`, `h_col`
+    /// left alone) when every coefficient is below `t·norm`: the basis then
+    /// stays orthogonal to that level, measured rather than estimated, at
+    /// the cost of one pass over the basis instead of two.
+    fn cgs_pass(
+        &mut self,
+        basis: &[f64],
+        k: usize,
+        w: &mut [f64],
+        z: &mut [f64],
+        norm: f64,
+        h_col: Option<&mut [f64]>,
+        skip: Option<f64>,
+    ) -> f64 {
         let n = self.n;
-        if self.n_locked > 0 {
-            let y = MatRef::from_column_major_slice(&self.locked[..n * self.n_locked], n, self.n_locked);
+        let nl = self.n_locked;
+        if nl > 0 {
+            let y = MatRef::from_column_major_slice(&self.locked[..n * nl], n, nl);
             let zr = MatRef::from_column_major_slice(&*z, n, 1);
-            let c = MatMut::from_column_major_slice_mut(&mut self.coef_l[..self.n_locked], self.n_locked, 1);
+            let c = MatMut::from_column_major_slice_mut(&mut self.coef_l[..nl], nl, 1);
             matmul(c, Accum::Replace, y.transpose(), zr, 1.0, self.par);
-            let c = MatRef::from_column_major_slice(&self.coef_l[..self.n_locked], self.n_locked, 1);
-            let wm = MatMut::from_column_major_slice_mut(&mut *w, n, 1);
-            matmul(wm, Accum::Add, y, c, -1.0, self.par);
         }
         if k > 0 {
             let v = MatRef::from_column_major_slice(&basis[..n * k], n, k);
             let zr = MatRef::from_column_major_slice(&*z, n, 1);
             let c = MatMut::from_column_major_slice_mut(&mut self.coef[..k], k, 1);
             matmul(c, Accum::Replace, v.transpose(), zr, 1.0, self.par);
+        }
+        if let Some(t) = skip {
+            let big = |c: &f64| c.abs() > t * norm;
+            if !self.coef_l[..nl].iter().any(big) && !self.coef[..k].iter().any(big) {
+                SKIPPED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                return norm;
+            }
+        }
+        let wm = MatMut::from_column_major_slice_mut(&mut *w, n, 1);
+        if nl > 0 {
+            let y = MatRef::from_column_major_slice(&self.locked[..n * nl], n, nl);
+            let c = MatRef::from_column_major_slice(&self.coef_l[..nl], nl, 1);
+            matmul(wm, Accum::Add, y, c, -1.0, self.par);
+        }
+        if k > 0 {
+            let v = MatRef::from_column_major_slice(&basis[..n * k], n, k);
             let c = MatRef::from_column_major_slice(&self.coef[..k], k, 1);
             let wm = MatMut::from_column_major_slice_mut(&mut *w, n, 1);
             matmul(wm, Accum::Add, v, c, -1.0, self.par);
@@ -127,8 +157,8 @@ impl Work<'_> {
             rng.fill(w);
             self.m.matvec(w, z);
             let n0 = dot(w, z).max(0.0).sqrt();
-            self.cgs_pass(basis, k, w, z, None);
-            let n1 = self.cgs_pass(basis, k, w, z, None);
+            let n1 = self.cgs_pass(basis, k, w, z, n0, None, None);
+            let n1 = self.cgs_pass(basis, k, w, z, n1, None, None);
             if n1 > 1e-8 * n0 && n1.is_finite() {
                 let inv = 1.0 / n1;
                 w.iter_mut().for_each(|x| *x *= inv);
@@ -139,6 +169,10 @@ impl Work<'_> {
         false
     }
 }
+
+/// Relative size below which reorthogonalisation coefficients are not
+/// applied (see `Work::cgs_pass`).
+const SKIP_TOL: f64 = 1e-13;
 
 /// Convergence checks during a restart cycle happen every this many steps.
 const CHECK_EVERY: usize = 8;
@@ -236,6 +270,7 @@ pub(super) fn run(
     let mut w = vec![0.0f64; n];
     let mut z = vec![0.0f64; n];
     let mut p = vec![0.0f64; n];
+    let mut p_prev = vec![0.0f64; n];
     let mut tmp = vec![0.0f64; n * ncv];
 
     // start vector: Op applied to a random vector, deflated and normalised
@@ -246,8 +281,9 @@ pub(super) fn run(
     out.steps += 1;
     w.copy_from_slice(&z);
     m.matvec(&w, &mut z);
-    work.cgs_pass(&v, 0, &mut w, &mut z, None);
-    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, None);
+    let nrm = dot(&w, &z).max(0.0).sqrt();
+    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, nrm, None, None);
+    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, nrm, None, None);
     if !(nrm > 0.0 && nrm.is_finite()) {
         if !work.random_orthogonal(&mut rng, &v, 0, &mut w, &mut z) {
             return Ok(out);
@@ -276,6 +312,7 @@ pub(super) fn run(
             let norm_op = dot(&w, &z).max(0.0).sqrt();
             let full = j == k;
             if !full {
+                // three-term step; z is updated with the stored M v_j, M v_{j-1}
                 let alpha = dot(&w, &p);
                 let beta_prev = h[(j, j - 1)];
                 let (head, tail) = v.split_at(j * n);
@@ -284,14 +321,17 @@ pub(super) fn run(
                 for ((wi, &a), &b) in w.iter_mut().zip(vj).zip(vjm1) {
                     *wi -= alpha * a + beta_prev * b;
                 }
+                for ((zi, &a), &b) in z.iter_mut().zip(&p).zip(&p_prev) {
+                    *zi -= alpha * a + beta_prev * b;
+                }
                 h[(j, j)] += alpha;
                 h[(j - 1, j)] += beta_prev;
-                m.matvec(&w, &mut z);
             }
             let mut norm0 = dot(&w, &z).max(0.0).sqrt();
             let mut hcol = vec![0.0f64; j + 1];
             for pass in 0..2 {
-                let norm1 = work.cgs_pass(&v, j + 1, &mut w, &mut z, Some(&mut hcol));
+                let skip = if full { None } else { Some(SKIP_TOL) };
+                let norm1 = work.cgs_pass(&v, j + 1, &mut w, &mut z, norm0, Some(&mut hcol), skip);
                 let enough = !full && pass == 0 && norm1 > std::f64::consts::FRAC_1_SQRT_2 * norm0;
                 norm0 = norm1;
                 if enough {
@@ -310,6 +350,7 @@ pub(super) fn run(
                 for (d, &x) in v[dst..dst + n].iter_mut().zip(&w) {
                     *d = x * inv;
                 }
+                std::mem::swap(&mut p, &mut p_prev);
                 for (d, &x) in p.iter_mut().zip(&z) {
                     *d = x * inv;
                 }
@@ -327,6 +368,7 @@ pub(super) fn run(
             } else if j + 1 < avail && work.random_orthogonal(&mut rng, &v, j + 1, &mut w, &mut z) {
                 // invariant subspace: continue with a fresh direction
                 v[dst..dst + n].copy_from_slice(&w);
+                std::mem::swap(&mut p, &mut p_prev);
                 p.copy_from_slice(&z);
                 h[(j + 1, j)] = 0.0;
             } else {

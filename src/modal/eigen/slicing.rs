@@ -556,6 +556,7 @@ impl Driver<'_> {
         if cp == 0 {
             return;
         }
+        let t0 = std::time::Instant::now();
         let (head, x) = self.vecs.split_at_mut(begin * n);
         let pmat = MatRef::from_column_major_slice(&head[p0 * n..], n, cp);
         let mut coef = Mat::<f64>::zeros(cp, c);
@@ -576,6 +577,7 @@ impl Driver<'_> {
             -1.0,
             par,
         );
+        super::lanczos::T_P1.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
         let norms = (self.k.norm1(), self.m.norm1());
         let mut kv = vec![0.0; n];
         let mut mv = vec![0.0; n];

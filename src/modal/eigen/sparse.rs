@@ -129,17 +129,16 @@ impl SymCsc {
         (0..self.n).map(|j| self.get(j, j).unwrap_or(0.0)).collect()
     }
 
-    /// `y = A x`.
+    /// `y = A x`, computed column by column as `y_j = A_{:,j}ᵀ x` (valid
+    /// because `A` is symmetric; a gather instead of a scatter).
     pub(super) fn matvec(&self, x: &[f64], y: &mut [f64]) {
-        y.fill(0.0);
-        for (j, &xj) in x.iter().enumerate().take(self.n) {
-            if xj == 0.0 {
-                continue;
-            }
+        for (j, yj) in y.iter_mut().enumerate().take(self.n) {
             let range = self.col_ptr[j]..self.col_ptr[j + 1];
+            let mut acc = 0.0;
             for (&i, &v) in self.row_idx[range.clone()].iter().zip(&self.val[range]) {
-                y[i] += v * xj;
+                acc += v * x[i];
             }
+            *yj = acc;
         }
     }
 
