@@ -73,7 +73,8 @@ fn main() -> anyhow::Result<()> {
         vec![
             "base",
             "+4 spans",
-            "section +1 span",
+            "section -1 span at its end",
+            "start +half span",
             "section shifted -1 span",
         ]
     } else {
