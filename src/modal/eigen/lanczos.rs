@@ -28,6 +28,7 @@ pub static T_FACT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::
 pub static T_POLISH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static T_P1: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static SKIPPED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static HIST: [std::sync::atomic::AtomicU64; 6] = [const { std::sync::atomic::AtomicU64::new(0) }; 6];
 pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;
@@ -120,6 +121,11 @@ impl Work<'_> {
             let zr = MatRef::from_column_major_slice(&*z, n, 1);
             let c = MatMut::from_column_major_slice_mut(&mut self.coef[..k], k, 1);
             matmul(c, Accum::Replace, v.transpose(), zr, 1.0, self.par);
+        }
+        if skip.is_some() {
+            let mx = self.coef_l[..nl].iter().chain(&self.coef[..k]).fold(0.0f64, |a, c| a.max(c.abs())) / norm;
+            let b = if mx <= 1e-14 { 0 } else if mx <= 1e-13 { 1 } else if mx <= 1e-12 { 2 } else if mx <= 1e-11 { 3 } else if mx <= 1e-10 { 4 } else { 5 };
+            HIST[b].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         if let Some(t) = skip {
             let big = |c: &f64| c.abs() > t * norm;
