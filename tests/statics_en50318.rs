@@ -179,9 +179,11 @@ fn messenger_support_carries_one_span_of_weight() {
 /// +4.16 % at 3 and 7, +3.75 % at 4 and 6, +4.24 % at mid-span). At the
 /// supports and droppers 1 and 9, whose droppers carry 191 N, nothing slackens and both
 /// models agree. Update these values only with an explanation of what changed.
+/// Updated for the 0.25 m default element length (was 0.5 m: 0.204111, 0.167878, 0.288182,
+/// 0.359366, 0.402541, 0.416963; the refinement moved every value by < 0.4 %).
 const NONLINEAR_ELASTICITY_MM_PER_N: [f64; 11] = [
-    0.204111, 0.167878, 0.288182, 0.359366, 0.402541, 0.416963, 0.402541, 0.359366, 0.288182,
-    0.167878, 0.204111,
+    0.204763, 0.168313, 0.288562, 0.359764, 0.402917, 0.417332, 0.402917, 0.359764, 0.288562,
+    0.168313, 0.204763,
 ];
 
 #[test]
