@@ -92,7 +92,9 @@ mod tests {
             x = xn;
             v = vn;
             a = an;
-            amp = amp.max(x.abs());
+            // Energy amplitude √(x² + (v/ω)²): exactly conserved by the average-acceleration
+            // rule for a linear undamped oscillator.
+            amp = (x * x + (v / omega) * (v / omega)).sqrt();
         }
         let n = crossings.len();
         let period = (crossings[n - 1] - crossings[0]) / (n - 1) as f64;
@@ -118,7 +120,7 @@ mod tests {
     fn damped_newmark_loses_amplitude() {
         let omega = 2.0 * std::f64::consts::PI * 50.0;
         let (_, amp) = oscillate(Newmark::damped(0.6, 1e-3), omega, 20.0);
-        assert!(amp <= 1.0 + 1e-12);
+        assert!(amp < 0.99, "{amp}");
         let (_, amp_aa) = oscillate(Newmark::average_acceleration(1e-3), omega, 20.0);
         assert!((amp_aa - 1.0).abs() < 1e-9);
     }
