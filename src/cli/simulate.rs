@@ -94,35 +94,7 @@ fn print_summary(r: &SimulateReport<'_>) {
         r.counters.iterations,
         r.counters.max_iterations_in_step
     );
-    let mut t = super::table::Table::new(&[
-        "pantograph",
-        "F_m",
-        "sigma",
-        "s(0-5)",
-        "s(5-20)",
-        "F_m+3s",
-        "F_m-3s",
-        "F_max",
-        "F_min",
-        "loss [%]",
-        "uplift [mm]",
-    ]);
-    for p in r.pantographs {
-        let f = &p.force;
-        t.row(vec![
-            format!("{} ({:.0} m behind)", p.index + 1, p.behind_leading_m),
-            format!("{:.1}", f.mean_n),
-            format!("{:.1}", f.std_n),
-            format!("{:.1}", f.std_0_5hz_n),
-            format!("{:.1}", f.std_5_20hz_n),
-            format!("{:.1}", f.stat_max_n),
-            format!("{:.1}", f.stat_min_n),
-            format!("{:.1}", f.max_n),
-            format!("{:.1}", f.min_n),
-            format!("{:.2}", f.contact_loss_percent),
-            format!("{:.1}", p.max_support_uplift_m * 1e3),
-        ]);
-    }
+    let t = super::table::stats_table(r.pantographs);
     print!("{}", t.render());
     println!(
         "forces in N; section {:.0}-{:.0} m; {}",

@@ -54,3 +54,37 @@ impl Table {
         out
     }
 }
+
+/// The EN 50318 statistics of each pantograph as a table (forces in N).
+pub fn stats_table(pantographs: &[catenary::dynamics::run::PantographStats]) -> Table {
+    let mut t = Table::new(&[
+        "pantograph",
+        "F_m",
+        "sigma",
+        "s(0-5)",
+        "s(5-20)",
+        "F_m+3s",
+        "F_m-3s",
+        "F_max",
+        "F_min",
+        "loss [%]",
+        "uplift [mm]",
+    ]);
+    for p in pantographs {
+        let f = &p.force;
+        t.row(vec![
+            format!("{} ({:.0} m behind)", p.index + 1, p.behind_leading_m),
+            format!("{:.1}", f.mean_n),
+            format!("{:.1}", f.std_n),
+            format!("{:.1}", f.std_0_5hz_n),
+            format!("{:.1}", f.std_5_20hz_n),
+            format!("{:.1}", f.stat_max_n),
+            format!("{:.1}", f.stat_min_n),
+            format!("{:.1}", f.max_n),
+            format!("{:.1}", f.min_n),
+            format!("{:.2}", f.contact_loss_percent),
+            format!("{:.1}", p.max_support_uplift_m * 1e3),
+        ]);
+    }
+    t
+}

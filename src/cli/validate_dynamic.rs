@@ -74,35 +74,7 @@ pub fn render(c: &CaseResult) -> String {
         c.case, c.speed_kmh, c.section_m.0, c.section_m.1, c.dofs, c.simulated_s
     );
     if c.checks.is_empty() {
-        let mut t = super::table::Table::new(&[
-            "pantograph",
-            "F_m",
-            "sigma",
-            "s(0-5)",
-            "s(5-20)",
-            "F_m+3s",
-            "F_m-3s",
-            "F_max",
-            "F_min",
-            "loss [%]",
-            "uplift [mm]",
-        ]);
-        for p in &c.pantographs {
-            let f = &p.force;
-            t.row(vec![
-                format!("{}", p.index + 1),
-                format!("{:.1}", f.mean_n),
-                format!("{:.1}", f.std_n),
-                format!("{:.1}", f.std_0_5hz_n),
-                format!("{:.1}", f.std_5_20hz_n),
-                format!("{:.1}", f.stat_max_n),
-                format!("{:.1}", f.stat_min_n),
-                format!("{:.1}", f.max_n),
-                format!("{:.1}", f.min_n),
-                format!("{:.2}", f.contact_loss_percent),
-                format!("{:.1}", p.max_support_uplift_m * 1e3),
-            ]);
-        }
+        let t = super::table::stats_table(&c.pantographs);
         s.push_str("(no acceptance ranges known: reported without a verdict)\n");
         s.push_str(&t.render());
     } else {

@@ -29,6 +29,7 @@ pub static T_POLISH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64
 pub static T_P1: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static SKIPPED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static HIST: [std::sync::atomic::AtomicU64; 6] = [const { std::sync::atomic::AtomicU64::new(0) }; 6];
+pub static COLPASS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;
@@ -110,6 +111,7 @@ impl Work<'_> {
     ) -> f64 {
         let n = self.n;
         let nl = self.n_locked;
+        COLPASS.fetch_add((nl + k) as u64, std::sync::atomic::Ordering::Relaxed);
         if nl > 0 {
             let y = MatRef::from_column_major_slice(&self.locked[..n * nl], n, nl);
             let zr = MatRef::from_column_major_slice(&*z, n, 1);

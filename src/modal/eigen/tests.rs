@@ -452,6 +452,8 @@ fn benchmark_two_wire_line_60hz() {
         let g = |c: &std::sync::atomic::AtomicU64| c.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9;
         eprintln!("solve {:.2} orth {:.2} rr {:.2} restart {:.2} fact {:.2} polish {:.2} (p1 {:.2}) skipped {} pass2 {}", g(&T_SOLVE), g(&T_ORTH), g(&T_RR), g(&T_RESTART), g(&T_FACT), g(&T_POLISH), g(&T_P1), SKIPPED.load(std::sync::atomic::Ordering::Relaxed), N_PASS2.load(std::sync::atomic::Ordering::Relaxed));
     }
+    let cp = super::lanczos::COLPASS.load(std::sync::atomic::Ordering::Relaxed) as f64;
+    eprintln!("colpasses {:.3e}  model {:.2} s", cp, rep.lanczos_steps as f64 * 0.4e-3 + cp * 0.05e-3);
     eprintln!("hist {:?}", super::lanczos::HIST.iter().map(|a| a.load(std::sync::atomic::Ordering::Relaxed)).collect::<Vec<_>>());
     for w in &rep.warnings {
         eprintln!("warning: {w}");
