@@ -82,8 +82,8 @@ pub struct EigenOptions {
     /// Parallelism for faer's dense kernels (reorthogonalisation, restarts,
     /// supernodal factorisation). Default `Par::Seq`.
     pub parallelism: Par,
-    /// Measure `|ΦᵀMΦ − I|` over all pairs (O(n·m²)) instead of within and
-    /// between adjacent slices. Default `false`.
+    /// Measure `|ΦᵀMΦ − I|` over all pairs (O(n·m²)) instead of over
+    /// [`OrthogonalityScope::NearbySlices`]. Default `false`.
     pub full_orthogonality_check: bool,
     /// Seed of the pseudo-random start vectors (results are deterministic).
     pub seed: u64,

@@ -34,10 +34,12 @@ pub struct SliceReport {
 pub enum OrthogonalityScope {
     /// All pairs (`ΦᵀMΦ − I` in full; O(n·m²) work).
     Full,
-    /// Pairs within a slice and between adjacent slices. Modes of slices
-    /// further apart are separated by at least one whole slice width, so
-    /// their M-orthogonality follows from the residuals.
-    AdjacentSlices,
+    /// Pairs within a slice, and of each slice with the earlier modes it was
+    /// explicitly M-orthogonalised against (the previous slice, and all
+    /// modes within two slice widths below it). Modes further apart are
+    /// separated by a wide gap, so their M-orthogonality follows from the
+    /// residuals.
+    NearbySlices,
 }
 
 /// Non-fatal diagnostics of [`super::solve_generalized`].

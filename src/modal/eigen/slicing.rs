@@ -62,6 +62,8 @@ struct Driver<'a> {
     slice_begin: Vec<usize>,
     hi: Option<(f64, usize)>,
     carry: Vec<Carried>,
+    /// Per slice, the first earlier mode it was M-orthogonalised against.
+    polish_from: Vec<usize>,
 }
 
 /// Lower end of the search: a tiny negative multiple of the largest
@@ -97,7 +99,7 @@ pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigen
         orthogonality_scope: if opts.full_orthogonality_check {
             OrthogonalityScope::Full
         } else {
-            OrthogonalityScope::AdjacentSlices
+            OrthogonalityScope::NearbySlices
         },
         inertia_checks: Vec::new(),
         expected_modes: 0,
@@ -120,6 +122,7 @@ pub(super) fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions) -> Result<Eigen
         slice_begin: Vec::new(),
         hi: None,
         carry: Vec::new(),
+        polish_from: Vec::new(),
     };
     d.sweep(lo, hi_omega2)?;
     d.finish()
@@ -527,35 +530,36 @@ impl Driver<'_> {
             });
         }
         let t0 = std::time::Instant::now();
-        self.polish_slice(begin);
+        self.polish_slice(begin, a, b);
         super::lanczos::T_POLISH.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
         Ok((b, nu_b, b - a))
     }
 
-    /// M-orthogonalises the modes of the slice starting at `begin` against
-    /// the upper half of the previous slice (one classical Gram–Schmidt
-    /// pass). The modes nearest the common boundary were locked during the
-    /// Lanczos run and are orthogonal already; for the others the components
-    /// removed are of the order of the Lanczos tolerance over the eigenvalue
-    /// gap, so one pass is exact to rounding and leaves the Rayleigh
-    /// quotients unchanged to second order (they are recomputed anyway).
-    fn polish_slice(&mut self, begin: usize) {
+    /// M-orthogonalises the modes of the slice `[a, b)` starting at `begin`
+    /// against the earlier modes above `a − 2(b − a)` and at least the whole
+    /// previous slice (one classical Gram–Schmidt pass). The modes nearest
+    /// the common boundary were locked during the Lanczos run and are
+    /// orthogonal already; for the others the components removed are of the
+    /// order of the Lanczos tolerance over the eigenvalue gap, which matters
+    /// only in dense clusters. One pass is exact to rounding and leaves the
+    /// Rayleigh quotients unchanged to second order (they are recomputed).
+    /// Records the first mode projected against, for the final check.
+    fn polish_slice(&mut self, begin: usize, a: f64, b: f64) {
         let n = self.n;
         let c = self.vals.len() - begin;
         let prev_begin = match self.slice_begin.len() {
             0 | 1 => begin,
             l => self.slice_begin[l - 2],
         };
-        if c == 0 || prev_begin == begin {
+        let window = self.vals[..begin].partition_point(|&l| l < a - 2.0 * (b - a));
+        let cap = 4 * self.opts.slice_modes.max(1) + 64;
+        let p0 = window.min(prev_begin).max(begin.saturating_sub(cap));
+        self.polish_from.push(p0);
+        let cp = begin - p0;
+        if c == 0 || cp == 0 {
             return;
         }
         let par = self.opts.parallelism;
-        let prev_mid = 0.5 * (self.vals[prev_begin] + self.vals[begin - 1]);
-        let p0 = prev_begin + self.vals[prev_begin..begin].partition_point(|&l| l < prev_mid);
-        let cp = begin - p0;
-        if cp == 0 {
-            return;
-        }
         let t0 = std::time::Instant::now();
         let (head, x) = self.vecs.split_at_mut(begin * n);
         let pmat = MatRef::from_column_major_slice(&head[p0 * n..], n, cp);
@@ -661,34 +665,26 @@ impl Driver<'_> {
         };
         self.truncate(target);
         let count = self.vals.len();
-        // slice blocks, clipped to the kept modes
-        let mut blocks: Vec<(usize, usize)> = Vec::new();
+        // slice blocks, clipped to the kept modes, with the first earlier
+        // mode each was orthogonalised against
+        let mut blocks: Vec<(usize, usize, usize)> = Vec::new();
         for (s, &b0) in self.slice_begin.iter().enumerate() {
             let e0 = self.slice_begin.get(s + 1).copied().unwrap_or(usize::MAX).min(count);
             if b0 < e0 {
-                blocks.push((b0, e0));
+                let p0 = self.polish_from.get(s).copied().unwrap_or(b0).min(b0);
+                blocks.push((p0, b0, e0));
             }
         }
         let par = self.opts.parallelism;
         let mut orth = 0.0f64;
-        if self.opts.full_orthogonality_check {
-            for &(b0, e0) in &blocks {
-                let mb = m_times(self.m, &self.vecs[b0 * n..e0 * n], e0 - b0);
-                // rows 0..e0 against this block; the diagonal block subtracts I
-                let g_off = gram_error(&self.vecs, b0, &mb, e0 - b0, n, false, par);
-                let g_diag = gram_error(&self.vecs[b0 * n..e0 * n], e0 - b0, &mb, e0 - b0, n, true, par);
-                orth = orth.max(g_off).max(g_diag);
-            }
-        } else {
-            let mut prev: Option<(usize, usize)> = None;
-            for &(b0, e0) in &blocks {
-                let mb = m_times(self.m, &self.vecs[b0 * n..e0 * n], e0 - b0);
-                orth = orth.max(gram_error(&self.vecs[b0 * n..e0 * n], e0 - b0, &mb, e0 - b0, n, true, par));
-                if let Some((p0, p1)) = prev {
-                    orth = orth.max(gram_error(&self.vecs[p0 * n..p1 * n], p1 - p0, &mb, e0 - b0, n, false, par));
-                }
-                prev = Some((b0, e0));
-            }
+        for &(p0, b0, e0) in &blocks {
+            let mb = m_times(self.m, &self.vecs[b0 * n..e0 * n], e0 - b0);
+            let diag = gram_error(&self.vecs[b0 * n..e0 * n], e0 - b0, &mb, e0 - b0, n, true, par);
+            // earlier modes: all of them, or those this slice was
+            // orthogonalised against (which include the previous slice)
+            let from = if self.opts.full_orthogonality_check { 0 } else { p0 };
+            let off = gram_error(&self.vecs[from * n..b0 * n], b0 - from, &mb, e0 - b0, n, false, par);
+            orth = orth.max(diag).max(off);
         }
         self.report.max_orthogonality_error = orth;
         self.report.max_residual = self.res.iter().fold(0.0f64, |m, &r| m.max(r));
