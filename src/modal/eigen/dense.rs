@@ -1,9 +1,9 @@
 //! Small dense helpers: symmetric eigendecomposition of the Lanczos
 //! projection through faer with an explicit parallelism setting.
 
+use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
-use faer::diag::Diag;
 use faer::{Mat, MatRef, Par, Spec};
 
 use super::EigenError;
@@ -39,7 +39,15 @@ mod tests {
 
     #[test]
     fn eig_of_small_matrix() {
-        let a = Mat::from_fn(3, 3, |i, j| if i == j { 2.0 } else if i.abs_diff(j) == 1 { -1.0 } else { 0.0 });
+        let a = Mat::from_fn(3, 3, |i, j| {
+            if i == j {
+                2.0
+            } else if i.abs_diff(j) == 1 {
+                -1.0
+            } else {
+                0.0
+            }
+        });
         let (v, u) = sym_eig(a.as_ref(), Par::Seq).unwrap();
         let s2 = 2f64.sqrt();
         let exact = [2.0 - s2, 2.0, 2.0 + s2];

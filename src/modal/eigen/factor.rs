@@ -95,8 +95,8 @@ impl Factorizer {
                 CholeskySymbolicParams::default(),
             )?
         };
-        let req = symbolic
-            .factorize_numeric_ldlt_scratch::<f64>(par, Spec::<LdltParams, f64>::default());
+        let req =
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Spec::<LdltParams, f64>::default());
         let numeric_scratch = MemBuffer::try_new(req).map_err(|_| EigenError::Faer {
             detail: "out of memory allocating LDL^T workspace".into(),
         })?;
@@ -117,7 +117,10 @@ impl Factorizer {
 
     /// Factorises `K − σM`. The outer `Err` is for allocation failures only;
     /// a numerical breakdown is returned as `Ok(Err(reason))`.
-    pub(super) fn factorize(&mut self, sigma: f64) -> Result<Result<ShiftFactor, String>, EigenError> {
+    pub(super) fn factorize(
+        &mut self,
+        sigma: f64,
+    ) -> Result<Result<ShiftFactor, String>, EigenError> {
         self.count += 1;
         let n = self.pattern.n;
         self.pattern.shifted_values(sigma, &mut self.a_values);
@@ -206,7 +209,10 @@ impl Factorizer {
         let cp = &self.pattern.col_ptr;
         let ri = &self.pattern.row_idx;
         for j in 0..n {
-            for (&i, &a) in ri[cp[j]..cp[j + 1]].iter().zip(&self.a_values[cp[j]..cp[j + 1]]) {
+            for (&i, &a) in ri[cp[j]..cp[j + 1]]
+                .iter()
+                .zip(&self.a_values[cp[j]..cp[j + 1]])
+            {
                 r[i] += a * x[j];
                 row_abs[i] += a.abs();
                 if i != j {

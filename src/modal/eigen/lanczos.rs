@@ -20,18 +20,6 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use super::EigenError;
-pub static T_SOLVE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_ORTH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_RR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_RESTART: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_FACT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_POLISH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static T_P1: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static SKIPPED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static HIST: [std::sync::atomic::AtomicU64; 6] = [const { std::sync::atomic::AtomicU64::new(0) }; 6];
-pub static COLPASS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static N_PASS2: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-fn tadd(c: &std::sync::atomic::AtomicU64, t: std::time::Instant) { c.fetch_add(t.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed); }
 use super::dense::sym_eig;
 use super::factor::ShiftFactor;
 use super::rng::SplitMix64;
@@ -91,27 +79,19 @@ struct Work<'a> {
 
 impl Work<'_> {
     /// One classical Gram–Schmidt pass of `w` against the locked vectors and
-    /// the first `k` basis vectors, given `z = M w` and `norm = ‖w‖_M`.
-    /// Adds the basis coefficients to `h_col` (when given) and recomputes
-    /// `z`; returns the new M-norm of `w`.
-    ///
-    /// With `skip = Some(t)` the update is skipped (and `w`, `z`, `h_col`
-    /// left alone) when every coefficient is below `t·norm`: the basis then
-    /// stays orthogonal to that level, measured rather than estimated, at
-    /// the cost of one pass over the basis instead of two.
+    /// the first `k` basis vectors, given `z = M w`. Adds the basis
+    /// coefficients to `h_col` (when given) and recomputes `z`; returns the
+    /// new M-norm of `w`.
     fn cgs_pass(
         &mut self,
         basis: &[f64],
         k: usize,
         w: &mut [f64],
         z: &mut [f64],
-        norm: f64,
         h_col: Option<&mut [f64]>,
-        skip: Option<f64>,
     ) -> f64 {
         let n = self.n;
         let nl = self.n_locked;
-        COLPASS.fetch_add((nl + k) as u64, std::sync::atomic::Ordering::Relaxed);
         if nl > 0 {
             let y = MatRef::from_column_major_slice(&self.locked[..n * nl], n, nl);
             let zr = MatRef::from_column_major_slice(&*z, n, 1);
@@ -123,18 +103,6 @@ impl Work<'_> {
             let zr = MatRef::from_column_major_slice(&*z, n, 1);
             let c = MatMut::from_column_major_slice_mut(&mut self.coef[..k], k, 1);
             matmul(c, Accum::Replace, v.transpose(), zr, 1.0, self.par);
-        }
-        if skip.is_some() {
-            let mx = self.coef_l[..nl].iter().chain(&self.coef[..k]).fold(0.0f64, |a, c| a.max(c.abs())) / norm;
-            let b = if mx <= 1e-14 { 0 } else if mx <= 1e-13 { 1 } else if mx <= 1e-12 { 2 } else if mx <= 1e-11 { 3 } else if mx <= 1e-10 { 4 } else { 5 };
-            HIST[b].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        if let Some(t) = skip {
-            let big = |c: &f64| c.abs() > t * norm;
-            if !self.coef_l[..nl].iter().any(big) && !self.coef[..k].iter().any(big) {
-                SKIPPED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                return norm;
-            }
         }
         let wm = MatMut::from_column_major_slice_mut(&mut *w, n, 1);
         if nl > 0 {
@@ -160,13 +128,20 @@ impl Work<'_> {
     /// Fills `w` with a random vector M-orthogonal to the locked vectors and
     /// the first `k` basis vectors, M-normalised, with `z = M w`. `false` if
     /// no such vector exists numerically.
-    fn random_orthogonal(&mut self, rng: &mut SplitMix64, basis: &[f64], k: usize, w: &mut [f64], z: &mut [f64]) -> bool {
+    fn random_orthogonal(
+        &mut self,
+        rng: &mut SplitMix64,
+        basis: &[f64],
+        k: usize,
+        w: &mut [f64],
+        z: &mut [f64],
+    ) -> bool {
         for _ in 0..3 {
             rng.fill(w);
             self.m.matvec(w, z);
             let n0 = dot(w, z).max(0.0).sqrt();
-            let n1 = self.cgs_pass(basis, k, w, z, n0, None, None);
-            let n1 = self.cgs_pass(basis, k, w, z, n1, None, None);
+            self.cgs_pass(basis, k, w, z, None);
+            let n1 = self.cgs_pass(basis, k, w, z, None);
             if n1 > 1e-8 * n0 && n1.is_finite() {
                 let inv = 1.0 / n1;
                 w.iter_mut().for_each(|x| *x *= inv);
@@ -177,10 +152,6 @@ impl Work<'_> {
         false
     }
 }
-
-/// Relative size below which reorthogonalisation coefficients are not
-/// applied (see `Work::cgs_pass`).
-const SKIP_TOL: f64 = 1e-13;
 
 /// Convergence checks during a restart cycle happen every this many steps.
 const CHECK_EVERY: usize = 8;
@@ -198,7 +169,13 @@ struct Ritz {
 }
 
 impl Ritz {
-    fn new(h: &Mat<f64>, mcur: usize, beta_last: f64, sigma: f64, params: &LanczosParams) -> Result<Self, EigenError> {
+    fn new(
+        h: &Mat<f64>,
+        mcur: usize,
+        beta_last: f64,
+        sigma: f64,
+        params: &LanczosParams,
+    ) -> Result<Self, EigenError> {
         let s = Mat::from_fn(mcur, mcur, |i, jj| 0.5 * (h[(i, jj)] + h[(jj, i)]));
         let (theta, y) = sym_eig(s.as_ref(), params.par)?;
         let mut order: Vec<usize> = (0..mcur).collect();
@@ -289,9 +266,8 @@ pub(super) fn run(
     out.steps += 1;
     w.copy_from_slice(&z);
     m.matvec(&w, &mut z);
-    let nrm = dot(&w, &z).max(0.0).sqrt();
-    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, nrm, None, None);
-    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, nrm, None, None);
+    work.cgs_pass(&v, 0, &mut w, &mut z, None);
+    let nrm = work.cgs_pass(&v, 0, &mut w, &mut z, None);
     if !(nrm > 0.0 && nrm.is_finite()) {
         if !work.random_orthogonal(&mut rng, &v, 0, &mut w, &mut z) {
             return Ok(out);
@@ -310,12 +286,9 @@ pub(super) fn run(
         let mut early: Option<Ritz> = None;
         for j in k..ncv {
             // w = Op v_j = (K − σM)⁻¹ M v_j
-            let t0 = std::time::Instant::now();
             w.copy_from_slice(&p);
             op.solve_in_place(&mut w);
             out.steps += 1;
-            tadd(&T_SOLVE, t0);
-            let t0 = std::time::Instant::now();
             m.matvec(&w, &mut z);
             let norm_op = dot(&w, &z).max(0.0).sqrt();
             let full = j == k;
@@ -338,16 +311,13 @@ pub(super) fn run(
             let mut norm0 = dot(&w, &z).max(0.0).sqrt();
             let mut hcol = vec![0.0f64; j + 1];
             for pass in 0..2 {
-                let skip = if full { None } else { Some(SKIP_TOL) };
-                let norm1 = work.cgs_pass(&v, j + 1, &mut w, &mut z, norm0, Some(&mut hcol), skip);
+                let norm1 = work.cgs_pass(&v, j + 1, &mut w, &mut z, Some(&mut hcol));
                 let enough = !full && pass == 0 && norm1 > std::f64::consts::FRAC_1_SQRT_2 * norm0;
                 norm0 = norm1;
                 if enough {
                     break;
                 }
-                if pass == 1 { N_PASS2.fetch_add(1, std::sync::atomic::Ordering::Relaxed); }
             }
-            tadd(&T_ORTH, t0);
             for (i, c) in hcol.iter().enumerate() {
                 h[(i, j)] += c;
             }
@@ -387,7 +357,6 @@ pub(super) fn run(
         }
 
         // Rayleigh–Ritz on the projection
-        let t0 = std::time::Instant::now();
         let rz = match early.take() {
             Some(rz) => rz,
             None => {
@@ -407,8 +376,6 @@ pub(super) fn run(
         let top = want.min(mcur);
         let top_conv = order[..top].iter().all(|&i| conv[i]);
         let n_in_conv = (0..mcur).filter(|&i| conv[i] && inside(i)).count();
-        tadd(&T_RR, t0);
-        let t0 = std::time::Instant::now();
         let stop = if n_in_conv >= want {
             Some(StopReason::Converged)
         } else if exhausted {
@@ -472,7 +439,6 @@ pub(super) fn run(
         }
         k = keep_n;
         out.restarts += 1;
-        tadd(&T_RESTART, t0);
     }
 }
 
@@ -510,7 +476,12 @@ mod tests {
             let x = &out.vectors[c * n..(c + 1) * n];
             k.matvec(x, &mut kx);
             m.matvec(x, &mut mx);
-            let r: f64 = kx.iter().zip(&mx).map(|(a, b)| (a - l * b).powi(2)).sum::<f64>().sqrt();
+            let r: f64 = kx
+                .iter()
+                .zip(&mx)
+                .map(|(a, b)| (a - l * b).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let s: f64 = kx.iter().map(|a| a * a).sum::<f64>().sqrt();
             assert!(r <= 1e-8 * s.max(1e-300), "residual {r} for {l}");
             for c2 in 0..out.values.len() {
@@ -539,7 +510,19 @@ mod tests {
             par: Par::Seq,
             seed: 1,
         };
-        let out = run(&mut op, &m, &[], 0, (0.8, 1.0), 1.0, want, want + 4, want + 14, &params).unwrap();
+        let out = run(
+            &mut op,
+            &m,
+            &[],
+            0,
+            (0.8, 1.0),
+            1.0,
+            want,
+            want + 4,
+            want + 14,
+            &params,
+        )
+        .unwrap();
         assert_eq!(out.stop, StopReason::Converged);
         assert_eq!(out.values.len(), want);
         assert!(out.restarts > 0);
@@ -547,7 +530,19 @@ mod tests {
         // lock the first half; a second run must find exactly the rest
         let half = want / 2;
         let locked = out.vectors[..n * half].to_vec();
-        let out2 = run(&mut op, &m, &locked, half, (0.8, 1.0), 1.0, want - half, want - half + 4, want + 14, &params).unwrap();
+        let out2 = run(
+            &mut op,
+            &m,
+            &locked,
+            half,
+            (0.8, 1.0),
+            1.0,
+            want - half,
+            want - half + 4,
+            want + 14,
+            &params,
+        )
+        .unwrap();
         assert_eq!(out2.values.len(), want - half);
         for (a, b) in out2.values.iter().zip(&out.values[half..]) {
             assert!((a - b).abs() < 1e-10 * b.abs());
@@ -566,7 +561,19 @@ mod tests {
             par: Par::Seq,
             seed: 3,
         };
-        let out = run(&mut op, &m, &[], 0, (-0.1, f64::INFINITY), f64::INFINITY, 6, 10, 20, &params).unwrap();
+        let out = run(
+            &mut op,
+            &m,
+            &[],
+            0,
+            (-0.1, f64::INFINITY),
+            f64::INFINITY,
+            6,
+            10,
+            20,
+            &params,
+        )
+        .unwrap();
         assert_eq!(out.values.len(), 6);
         check_pairs(&k, &m, &out);
     }

@@ -18,7 +18,10 @@ use super::EigenError;
 
 /// Writes the lower triangle of the (symmetric) `mat` in Matrix Market
 /// coordinate real symmetric format. Upper-triangle entries are ignored.
-pub fn write_matrix_market<W: Write>(out: W, mat: SparseColMatRef<'_, usize, f64>) -> Result<(), EigenError> {
+pub fn write_matrix_market<W: Write>(
+    out: W,
+    mat: SparseColMatRef<'_, usize, f64>,
+) -> Result<(), EigenError> {
     let mut out = BufWriter::new(out);
     let n = mat.ncols();
     if mat.nrows() != n {
@@ -47,7 +50,10 @@ pub fn write_matrix_market<W: Write>(out: W, mat: SparseColMatRef<'_, usize, f64
 }
 
 /// Writes `mat` to the file `path` (see [`write_matrix_market`]).
-pub fn export_matrix_market(path: impl AsRef<Path>, mat: SparseColMatRef<'_, usize, f64>) -> Result<(), EigenError> {
+pub fn export_matrix_market(
+    path: impl AsRef<Path>,
+    mat: SparseColMatRef<'_, usize, f64>,
+) -> Result<(), EigenError> {
     write_matrix_market(File::create(path)?, mat)
 }
 
@@ -63,7 +69,10 @@ pub fn read_matrix_market<R: BufRead>(input: R) -> Result<SparseColMat<usize, f6
     let mut lines = input.lines().enumerate();
     let (_, header) = lines.next().ok_or_else(|| parse_err(1, "empty file"))?;
     let header = header?;
-    let h: Vec<String> = header.split_whitespace().map(|s| s.to_ascii_lowercase()).collect();
+    let h: Vec<String> = header
+        .split_whitespace()
+        .map(|s| s.to_ascii_lowercase())
+        .collect();
     if h.len() < 5 || h[0] != "%%matrixmarket" || h[1] != "matrix" || h[2] != "coordinate" {
         return Err(parse_err(1, format!("unsupported header {header:?}")));
     }
@@ -90,7 +99,10 @@ pub fn read_matrix_market<R: BufRead>(input: R) -> Result<SparseColMat<usize, f6
                 if f.len() != 3 {
                     return Err(parse_err(lno, "size line must be 'rows cols nnz'"));
                 }
-                let p = |s: &str| s.parse::<usize>().map_err(|e| parse_err(lno, e.to_string()));
+                let p = |s: &str| {
+                    s.parse::<usize>()
+                        .map_err(|e| parse_err(lno, e.to_string()))
+                };
                 let (r, c, nnz) = (p(f[0])?, p(f[1])?, p(f[2])?);
                 trip.reserve(if symmetric { 2 * nnz } else { nnz });
                 size = Some((r, c, nnz));
@@ -99,9 +111,14 @@ pub fn read_matrix_market<R: BufRead>(input: R) -> Result<SparseColMat<usize, f6
                 if f.len() < 3 {
                     return Err(parse_err(lno, "entry line must be 'i j value'"));
                 }
-                let pi = |s: &str| s.parse::<usize>().map_err(|e| parse_err(lno, e.to_string()));
+                let pi = |s: &str| {
+                    s.parse::<usize>()
+                        .map_err(|e| parse_err(lno, e.to_string()))
+                };
                 let (i, j) = (pi(f[0])?, pi(f[1])?);
-                let v: f64 = f[2].parse().map_err(|e: std::num::ParseFloatError| parse_err(lno, e.to_string()))?;
+                let v: f64 = f[2]
+                    .parse()
+                    .map_err(|e: std::num::ParseFloatError| parse_err(lno, e.to_string()))?;
                 if i == 0 || j == 0 || i > r || j > c {
                     return Err(parse_err(lno, format!("index ({i}, {j}) out of range")));
                 }
@@ -119,13 +136,18 @@ pub fn read_matrix_market<R: BufRead>(input: R) -> Result<SparseColMat<usize, f6
         trip.len()
     };
     if stored != nnz {
-        return Err(parse_err(0, format!("expected {nnz} entries, found {stored}")));
+        return Err(parse_err(
+            0,
+            format!("expected {nnz} entries, found {stored}"),
+        ));
     }
     SparseColMat::try_new_from_triplets(r, c, &trip).map_err(|e| parse_err(0, format!("{e:?}")))
 }
 
 /// Reads the Matrix Market file `path` (see [`read_matrix_market`]).
-pub fn import_matrix_market(path: impl AsRef<Path>) -> Result<SparseColMat<usize, f64>, EigenError> {
+pub fn import_matrix_market(
+    path: impl AsRef<Path>,
+) -> Result<SparseColMat<usize, f64>, EigenError> {
     read_matrix_market(BufReader::new(File::open(path)?))
 }
 
@@ -171,9 +193,24 @@ mod tests {
         let g = "%%MatrixMarket matrix coordinate real general\n% c\n2 2 3\n1 1 1.0\n2 1 3\n2 2 -2.5e0\n";
         let a = read_matrix_market(g.as_bytes()).unwrap();
         let d = a.to_dense();
-        assert_eq!((d[(0, 0)], d[(1, 0)], d[(0, 1)], d[(1, 1)]), (1.0, 3.0, 0.0, -2.5));
-        assert!(read_matrix_market("%%MatrixMarket matrix array real general\n".as_bytes()).is_err());
-        assert!(read_matrix_market("%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1\n".as_bytes()).is_err());
-        assert!(read_matrix_market("%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n3 1 1\n".as_bytes()).is_err());
+        assert_eq!(
+            (d[(0, 0)], d[(1, 0)], d[(0, 1)], d[(1, 1)]),
+            (1.0, 3.0, 0.0, -2.5)
+        );
+        assert!(
+            read_matrix_market("%%MatrixMarket matrix array real general\n".as_bytes()).is_err()
+        );
+        assert!(
+            read_matrix_market(
+                "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1\n".as_bytes()
+            )
+            .is_err()
+        );
+        assert!(
+            read_matrix_market(
+                "%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n3 1 1\n".as_bytes()
+            )
+            .is_err()
+        );
     }
 }

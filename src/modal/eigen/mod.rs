@@ -11,9 +11,9 @@
 //!   `K − σM = LDLᵀ` is the number of eigenvalues below `σ`), and a
 //!   thick-restart shift-invert Lanczos run with M-inner products and full
 //!   reorthogonalisation finds exactly that many; missed ones (e.g. multiple
-//!   eigenvalues) are found by deflated reruns. See [`slicing`] for the
-//!   strategy, [`factor`] for the LDLᵀ and its breakdown checks, [`lanczos`]
-//!   for the iteration.
+//!   eigenvalues) are found by deflated reruns. The private modules
+//!   `slicing` (strategy), `factor` (LDLᵀ, inertia, breakdown checks) and
+//!   `lanczos` (the iteration) document the details.
 //! * The modes are M-orthonormal (`ΦᵀMΦ = I`), sorted ascending, with a
 //!   relative residual per mode and non-fatal diagnostics in
 //!   [`EigenReport`].
@@ -33,12 +33,12 @@
 
 mod dense;
 mod error;
-pub mod factor;
-pub mod lanczos;
+mod factor;
+mod lanczos;
 pub mod matrix_market;
 mod report;
 mod rng;
-pub mod slicing;
+mod slicing;
 mod sparse;
 
 #[cfg(test)]
@@ -50,7 +50,9 @@ use faer::sparse::SparseColMatRef;
 use faer::{Mat, Par};
 
 pub use error::EigenError;
-pub use matrix_market::{export_matrix_market, import_matrix_market, read_matrix_market, write_matrix_market};
+pub use matrix_market::{
+    export_matrix_market, import_matrix_market, read_matrix_market, write_matrix_market,
+};
 pub use report::{EigenReport, OrthogonalityScope, SliceReport};
 
 use factor::Factorizer;
@@ -70,9 +72,12 @@ pub struct EigenOptions {
     /// The final eigenvalues are Rayleigh quotients, accurate to roughly
     /// the square of this. Default `1e-10`.
     pub tolerance: f64,
-    /// Target number of eigenvalues per spectrum slice (one LDLᵀ and one
-    /// Lanczos run per slice). Smaller slices mean cheaper
-    /// reorthogonalisation but more factorisations. Default 80.
+    /// Target number of eigenvalues per spectrum slice (two LDLᵀ, for the
+    /// boundary count and the shift, and one Lanczos run per slice). Small
+    /// slices keep the Lanczos basis short, so the (memory-bound) full
+    /// reorthogonalisation is cheap, at the price of more factorisations;
+    /// for banded line models 12–24 is best. Raise it when factorising is
+    /// expensive (wide bandwidth, 3D models). Default 16.
     pub slice_modes: usize,
     /// Thick restarts allowed per Lanczos run. Default 300.
     pub max_restarts: usize,
@@ -95,7 +100,7 @@ impl Default for EigenOptions {
             max_frequency_hz: None,
             max_modes: None,
             tolerance: 1e-10,
-            slice_modes: 80,
+            slice_modes: 16,
             max_restarts: 300,
             max_slice_attempts: 8,
             parallelism: Par::Seq,
@@ -215,7 +220,10 @@ pub fn inertia(
             if f.quality.backward_error > factor::MAX_BACKWARD_ERROR {
                 return Err(EigenError::FactorizationFailed {
                     shift: omega2,
-                    detail: format!("unstable factorisation, backward error {:e}", f.quality.backward_error),
+                    detail: format!(
+                        "unstable factorisation, backward error {:e}",
+                        f.quality.backward_error
+                    ),
                 });
             }
             Ok(Inertia {
@@ -225,7 +233,10 @@ pub fn inertia(
                 backward_error: f.quality.backward_error,
             })
         }
-        Err(detail) => Err(EigenError::FactorizationFailed { shift: omega2, detail }),
+        Err(detail) => Err(EigenError::FactorizationFailed {
+            shift: omega2,
+            detail,
+        }),
     }
 }
 

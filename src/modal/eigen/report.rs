@@ -141,7 +141,15 @@ pub(super) fn m_times(m: &SymCsc, x: &[f64], cols: usize) -> Vec<f64> {
 
 /// `max |Aᵀ (M B) − δ|` where `mb = M B`; `diag` says whether the blocks are
 /// the same (so that the identity is subtracted).
-pub(super) fn gram_error(a: &[f64], a_cols: usize, mb: &[f64], b_cols: usize, n: usize, diag: bool, par: Par) -> f64 {
+pub(super) fn gram_error(
+    a: &[f64],
+    a_cols: usize,
+    mb: &[f64],
+    b_cols: usize,
+    n: usize,
+    diag: bool,
+    par: Par,
+) -> f64 {
     if a_cols == 0 || b_cols == 0 {
         return 0.0;
     }

@@ -13,21 +13,27 @@
 //! random start vector, deflated against everything already found in it,
 //! until the count matches.
 //!
-//! The first slice is one-sided (shift at `lo`, the lowest eigenvalues
-//! converge first, as with ARPACK's `sigma = 0`), and its upper end is placed
-//! in a gap of the converged spectrum. The following slices have their shift
-//! at the midpoint, and their width is extrapolated from the eigenvalue
-//! density of the previous slice (then checked by inertia and adjusted).
+//! The first slice is one-sided (shift just below the spectrum at the scale
+//! of the lowest non-rigid eigenvalue, found by inertia counts on a decade
+//! grid; the lowest eigenvalues converge first, as with ARPACK's
+//! `sigma = 0`), and its upper end is placed in a gap of the converged
+//! spectrum. The following slices have their shift at the midpoint, and their
+//! width is extrapolated from the eigenvalue density of the previous slice
+//! (then checked by inertia and adjusted). Converged pairs a run finds above
+//! its slice are handed to the next slice (locked and counted there). After
+//! a slice is complete its modes are M-orthogonalised once against the
+//! nearby earlier modes (only significant inside dense clusters).
 
 use std::f64::consts::PI;
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef};
 
-
 use super::factor::{Factorizer, ShiftFactor};
 use super::lanczos::{self, LanczosParams, StopReason};
-use super::report::{EigenReport, OrthogonalityScope, SliceReport, gram_error, m_times, rayleigh, to_mat};
+use super::report::{
+    EigenReport, OrthogonalityScope, SliceReport, gram_error, m_times, rayleigh, to_mat,
+};
 use super::sparse::{ShiftPattern, SymCsc};
 use super::{EigenError, EigenOptions, Eigenpairs};
 
@@ -132,7 +138,12 @@ impl Driver<'_> {
     /// Factorises at `x`, perturbing it slightly (by `1e-7·scale` steps) when
     /// the factorisation breaks down or has tiny pivots. Returns the point
     /// actually used, its count and the factor.
-    fn factor_near(&mut self, x: f64, scale: f64, what: &str) -> Result<(f64, ShiftFactor), EigenError> {
+    fn factor_near(
+        &mut self,
+        x: f64,
+        scale: f64,
+        what: &str,
+    ) -> Result<(f64, ShiftFactor), EigenError> {
         let mut last = String::new();
         for attempt in 0..SHIFT_RETRIES {
             let step = match attempt {
@@ -143,9 +154,7 @@ impl Driver<'_> {
                 }
             };
             let sigma = x + step * 1e-7 * scale;
-            let t0 = std::time::Instant::now();
             let r = self.fz.factorize(sigma)?;
-            super::lanczos::T_FACT.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
             self.report.factorizations = self.fz.count;
             match r {
                 Ok(f) => {
@@ -160,7 +169,9 @@ impl Driver<'_> {
                     }
                     last = format!(
                         "{} tiny pivot(s), min relative pivot {:e}, backward error {:e}",
-                        f.quality.tiny_pivots, f.quality.min_relative_pivot, f.quality.backward_error
+                        f.quality.tiny_pivots,
+                        f.quality.min_relative_pivot,
+                        f.quality.backward_error
                     );
                 }
                 Err(reason) => last = reason,
@@ -174,7 +185,8 @@ impl Driver<'_> {
 
     fn sweep(&mut self, lo: f64, hi: Option<f64>) -> Result<(), EigenError> {
         let opts = self.opts;
-        let (lo, f_lo) = self.factor_near(lo, lo.abs().max(f64::MIN_POSITIVE) * 1e5, "lower bound")?;
+        let (lo, f_lo) =
+            self.factor_near(lo, lo.abs().max(f64::MIN_POSITIVE) * 1e5, "lower bound")?;
         let nu_lo = f_lo.quality.negative;
         self.report.lower_bound = lo;
         if nu_lo > 0 {
@@ -200,6 +212,16 @@ impl Driver<'_> {
         if target == 0 {
             return Ok(());
         }
+        // the modes are stored column by column; avoid regrowing the buffer
+        let reserve = (target + opts.slice_modes).saturating_mul(self.n);
+        if self.vecs.try_reserve_exact(reserve).is_err() {
+            return Err(EigenError::Faer {
+                detail: format!(
+                    "out of memory reserving {target} mode shapes of length {}",
+                    self.n
+                ),
+            });
+        }
         let slice_modes = opts.slice_modes.max(1);
 
         // first slice, one-sided below the spectrum
@@ -207,14 +229,17 @@ impl Driver<'_> {
         let first_want = target.min(slice_modes);
         let b_known = match self.hi {
             Some((h, nu_h))
-                if nu_h - nu_lo <= slice_modes + slice_modes / 4
-                    && opts.max_modes.is_none_or(|mm| mm >= nu_h - nu_lo) =>
+                if nu_h.saturating_sub(nu_lo) <= slice_modes + slice_modes / 4
+                    && opts
+                        .max_modes
+                        .is_none_or(|mm| mm >= nu_h.saturating_sub(nu_lo)) =>
             {
                 Some((h, nu_h))
             }
             _ => None,
         };
-        let (mut a, mut nu_a, mut width) = self.process_slice(lo, nu_lo, b_known, Some(f_first), first_want)?;
+        let (mut a, mut nu_a, mut width) =
+            self.process_slice(lo, nu_lo, b_known, Some(f_first), first_want)?;
 
         let mut prev_density = self.density_of_last_slice(lo, a);
         while self.vals.len() < target {
@@ -285,7 +310,13 @@ impl Driver<'_> {
 
     /// Places the upper end of the next slice so that it holds about `c_t`
     /// eigenvalues, using inertia counts; snaps to the cut-off.
-    fn choose_upper(&mut self, a: f64, nu_a: usize, mut w: f64, c_t: usize) -> Result<(f64, usize), EigenError> {
+    fn choose_upper(
+        &mut self,
+        a: f64,
+        nu_a: usize,
+        mut w: f64,
+        c_t: usize,
+    ) -> Result<(f64, usize), EigenError> {
         for _ in 0..4 {
             let mut b = a + w;
             if let Some((h, nu_h)) = self.hi {
@@ -473,7 +504,11 @@ impl Driver<'_> {
                 let (b, nu_b) = match self.hi {
                     Some((h, nu_h)) if b >= h => (h, nu_h),
                     _ => {
-                        let (b, f) = self.factor_near(b, (b - a).abs().max(f64::MIN_POSITIVE), "slice boundary")?;
+                        let (b, f) = self.factor_near(
+                            b,
+                            (b - a).abs().max(f64::MIN_POSITIVE),
+                            "slice boundary",
+                        )?;
                         (b, f.quality.negative)
                     }
                 };
@@ -529,9 +564,7 @@ impl Driver<'_> {
                 found,
             });
         }
-        let t0 = std::time::Instant::now();
         self.polish_slice(begin, a, b);
-        super::lanczos::T_POLISH.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
         Ok((b, nu_b, b - a))
     }
 
@@ -560,7 +593,6 @@ impl Driver<'_> {
             return;
         }
         let par = self.opts.parallelism;
-        let t0 = std::time::Instant::now();
         let (head, x) = self.vecs.split_at_mut(begin * n);
         let pmat = MatRef::from_column_major_slice(&head[p0 * n..], n, cp);
         let mut coef = Mat::<f64>::zeros(cp, c);
@@ -581,11 +613,14 @@ impl Driver<'_> {
             -1.0,
             par,
         );
-        super::lanczos::T_P1.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
         let norms = (self.k.norm1(), self.m.norm1());
         let mut kv = vec![0.0; n];
         let mut mv = vec![0.0; n];
         for j in 0..c {
+            // unchanged to rounding: nothing to update
+            if (0..cp).all(|i| coef[(i, j)].abs() <= 1e-15) {
+                continue;
+            }
             let col = &mut self.vecs[(begin + j) * n..(begin + j + 1) * n];
             let q = rayleigh(self.k, self.m, norms, col, &mut kv, &mut mv);
             self.vals[begin + j] = q.lambda;
@@ -602,8 +637,16 @@ impl Driver<'_> {
         let vals = &self.vals[begin..];
         let f = vals.len();
         if f == 0 {
-            let next = others.iter().map(|o| o.0).filter(|&l| l > a).fold(f64::INFINITY, f64::min);
-            return if next.is_finite() { a + 0.5 * (next - a) } else { a.abs().max(1.0) };
+            let next = others
+                .iter()
+                .map(|o| o.0)
+                .filter(|&l| l > a)
+                .fold(f64::INFINITY, f64::min);
+            return if next.is_finite() {
+                a + 0.5 * (next - a)
+            } else {
+                a.abs().max(1.0)
+            };
         }
         let q = want.min(f);
         let mut best: Option<(f64, f64)> = None;
@@ -619,7 +662,11 @@ impl Driver<'_> {
             return b;
         }
         let top = vals[f - 1];
-        let next = others.iter().map(|o| o.0).filter(|&l| l > top).fold(f64::INFINITY, f64::min);
+        let next = others
+            .iter()
+            .map(|o| o.0)
+            .filter(|&l| l > top)
+            .fold(f64::INFINITY, f64::min);
         if next.is_finite() {
             top + 0.5 * (next - top)
         } else {
@@ -669,7 +716,12 @@ impl Driver<'_> {
         // mode each was orthogonalised against
         let mut blocks: Vec<(usize, usize, usize)> = Vec::new();
         for (s, &b0) in self.slice_begin.iter().enumerate() {
-            let e0 = self.slice_begin.get(s + 1).copied().unwrap_or(usize::MAX).min(count);
+            let e0 = self
+                .slice_begin
+                .get(s + 1)
+                .copied()
+                .unwrap_or(usize::MAX)
+                .min(count);
             if b0 < e0 {
                 let p0 = self.polish_from.get(s).copied().unwrap_or(b0).min(b0);
                 blocks.push((p0, b0, e0));
@@ -679,11 +731,31 @@ impl Driver<'_> {
         let mut orth = 0.0f64;
         for &(p0, b0, e0) in &blocks {
             let mb = m_times(self.m, &self.vecs[b0 * n..e0 * n], e0 - b0);
-            let diag = gram_error(&self.vecs[b0 * n..e0 * n], e0 - b0, &mb, e0 - b0, n, true, par);
+            let diag = gram_error(
+                &self.vecs[b0 * n..e0 * n],
+                e0 - b0,
+                &mb,
+                e0 - b0,
+                n,
+                true,
+                par,
+            );
             // earlier modes: all of them, or those this slice was
             // orthogonalised against (which include the previous slice)
-            let from = if self.opts.full_orthogonality_check { 0 } else { p0 };
-            let off = gram_error(&self.vecs[from * n..b0 * n], b0 - from, &mb, e0 - b0, n, false, par);
+            let from = if self.opts.full_orthogonality_check {
+                0
+            } else {
+                p0
+            };
+            let off = gram_error(
+                &self.vecs[from * n..b0 * n],
+                b0 - from,
+                &mb,
+                e0 - b0,
+                n,
+                false,
+                par,
+            );
             orth = orth.max(diag).max(off);
         }
         self.report.max_orthogonality_error = orth;
@@ -691,7 +763,11 @@ impl Driver<'_> {
         self.report.max_backward_error = self.bwd.iter().fold(0.0f64, |m, &r| m.max(r));
         self.report.found_modes = count;
         self.report.factorizations = self.fz.count;
-        let frequency_hz = self.vals.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+        let frequency_hz = self
+            .vals
+            .iter()
+            .map(|&l| l.max(0.0).sqrt() / (2.0 * PI))
+            .collect();
         let modes = to_mat(&self.vecs, n, count);
         Ok(Eigenpairs {
             omega2: self.vals,

@@ -120,7 +120,12 @@ impl SymCsc {
     /// `‖A‖₁` (= `‖A‖∞` for a symmetric matrix), an upper bound of `‖A‖₂`.
     pub(super) fn norm1(&self) -> f64 {
         (0..self.n)
-            .map(|j| self.val[self.col_ptr[j]..self.col_ptr[j + 1]].iter().map(|v| v.abs()).sum::<f64>())
+            .map(|j| {
+                self.val[self.col_ptr[j]..self.col_ptr[j + 1]]
+                    .iter()
+                    .map(|v| v.abs())
+                    .sum::<f64>()
+            })
             .fold(0.0, f64::max)
     }
 
@@ -255,7 +260,16 @@ mod tests {
 
     #[test]
     fn matvec_and_symmetry() {
-        let a = mat(3, &[(0, 0, 2.0), (1, 0, -1.0), (0, 1, -1.0), (1, 1, 2.0), (2, 2, 1.0)]);
+        let a = mat(
+            3,
+            &[
+                (0, 0, 2.0),
+                (1, 0, -1.0),
+                (0, 1, -1.0),
+                (1, 1, 2.0),
+                (2, 2, 1.0),
+            ],
+        );
         let s = SymCsc::from_faer(a.as_ref(), "K").unwrap();
         let mut y = vec![0.0; 3];
         s.matvec(&[1.0, 2.0, 3.0], &mut y);
@@ -272,8 +286,26 @@ mod tests {
 
     #[test]
     fn union_pattern() {
-        let k = mat(3, &[(0, 0, 2.0), (1, 0, -1.0), (0, 1, -1.0), (1, 1, 2.0), (2, 2, 1.0)]);
-        let m = mat(3, &[(0, 0, 1.0), (2, 1, 0.1), (1, 2, 0.1), (1, 1, 1.0), (2, 2, 1.0)]);
+        let k = mat(
+            3,
+            &[
+                (0, 0, 2.0),
+                (1, 0, -1.0),
+                (0, 1, -1.0),
+                (1, 1, 2.0),
+                (2, 2, 1.0),
+            ],
+        );
+        let m = mat(
+            3,
+            &[
+                (0, 0, 1.0),
+                (2, 1, 0.1),
+                (1, 2, 0.1),
+                (1, 1, 1.0),
+                (2, 2, 1.0),
+            ],
+        );
         let k = SymCsc::from_faer(k.as_ref(), "K").unwrap();
         let m = SymCsc::from_faer(m.as_ref(), "M").unwrap();
         let p = ShiftPattern::new(&k, &m);

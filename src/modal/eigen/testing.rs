@@ -28,7 +28,12 @@ impl Assembler {
         }
     }
 
-    fn add<const D: usize>(&mut self, dofs: [Option<usize>; D], ke: &[[f64; D]; D], me: &[[f64; D]; D]) {
+    fn add<const D: usize>(
+        &mut self,
+        dofs: [Option<usize>; D],
+        ke: &[[f64; D]; D],
+        me: &[[f64; D]; D],
+    ) {
         for a in 0..D {
             for b in 0..D {
                 if let (Some(i), Some(j)) = (dofs[a], dofs[b]) {
@@ -65,7 +70,13 @@ pub(super) fn string(n_el: usize, tension: f64, rho: f64, length: f64) -> Proble
     let mm = rho * h / 6.0;
     let ke = [[kk, -kk], [-kk, kk]];
     let me = [[2.0 * mm, mm], [mm, 2.0 * mm]];
-    let dof = |node: usize| if node == 0 || node == n_el { None } else { Some(node - 1) };
+    let dof = |node: usize| {
+        if node == 0 || node == n_el {
+            None
+        } else {
+            Some(node - 1)
+        }
+    };
     for e in 0..n_el {
         asm.add([dof(e), dof(e + 1)], &ke, &me);
     }
@@ -169,8 +180,16 @@ pub(super) fn two_wire(
     let (ke1, me1) = beam_element(h, ei1, t1, rho1);
     let (ke2, me2) = beam_element(h, ei2, t2, rho2);
     for e in 0..n_el {
-        asm.add([map1[e][0], map1[e][1], map1[e + 1][0], map1[e + 1][1]], &ke1, &me1);
-        asm.add([map2[e][0], map2[e][1], map2[e + 1][0], map2[e + 1][1]], &ke2, &me2);
+        asm.add(
+            [map1[e][0], map1[e][1], map1[e + 1][0], map1[e + 1][1]],
+            &ke1,
+            &me1,
+        );
+        asm.add(
+            [map2[e][0], map2[e][1], map2[e + 1][0], map2[e + 1][1]],
+            &ke2,
+            &me2,
+        );
     }
     let every = (spacing / h).round().max(1.0) as usize;
     let mut node = every;
@@ -186,7 +205,14 @@ pub(super) fn two_wire(
 /// The benchmark line: two tensioned wires of 1600 m, 0.25 m elements,
 /// coupled by droppers (springs) every 5 m (~25 600 DOFs).
 pub(super) fn benchmark_line() -> Problem {
-    two_wire(1600.0, 0.25, 5.0, 1e5, (22e3, 1.35, 195.0), (16e3, 1.08, 131.7))
+    two_wire(
+        1600.0,
+        0.25,
+        5.0,
+        1e5,
+        (22e3, 1.35, 195.0),
+        (16e3, 1.08, 131.7),
+    )
 }
 
 /// Eigenvalues (ascending) of `L⁻¹ A L⁻ᵀ` with `B = LLᵀ`.

@@ -6,7 +6,9 @@ use std::f64::consts::PI;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, Par};
 
-use super::testing::{Problem, beam, benchmark_line, dense_eigenvalues, string, string_exact, two_wire};
+use super::testing::{
+    Problem, beam, benchmark_line, dense_eigenvalues, string, string_exact, two_wire,
+};
 use super::{EigenError, EigenOptions, Eigenpairs, count_below, solve_generalized};
 
 fn solve(p: &Problem, opts: &EigenOptions) -> Eigenpairs {
@@ -41,7 +43,10 @@ fn assert_matches(got: &[f64], reference: &[f64], tol: f64) {
         worst = worst.max(e);
         assert!(e <= tol, "mode {i}: {g} vs {r} (rel {e:e})");
     }
-    eprintln!("max relative eigenvalue difference {worst:e} over {} modes", got.len());
+    eprintln!(
+        "max relative eigenvalue difference {worst:e} over {} modes",
+        got.len()
+    );
 }
 
 /// ΦᵀMΦ = I and ΦᵀKΦ = diag(ω²), computed here independently.
@@ -55,7 +60,11 @@ fn assert_orthonormal(p: &Problem, r: &Eigenpairs) {
     for j in 0..phi.ncols() {
         for i in 0..phi.ncols() {
             let e = if i == j { 1.0 } else { 0.0 };
-            assert!((g[(i, j)] - e).abs() < 1e-10, "PhiT M Phi ({i},{j}) = {}", g[(i, j)]);
+            assert!(
+                (g[(i, j)] - e).abs() < 1e-10,
+                "PhiT M Phi ({i},{j}) = {}",
+                g[(i, j)]
+            );
             let d = if i == j { r.omega2[i] } else { 0.0 };
             assert!(
                 (kk[(i, j)] - d).abs() <= 1e-8 * lam_max,
@@ -72,7 +81,11 @@ fn assert_orthonormal(p: &Problem, r: &Eigenpairs) {
 /// Lanczos tolerance times the conditioning `‖K‖/ω²` (their rounding floor).
 fn assert_residuals(p: &Problem, r: &Eigenpairs) {
     let k1 = p.k.to_dense().norm_max() * 16.0;
-    assert!(r.report.max_backward_error < 1e-10, "{}", r.report.max_backward_error);
+    assert!(
+        r.report.max_backward_error < 1e-10,
+        "{}",
+        r.report.max_backward_error
+    );
     for (i, (&res, &l)) in r.residuals.iter().zip(&r.omega2).enumerate() {
         let bound = 1e-9 + 1e-10 * k1 / l.abs().max(1e-300);
         assert!(res <= bound, "mode {i}: residual {res:e} > {bound:e}");
@@ -104,10 +117,16 @@ fn taut_string_matches_theory_and_dense() {
     assert_sorted_and_reported(&r);
     assert_eq!(r.omega2.len(), 40);
     // exact discrete eigenvalues
-    let exact: Vec<f64> = string_exact(n_el, t, rho, len).into_iter().take(40).collect();
+    let exact: Vec<f64> = string_exact(n_el, t, rho, len)
+        .into_iter()
+        .take(40)
+        .collect();
     assert_matches(&r.omega2, &exact, 1e-10);
     // dense reference on the same matrices
-    let dense: Vec<f64> = dense_eigenvalues(&p).into_iter().filter(|&l| l < omega2(f_max)).collect();
+    let dense: Vec<f64> = dense_eigenvalues(&p)
+        .into_iter()
+        .filter(|&l| l < omega2(f_max))
+        .collect();
     assert_matches(&r.omega2, &dense, 1e-8);
     // continuum frequencies to discretisation accuracy
     let h = len / n_el as f64;
@@ -132,9 +151,16 @@ fn simply_supported_beam_matches_theory_and_dense() {
     for (i, f) in r.frequency_hz.iter().enumerate() {
         let fe = fa((i + 1) as f64);
         let kh = (i + 1) as f64 * PI / n_el as f64;
-        assert!(rel(*f, fe) < kh.powi(4) / 1000.0 + 1e-9, "mode {}: {f} vs {fe}", i + 1);
+        assert!(
+            rel(*f, fe) < kh.powi(4) / 1000.0 + 1e-9,
+            "mode {}: {f} vs {fe}",
+            i + 1
+        );
     }
-    let dense: Vec<f64> = dense_eigenvalues(&p).into_iter().filter(|&l| l < omega2(f_max)).collect();
+    let dense: Vec<f64> = dense_eigenvalues(&p)
+        .into_iter()
+        .filter(|&l| l < omega2(f_max))
+        .collect();
     assert_matches(&r.omega2, &dense, 1e-8);
     assert_orthonormal(&p, &r);
 }
@@ -152,10 +178,21 @@ fn tensioned_beam_matches_dense_and_inertia() {
         },
     );
     assert_sorted_and_reported(&r);
-    assert!(r.report.slices.len() >= 3, "{} slices", r.report.slices.len());
-    let below: Vec<f64> = dense.iter().copied().filter(|&l| l < omega2(f_max)).collect();
+    assert!(
+        r.report.slices.len() >= 3,
+        "{} slices",
+        r.report.slices.len()
+    );
+    let below: Vec<f64> = dense
+        .iter()
+        .copied()
+        .filter(|&l| l < omega2(f_max))
+        .collect();
     assert_matches(&r.omega2, &below, 1e-8);
-    assert_eq!(count_below(p.k.as_ref(), p.m.as_ref(), omega2(f_max)).unwrap(), below.len());
+    assert_eq!(
+        count_below(p.k.as_ref(), p.m.as_ref(), omega2(f_max)).unwrap(),
+        below.len()
+    );
     assert_orthonormal(&p, &r);
 }
 
@@ -163,7 +200,14 @@ fn tensioned_beam_matches_dense_and_inertia() {
 fn cut_off_inside_a_cluster() {
     // two almost identical tensioned beams, weakly coupled: eigenvalues come
     // in tight pairs; put the cut-off between the members of a pair
-    let p = two_wire(30.0, 0.25, 5.0, 1.0, (22e3, 1.35, 195.0), (22e3 * (1.0 + 1e-7), 1.35, 195.0));
+    let p = two_wire(
+        30.0,
+        0.25,
+        5.0,
+        1.0,
+        (22e3, 1.35, 195.0),
+        (22e3 * (1.0 + 1e-7), 1.35, 195.0),
+    );
     let dense = dense_eigenvalues(&p);
     let i = 41; // dense[40], dense[41] are a pair
     let (lo, hi) = (dense[i - 1], dense[i]);
@@ -228,10 +272,17 @@ fn inertia_counts_match_dense() {
     for &f in &[0.3, 2.0, 17.0, 55.5, 140.0, 800.0] {
         let s = omega2(f);
         let expected = dense.iter().filter(|&&l| l < s).count();
-        assert_eq!(count_below(p.k.as_ref(), p.m.as_ref(), s).unwrap(), expected, "f = {f}");
+        assert_eq!(
+            count_below(p.k.as_ref(), p.m.as_ref(), s).unwrap(),
+            expected,
+            "f = {f}"
+        );
     }
     assert_eq!(count_below(p.k.as_ref(), p.m.as_ref(), -1.0).unwrap(), 0);
-    assert_eq!(count_below(p.k.as_ref(), p.m.as_ref(), 1e30).unwrap(), dense.len());
+    assert_eq!(
+        count_below(p.k.as_ref(), p.m.as_ref(), 1e30).unwrap(),
+        dense.len()
+    );
 }
 
 #[test]
@@ -249,7 +300,11 @@ fn large_string_many_slices_no_mode_missed_or_duplicated() {
         },
     );
     assert_sorted_and_reported(&r);
-    assert!(r.report.slices.len() >= 5, "{} slices", r.report.slices.len());
+    assert!(
+        r.report.slices.len() >= 5,
+        "{} slices",
+        r.report.slices.len()
+    );
     assert_matches(&r.omega2, &exact[..450], 1e-9);
     assert!(r.report.max_orthogonality_error < 1e-10);
     assert_residuals(&p, &r);
@@ -258,10 +313,21 @@ fn large_string_many_slices_no_mode_missed_or_duplicated() {
 
 #[test]
 fn two_wire_line_many_slices_against_dense() {
-    let p = two_wire(100.0, 0.25, 5.0, 1e5, (22e3, 1.35, 195.0), (16e3, 1.08, 131.7));
+    let p = two_wire(
+        100.0,
+        0.25,
+        5.0,
+        1e5,
+        (22e3, 1.35, 195.0),
+        (16e3, 1.08, 131.7),
+    );
     let dense = dense_eigenvalues(&p);
     let f_max = 120.0;
-    let below: Vec<f64> = dense.iter().copied().filter(|&l| l < omega2(f_max)).collect();
+    let below: Vec<f64> = dense
+        .iter()
+        .copied()
+        .filter(|&l| l < omega2(f_max))
+        .collect();
     assert!(below.len() > 150, "{}", below.len());
     let r = solve(
         &p,
@@ -320,7 +386,12 @@ fn free_string_rigid_mode_and_parallel_kernels() {
     let mut tk = Vec::new();
     let mut tm = Vec::new();
     for e in 0..n_el {
-        for (a, b, kv, mv) in [(0, 0, 1.0, 2.0), (0, 1, -1.0, 1.0), (1, 0, -1.0, 1.0), (1, 1, 1.0, 2.0)] {
+        for (a, b, kv, mv) in [
+            (0, 0, 1.0, 2.0),
+            (0, 1, -1.0, 1.0),
+            (1, 0, -1.0, 1.0),
+            (1, 1, 1.0, 2.0),
+        ] {
             tk.push(Triplet::new(e + a, e + b, kv * t / h));
             tm.push(Triplet::new(e + a, e + b, mv * rho * h / 6.0));
         }
@@ -341,7 +412,11 @@ fn free_string_rigid_mode_and_parallel_kernels() {
     );
     assert_sorted_and_reported(&r);
     assert!(r.omega2[0].abs() < 1e-6, "rigid mode {}", r.omega2[0]);
-    let below: Vec<f64> = dense.iter().copied().filter(|&l| l < omega2(400.0)).collect();
+    let below: Vec<f64> = dense
+        .iter()
+        .copied()
+        .filter(|&l| l < omega2(400.0))
+        .collect();
     assert_eq!(r.omega2.len(), below.len());
     for (g, d) in r.omega2.iter().zip(&below).skip(1) {
         assert!(rel(*g, *d) < 1e-8);
@@ -392,12 +467,20 @@ fn errors_are_reported() {
     t[0].val = 1.0;
     let m = SparseColMat::try_new_from_triplets(2, 2, &t).unwrap();
     let e = solve_generalized(k.as_ref(), m.as_ref(), &opts_hz(1.0));
-    assert!(matches!(e, Err(EigenError::NegativeEigenvalues { count: 1, .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(EigenError::NegativeEigenvalues { count: 1, .. })),
+        "{e:?}"
+    );
     // size mismatch
     let e = solve_generalized(p.k.as_ref(), m.as_ref(), &opts_hz(1.0));
     assert!(matches!(e, Err(EigenError::DimensionMismatch { .. })));
     // zero mass diagonal
-    let z = SparseColMat::try_new_from_triplets(2, 2, &[Triplet::new(0, 0, 1.0), Triplet::new(1, 1, 0.0)]).unwrap();
+    let z = SparseColMat::try_new_from_triplets(
+        2,
+        2,
+        &[Triplet::new(0, 0, 1.0), Triplet::new(1, 1, 0.0)],
+    )
+    .unwrap();
     let e = solve_generalized(m.as_ref(), z.as_ref(), &opts_hz(1.0));
     assert!(matches!(e, Err(EigenError::MassNotPositiveDefinite)));
     // no modes below a tiny cut-off
@@ -422,10 +505,16 @@ fn benchmark_two_wire_line_60hz() {
         max_frequency_hz: Some(60.0),
         ..EigenOptions::default()
     };
-    if let Some(s) = std::env::var("EIGEN_SLICE_MODES").ok().and_then(|s| s.parse().ok()) {
+    if let Some(s) = std::env::var("EIGEN_SLICE_MODES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
         opts.slice_modes = s;
     }
-    if let Some(t) = std::env::var("EIGEN_PAR").ok().and_then(|s| s.parse::<usize>().ok()) {
+    if let Some(t) = std::env::var("EIGEN_PAR")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
         opts.parallelism = if t > 1 { Par::rayon(t) } else { Par::Seq };
     }
     let t0 = std::time::Instant::now();
@@ -447,14 +536,6 @@ fn benchmark_two_wire_line_60hz() {
         "max residual {:e}, max backward error {:e}, max orthogonality error {:e}, L nnz {}",
         rep.max_residual, rep.max_backward_error, rep.max_orthogonality_error, rep.factor_nnz
     );
-    {
-        use super::lanczos::*;
-        let g = |c: &std::sync::atomic::AtomicU64| c.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9;
-        eprintln!("solve {:.2} orth {:.2} rr {:.2} restart {:.2} fact {:.2} polish {:.2} (p1 {:.2}) skipped {} pass2 {}", g(&T_SOLVE), g(&T_ORTH), g(&T_RR), g(&T_RESTART), g(&T_FACT), g(&T_POLISH), g(&T_P1), SKIPPED.load(std::sync::atomic::Ordering::Relaxed), N_PASS2.load(std::sync::atomic::Ordering::Relaxed));
-    }
-    let cp = super::lanczos::COLPASS.load(std::sync::atomic::Ordering::Relaxed) as f64;
-    eprintln!("colpasses {:.3e}  model {:.2} s", cp, rep.lanczos_steps as f64 * 0.4e-3 + cp * 0.05e-3);
-    eprintln!("hist {:?}", super::lanczos::HIST.iter().map(|a| a.load(std::sync::atomic::Ordering::Relaxed)).collect::<Vec<_>>());
     for w in &rep.warnings {
         eprintln!("warning: {w}");
     }
