@@ -22,6 +22,7 @@ pub mod analysis;
 pub mod dynamics;
 pub mod fem;
 pub mod method;
+pub mod modal;
 pub mod model;
 pub mod pantograph;
 pub mod reference;
