@@ -2,6 +2,7 @@
 
 // The contour and multi-panel figures are used by the wave-analysis commands, which land with
 // the double-pantograph method; until then parts of this module are unused.
+mod modes;
 #[allow(dead_code)]
 mod output;
 mod simulate;
@@ -43,6 +44,8 @@ enum Command {
         #[arg(long, default_value = "out/simulate")]
         out: PathBuf,
     },
+    /// Natural frequencies and mode shapes of a line (sparse eigensolver).
+    Modes(modes::ModesArgs),
     /// Validation against a standard.
     Validate {
         #[command(subcommand)]
@@ -73,6 +76,7 @@ pub fn main() -> ExitCode {
             json,
         }) => static_cmd::run(&line, force_n, json),
         Some(Command::Simulate { run, out }) => simulate::run(&run, &out),
+        Some(Command::Modes(args)) => modes::run(&args),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),

@@ -202,19 +202,6 @@ pub(super) fn two_wire(
     asm.finish()
 }
 
-/// The benchmark line: two tensioned wires of 1600 m, 0.25 m elements,
-/// coupled by droppers (springs) every 5 m (~25 600 DOFs).
-pub(super) fn benchmark_line() -> Problem {
-    two_wire(
-        1600.0,
-        0.25,
-        5.0,
-        1e5,
-        (22e3, 1.35, 195.0),
-        (16e3, 1.08, 131.7),
-    )
-}
-
 /// Eigenvalues (ascending) of `L⁻¹ A L⁻ᵀ` with `B = LLᵀ`.
 fn dense_transformed(a: &Mat<f64>, b: &Mat<f64>) -> Option<Vec<f64>> {
     let n = a.nrows();

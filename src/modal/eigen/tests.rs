@@ -6,9 +6,7 @@ use std::f64::consts::PI;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, Par};
 
-use super::testing::{
-    Problem, beam, benchmark_line, dense_eigenvalues, string, string_exact, two_wire,
-};
+use super::testing::{Problem, beam, dense_eigenvalues, string, string_exact, two_wire};
 use super::{EigenError, EigenOptions, Eigenpairs, count_below, solve_generalized};
 
 fn solve(p: &Problem, opts: &EigenOptions) -> Eigenpairs {
@@ -486,90 +484,4 @@ fn errors_are_reported() {
     // no modes below a tiny cut-off
     let r = solve_generalized(p.k.as_ref(), p.m.as_ref(), &opts_hz(1e-6)).unwrap();
     assert!(r.omega2.is_empty() && r.modes.ncols() == 0);
-}
-
-/// Benchmark against SciPy: solves the ~25 600-DOF two-wire line for all
-/// modes below 60 Hz, writes `K.mtx`, `M.mtx` and `freqs_rust.txt` into
-/// `$EIGEN_BENCH_DIR` (default: a temp folder) for `tools/eigsh_bench.py`.
-/// `EIGEN_SLICE_MODES` and `EIGEN_PAR` (threads) override the options.
-#[test]
-#[ignore = "benchmark; run with --ignored --nocapture"]
-fn benchmark_two_wire_line_60hz() {
-    use std::io::Write;
-    let dir = std::env::var("EIGEN_BENCH_DIR")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|_| std::env::temp_dir().join("eigen_bench"));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = benchmark_line();
-    let mut opts = EigenOptions {
-        max_frequency_hz: Some(60.0),
-        ..EigenOptions::default()
-    };
-    if let Some(s) = std::env::var("EIGEN_SLICE_MODES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-    {
-        opts.slice_modes = s;
-    }
-    if let Some(t) = std::env::var("EIGEN_PAR")
-        .ok()
-        .and_then(|s| s.parse::<usize>().ok())
-    {
-        opts.parallelism = if t > 1 { Par::rayon(t) } else { Par::Seq };
-    }
-    let t0 = std::time::Instant::now();
-    let c0 = process_cpu_seconds();
-    let r = solve(&p, &opts);
-    let dt = t0.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds() - c0;
-    let rep = &r.report;
-    eprintln!(
-        "n = {}, modes = {}, time = {dt:.3} s (cpu {cpu:.3} s), slices = {}, factorizations = {}, steps = {}, restarts = {}",
-        rep.n,
-        r.omega2.len(),
-        rep.slices.len(),
-        rep.factorizations,
-        rep.lanczos_steps,
-        rep.lanczos_restarts
-    );
-    eprintln!(
-        "max residual {:e}, max backward error {:e}, max orthogonality error {:e}, L nnz {}",
-        rep.max_residual, rep.max_backward_error, rep.max_orthogonality_error, rep.factor_nnz
-    );
-    for w in &rep.warnings {
-        eprintln!("warning: {w}");
-    }
-    if std::env::var("EIGEN_SLICES").is_ok() {
-        for s in &rep.slices {
-            eprintln!(
-                "slice [{:.4e}, {:.4e}) shift {:.4e}: {} modes ({} carried), {} attempt(s), {} steps",
-                s.lower, s.upper, s.shift, s.found, s.carried, s.attempts, s.lanczos_steps
-            );
-        }
-    }
-    assert_eq!(rep.expected_modes, r.omega2.len());
-    assert!(rep.max_orthogonality_error < 1e-10);
-    super::export_matrix_market(dir.join("K.mtx"), p.k.as_ref()).unwrap();
-    super::export_matrix_market(dir.join("M.mtx"), p.m.as_ref()).unwrap();
-    let mut f = std::io::BufWriter::new(std::fs::File::create(dir.join("freqs_rust.txt")).unwrap());
-    for x in &r.frequency_hz {
-        writeln!(f, "{x:.17e}").unwrap();
-    }
-    let mut t = std::fs::File::create(dir.join("time_rust.txt")).unwrap();
-    writeln!(t, "{dt}").unwrap();
-    eprintln!("wrote {}", dir.display());
-}
-
-/// User + system CPU time of this process (Linux `/proc`), 0 elsewhere.
-fn process_cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return 0.0;
-    };
-    let Some(rest) = stat.rsplit(')').next() else {
-        return 0.0;
-    };
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
-    // fields after the command: state is index 0, utime 11, stime 12
-    (ticks(11) + ticks(12)) / 100.0
 }
