@@ -9,9 +9,9 @@
 //! solve a small dense system; the set of active contacts and slack droppers is iterated to a
 //! fixed point within the step (the iterations are reported).
 
-use super::columns::ColumnCache;
+use super::columns::{ColumnCache, ColumnWork, LocalColumn, influence_column};
 use super::newmark::Newmark;
-use crate::fem::banded::{BandMatrix, BandedCholesky, SpdSolve};
+use crate::fem::banded::{BandMatrix, BandRows, BandedCholesky, SpdSolve};
 use crate::fem::sparse::combine;
 use crate::fem::{FemError, Structure};
 use crate::model::Pantograph;
@@ -107,7 +107,8 @@ struct Slot {
     head_static_height_m: f64,
     force_n: f64,
     in_contact: bool,
-    z: Vec<f64>,
+    /// K̂⁻¹ Nᵀ: the displacement per unit contact force (local window).
+    z: LocalColumn,
     dofs: [Option<usize>; 4],
     weights: [f64; 4],
     static_cw_m: f64,
@@ -136,8 +137,10 @@ pub struct Simulation<'a> {
     structure: &'a Structure,
     settings: SimulationSettings,
     khat: BandedCholesky,
-    mass: BandMatrix,
-    damping: BandMatrix,
+    /// K̂ itself, for the windowed influence columns.
+    khat_band: BandMatrix,
+    mass: BandRows,
+    damping: BandRows,
     u: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
@@ -147,7 +150,8 @@ pub struct Simulation<'a> {
     slots: Vec<Slot>,
     slack: Vec<bool>,
     columns: ColumnCache,
-    dropper_columns: HashMap<usize, Vec<f64>>,
+    dropper_columns: HashMap<usize, LocalColumn>,
+    column_work: ColumnWork,
     time_s: f64,
     counters: SimulationCounters,
     line_length_m: f64,
@@ -178,7 +182,8 @@ impl<'a> Simulation<'a> {
         let line_length_m = *structure.mesh.x_m.last().unwrap_or(&0.0);
         let khat_m = combine(1.0, &structure.stiffness, nm.a0, &structure.mass)?;
         let khat_m = combine(1.0, &khat_m, nm.a1, &structure.damping)?;
-        let khat = BandedCholesky::new(&khat_m)?;
+        let khat_band = BandMatrix::from_sparse(&khat_m);
+        let khat = BandedCholesky::from_band(khat_band.clone())?;
 
         let mut slots = Vec::new();
         let mut f = vec![0.0; n];
@@ -205,7 +210,7 @@ impl<'a> Simulation<'a> {
                 head_static_height_m: 0.0,
                 force_n: 0.0,
                 in_contact: true,
-                z: vec![0.0; n],
+                z: LocalColumn::default(),
                 dofs,
                 weights: w,
                 static_cw_m: 0.0,
@@ -239,12 +244,17 @@ impl<'a> Simulation<'a> {
                 cw + s.dynamics.static_force_n / s.dynamics.contact_stiffness_n_per_m;
             s.force_n = s.dynamics.static_force_n;
         }
+        // One band shape for both, so that the Newmark right-hand side is one pass.
+        let bw = BandMatrix::from_sparse(&structure.mass)
+            .bandwidth()
+            .max(BandMatrix::from_sparse(&structure.damping).bandwidth());
         Ok(Self {
             structure,
             settings,
             khat,
-            mass: BandMatrix::from_sparse(&structure.mass),
-            damping: BandMatrix::from_sparse(&structure.damping),
+            khat_band,
+            mass: BandRows::from_sparse(&structure.mass, bw),
+            damping: BandRows::from_sparse(&structure.damping, bw),
             u: st.u,
             v: vec![0.0; n],
             a: vec![0.0; n],
@@ -255,6 +265,7 @@ impl<'a> Simulation<'a> {
             slack,
             columns: ColumnCache::new(),
             dropper_columns: HashMap::new(),
+            column_work: ColumnWork::default(),
             time_s: 0.0,
             counters: SimulationCounters::default(),
             line_length_m,
@@ -362,18 +373,19 @@ impl<'a> Simulation<'a> {
     /// Advances one time step. Returns the active-set iterations it took.
     pub fn step(&mut self) -> Result<usize, SimulationError> {
         let nm = self.settings.newmark;
-        let n = self.u.len();
         let step_index = self.counters.steps;
         let t_new = self.time_s + nm.dt_s;
 
         // r = M(a0 u + a2 v + a3 a) + C(a1 u + a4 v + a5 a); h = a1 u + a4 v + a5 a.
-        for i in 0..n {
-            self.work[i] = nm.a0 * self.u[i] + nm.a2 * self.v[i] + nm.a3 * self.a[i];
-            self.h[i] = nm.a1 * self.u[i] + nm.a4 * self.v[i] + nm.a5 * self.a[i];
+        // (Iterators over local slices: no bounds checks or reloads, so the loop vectorises.)
+        let states = self.u.iter().zip(&self.v).zip(&self.a);
+        for ((w, h), ((u, v), a)) in self.work.iter_mut().zip(self.h.iter_mut()).zip(states) {
+            *w = nm.a0 * u + nm.a2 * v + nm.a3 * a;
+            *h = nm.a1 * u + nm.a4 * v + nm.a5 * a;
         }
         self.u_bar.iter_mut().for_each(|v| *v = 0.0);
-        self.mass.add_matvec(&self.work, &mut self.u_bar);
-        self.damping.add_matvec(&self.h, &mut self.u_bar);
+        self.mass
+            .add_matvec_pair(&self.work, &self.damping, &self.h, &mut self.u_bar);
         for (i, mf) in self.forces.iter().enumerate() {
             let x = mf.start_x_m + self.settings.speed_mps * t_new;
             if !(0.0..=self.line_length_m).contains(&x) {
@@ -411,22 +423,26 @@ impl<'a> Simulation<'a> {
             s.dofs = dofs;
             s.weights = w;
             s.static_cw_m = self.structure.static_cw_height_m(x);
-            s.z.iter_mut().for_each(|v| *v = 0.0);
-            for (d, wk) in dofs.iter().zip(&w) {
-                if let Some(d) = d {
-                    self.columns.ensure(&self.khat, *d, x);
-                    if let Some(col) = self.columns.get(*d) {
-                        for (zi, ci) in s.z.iter_mut().zip(col) {
-                            *zi += wk * ci;
-                        }
-                    }
-                }
+            for d in dofs.iter().flatten() {
+                self.columns.ensure(&self.khat_band, *d, x);
             }
+            let terms: Vec<(f64, &LocalColumn)> = dofs
+                .iter()
+                .zip(&w)
+                .filter_map(|(d, wk)| d.and_then(|d| self.columns.get(d)).map(|c| (*wk, c)))
+                .collect();
+            s.z.set_combination(&terms);
         }
         self.columns.evict_before(min_x - 1.0);
 
-        // Active-set iteration.
+        // Active-set iteration. The candidate displacement is u = ū + Σ s_j z_j; it is only
+        // evaluated where the constraints are checked, and formed once the set has settled.
         let mut iterations = 0;
+        let mut contacts: Vec<usize> = Vec::new();
+        let mut slack: Vec<usize> = Vec::new();
+        let mut s_vals;
+        let mut gaps = vec![0.0; self.slots.len()];
+        let mut taut_tension = vec![0.0; self.structure.droppers.len()];
         loop {
             iterations += 1;
             if iterations > self.settings.max_iterations {
@@ -436,35 +452,34 @@ impl<'a> Simulation<'a> {
                     iterations: iterations - 1,
                 });
             }
-            let contacts: Vec<usize> = (0..self.slots.len())
-                .filter(|&p| self.slots[p].in_contact)
-                .collect();
-            let slack: Vec<usize> = (0..self.slack.len()).filter(|&d| self.slack[d]).collect();
+            contacts.clear();
+            contacts.extend((0..self.slots.len()).filter(|&p| self.slots[p].in_contact));
+            slack.clear();
+            slack.extend((0..self.slack.len()).filter(|&d| self.slack[d]));
             for &d in &slack {
                 self.ensure_dropper_column(d);
             }
-            let m = contacts.len() + slack.len();
-            let mut s_vals = DVector::<f64>::zeros(m);
+            let zs: Vec<&LocalColumn> = contacts
+                .iter()
+                .map(|&p| &self.slots[p].z)
+                .chain(slack.iter().map(|d| &self.dropper_columns[d]))
+                .collect();
+            let m = zs.len();
+            s_vals = DVector::<f64>::zeros(m);
             if m > 0 {
                 let mut amat = DMatrix::<f64>::zeros(m, m);
                 let mut rhs = DVector::<f64>::zeros(m);
-                // Columns z_j of the interface unknowns.
-                let zs: Vec<&[f64]> = contacts
-                    .iter()
-                    .map(|&p| self.slots[p].z.as_slice())
-                    .chain(slack.iter().map(|d| self.dropper_columns[d].as_slice()))
-                    .collect();
                 for (row, &p) in contacts.iter().enumerate() {
                     let s = &self.slots[p];
                     let kc = s.dynamics.contact_stiffness_n_per_m;
                     amat[(row, row)] += 1.0 + kc * s.dynamics.head_flexibility();
                     for (j, z) in zs.iter().enumerate() {
-                        amat[(row, j)] += kc * contact_dot(&s.dofs, &s.weights, z);
+                        amat[(row, j)] += kc * contact_dot(&s.dofs, &s.weights, |i| z.at(i));
                     }
                     rhs[row] = kc
                         * (s.head_static_height_m + s.head_free_m
                             - s.static_cw_m
-                            - contact_dot(&s.dofs, &s.weights, &self.u_bar));
+                            - contact_dot(&s.dofs, &s.weights, |i| self.u_bar[i]));
                 }
                 for (k, &d) in slack.iter().enumerate() {
                     let row = contacts.len() + k;
@@ -472,31 +487,38 @@ impl<'a> Simulation<'a> {
                     let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
                     amat[(row, row)] += 1.0;
                     for (j, z) in zs.iter().enumerate() {
-                        amat[(row, j)] -= khat_d * dropper_dot(e.cw_dof, e.mw_dof, z);
+                        amat[(row, j)] -= khat_d * dropper_dot(e.cw_dof, e.mw_dof, |i| z.at(i));
                     }
                     rhs[row] = -e.tension_n
-                        - e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h)
-                        + khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.u_bar);
+                        - e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, |i| self.h[i])
+                        + khat_d * dropper_dot(e.cw_dof, e.mw_dof, |i| self.u_bar[i]);
                 }
                 s_vals = amat
                     .lu()
                     .solve(&rhs)
                     .ok_or(SimulationError::Singular { step: step_index })?;
             }
-            // u = ū + Σ z_j s_j
-            self.work.copy_from_slice(&self.u_bar);
-            for (j, &p) in contacts.iter().enumerate() {
-                let sj = s_vals[j];
-                for (w, z) in self.work.iter_mut().zip(&self.slots[p].z) {
-                    *w += sj * z;
-                }
+            // The candidate displacement at DOF i.
+            let u_at = |i: usize| -> f64 {
+                self.u_bar[i]
+                    + zs.iter()
+                        .zip(s_vals.iter())
+                        .map(|(z, s)| s * z.at(i))
+                        .sum::<f64>()
+            };
+            for (p, s) in self.slots.iter().enumerate() {
+                gaps[p] = s.head_static_height_m + s.head_free_m
+                    - s.static_cw_m
+                    - contact_dot(&s.dofs, &s.weights, u_at);
             }
-            for (k, d) in slack.iter().enumerate() {
-                let sj = s_vals[contacts.len() + k];
-                for (w, z) in self.work.iter_mut().zip(&self.dropper_columns[d]) {
-                    *w += sj * z;
-                }
+            for (d, e) in self.structure.droppers.iter().enumerate() {
+                // The force a taut dropper would carry, elastic plus damping, with the velocity
+                // that the candidate displacement implies: slack where it would push.
+                let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
+                taut_tension[d] = e.tension_n - khat_d * dropper_dot(e.cw_dof, e.mw_dof, u_at)
+                    + e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, |i| self.h[i]);
             }
+            drop(zs);
             // Check the active set. Block pivoting (every violated constraint flips) for the
             // first passes; then one flip per pass, the first violated constraint in a fixed
             // order (Murty's least-index rule), which cannot cycle.
@@ -505,7 +527,7 @@ impl<'a> Simulation<'a> {
             }
             let single = iterations > BLOCK_PIVOT_PASSES;
             let mut changed = false;
-            for s in self.slots.iter_mut() {
+            for (s, gap) in self.slots.iter_mut().zip(&gaps) {
                 if single && changed {
                     break;
                 }
@@ -516,25 +538,17 @@ impl<'a> Simulation<'a> {
                     }
                 } else {
                     s.force_n = 0.0;
-                    let gap = s.head_static_height_m + s.head_free_m
-                        - s.static_cw_m
-                        - contact_dot(&s.dofs, &s.weights, &self.work);
-                    if gap > 0.0 {
+                    if *gap > 0.0 {
                         s.in_contact = true;
                         changed = true;
                     }
                 }
             }
-            for (d, e) in self.structure.droppers.iter().enumerate() {
+            for (d, t) in taut_tension.iter().enumerate() {
                 if single && changed {
                     break;
                 }
-                // The force a taut dropper would carry, elastic plus damping, with the velocity
-                // that the candidate displacement implies: slack where it would push.
-                let khat_d = e.stiffness_n_per_m + e.damping_n_s_per_m * nm.a1;
-                let t = e.tension_n - khat_d * dropper_dot(e.cw_dof, e.mw_dof, &self.work)
-                    + e.damping_n_s_per_m * dropper_dot(e.cw_dof, e.mw_dof, &self.h);
-                let want_slack = t < 0.0;
+                let want_slack = *t < 0.0;
                 if want_slack != self.slack[d] {
                     self.slack[d] = want_slack;
                     changed = true;
@@ -544,14 +558,29 @@ impl<'a> Simulation<'a> {
                 break;
             }
         }
+        // u = ū + Σ z_j s_j with the settled set (formed in place in ū).
+        for (j, &p) in contacts.iter().enumerate() {
+            self.slots[p].z.axpy_into(s_vals[j], &mut self.u_bar);
+        }
+        for (k, d) in slack.iter().enumerate() {
+            self.dropper_columns[d].axpy_into(s_vals[contacts.len() + k], &mut self.u_bar);
+        }
 
-        // Update the catenary state.
-        for i in 0..n {
-            let un = self.work[i];
-            let an = nm.acceleration(un, self.u[i], self.v[i], self.a[i]);
-            self.v[i] = nm.velocity(self.v[i], self.a[i], an);
-            self.a[i] = an;
-            self.u[i] = un;
+        // Update the catenary state; `non_finite` collects (exponent all ones = inf or NaN) with
+        // an integer OR, which vectorises, unlike a floating-point reduction.
+        const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+        let mut non_finite = false;
+        let states = self
+            .u
+            .iter_mut()
+            .zip(self.v.iter_mut())
+            .zip(self.a.iter_mut());
+        for (((u, v), a), &un) in states.zip(&self.u_bar) {
+            let an = nm.acceleration(un, *u, *v, *a);
+            *v = nm.velocity(*v, *a, an);
+            *a = an;
+            *u = un;
+            non_finite |= un.to_bits() & EXPONENT == EXPONENT;
         }
         let mut lost = false;
         for s in self.slots.iter_mut() {
@@ -562,7 +591,7 @@ impl<'a> Simulation<'a> {
             let f = s.force_n;
             s.state.finish(&s.dynamics, &nm, f);
         }
-        if !self.u.iter().all(|v| v.is_finite()) {
+        if non_finite {
             return Err(SimulationError::NonFinite { step: step_index });
         }
         self.time_s = t_new;
@@ -582,30 +611,30 @@ impl<'a> Simulation<'a> {
             return;
         }
         let e = &self.structure.droppers[d];
-        let mut col = vec![0.0; self.u.len()];
-        if let Some(i) = e.cw_dof {
-            col[i] += 1.0;
-        }
-        if let Some(i) = e.mw_dof {
-            col[i] -= 1.0;
-        }
-        self.khat.solve_in_place(&mut col);
+        let mut col = LocalColumn::default();
+        influence_column(
+            &self.khat_band,
+            e.cw_dof,
+            e.mw_dof,
+            &mut self.column_work,
+            &mut col,
+        );
         self.counters.solves += 1;
         self.dropper_columns.insert(d, col);
     }
 }
 
-/// Nᵀ z at the contact point.
+/// Nᵀ z at the contact point, with z given entry-wise.
 #[inline]
-fn contact_dot(dofs: &[Option<usize>; 4], w: &[f64; 4], z: &[f64]) -> f64 {
+fn contact_dot(dofs: &[Option<usize>; 4], w: &[f64; 4], z: impl Fn(usize) -> f64) -> f64 {
     dofs.iter()
         .zip(w)
-        .map(|(d, w)| d.map_or(0.0, |i| w * z[i]))
+        .map(|(d, w)| d.map_or(0.0, |i| w * z(i)))
         .sum()
 }
 
-/// b_dᵀ z with b_d = e_cw − e_mw.
+/// b_dᵀ z with b_d = e_cw − e_mw, z given entry-wise.
 #[inline]
-fn dropper_dot(cw: Option<usize>, mw: Option<usize>, z: &[f64]) -> f64 {
-    cw.map_or(0.0, |i| z[i]) - mw.map_or(0.0, |i| z[i])
+fn dropper_dot(cw: Option<usize>, mw: Option<usize>, z: impl Fn(usize) -> f64) -> f64 {
+    cw.map_or(0.0, &z) - mw.map_or(0.0, &z)
 }

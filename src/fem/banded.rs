@@ -26,7 +26,7 @@ impl SpdSolve for super::factor::Cholesky {
 }
 
 /// A symmetric band matrix: row i holds A[i][i−bw..=i] at `a[i*(bw+1) + (bw − (i − j))]`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct BandMatrix {
     n: usize,
     bw: usize,
@@ -67,6 +67,27 @@ impl BandMatrix {
         self.bw
     }
 
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// The principal submatrix of rows and columns `lo..hi`, into `out` (storage reused).
+    pub fn window_into(&self, lo: usize, hi: usize, out: &mut BandMatrix) {
+        assert!(lo <= hi && hi <= self.n, "window {lo}..{hi} of {}", self.n);
+        let w = self.bw + 1;
+        out.n = hi - lo;
+        out.bw = self.bw;
+        out.a.clear();
+        out.a.extend_from_slice(&self.a[lo * w..hi * w]);
+        // Entries left of column `lo` belong to the rows' couplings outside the window.
+        for r in 0..self.bw.min(out.n) {
+            for c in 0..self.bw - r {
+                out.a[r * w + c] = 0.0;
+            }
+        }
+    }
+
     /// y ← y + A x, without allocating.
     pub fn add_matvec(&self, x: &[f64], y: &mut [f64]) {
         let (n, bw, w) = (self.n, self.bw, self.bw + 1);
@@ -84,13 +105,137 @@ impl BandMatrix {
     }
 }
 
-/// LLᵀ of a symmetric positive definite band matrix.
+/// A symmetric band matrix stored by full rows (both sides of the diagonal), for products
+/// that only gather: row i holds A[i][i−bw..=i+bw] at `a[i*(2bw+1) + (j − i + bw)]`, zero
+/// outside the matrix. Each output entry is one independent inner product, so the product has
+/// no store-to-load chain between rows and vectorises.
+#[derive(Debug, Clone, Default)]
+pub struct BandRows {
+    n: usize,
+    bw: usize,
+    a: Vec<f64>,
+}
+
+impl BandRows {
+    /// Full rows of a lower-stored band matrix, stored with half bandwidth at least
+    /// `min_bw` (so that two matrices can share one shape).
+    pub fn from_band(m: &BandMatrix, min_bw: usize) -> Self {
+        let (n, mbw) = (m.n, m.bw);
+        let bw = mbw.max(min_bw);
+        let (w, wf) = (mbw + 1, 2 * bw + 1);
+        let mut a = vec![0.0; n * wf];
+        for i in 0..n {
+            for j in i.saturating_sub(mbw)..=i {
+                let v = m.a[i * w + mbw - (i - j)];
+                a[i * wf + (j + bw - i)] = v;
+                a[j * wf + (i + bw - j)] = v;
+            }
+        }
+        Self { n, bw, a }
+    }
+
+    /// Full rows of a sparse symmetric matrix (half bandwidth at least `min_bw`).
+    pub fn from_sparse(m: &SymMatrix, min_bw: usize) -> Self {
+        Self::from_band(&BandMatrix::from_sparse(m), min_bw)
+    }
+
+    /// Half bandwidth.
+    pub fn bandwidth(&self) -> usize {
+        self.bw
+    }
+
+    /// out ← out + A x + B y, where `b` has the same size and bandwidth; one pass over both.
+    ///
+    /// # Panics
+    /// If the sizes or bandwidths differ.
+    pub fn add_matvec_pair(&self, x: &[f64], b: &BandRows, y: &[f64], out: &mut [f64]) {
+        assert!(
+            self.n == b.n && self.bw == b.bw && x.len() == self.n && y.len() == self.n,
+            "band products of different shapes"
+        );
+        assert_eq!(out.len(), self.n, "output length");
+        match self.bw {
+            5 => pair_fixed::<5, 11>(&self.a, x, &b.a, y, out),
+            7 => pair_fixed::<7, 15>(&self.a, x, &b.a, y, out),
+            3 => pair_fixed::<3, 7>(&self.a, x, &b.a, y, out),
+            _ => pair_rows(self.bw, &self.a, x, &b.a, y, out, 0, self.n),
+        }
+    }
+}
+
+/// Rows `lo..hi` of out += A x + B y (any bandwidth, bounds-checked window).
+#[allow(clippy::too_many_arguments)]
+fn pair_rows(
+    bw: usize,
+    a: &[f64],
+    x: &[f64],
+    b: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+    lo: usize,
+    hi: usize,
+) {
+    let n = x.len();
+    let wf = 2 * bw + 1;
+    for i in lo..hi {
+        let j0 = i.saturating_sub(bw);
+        let j1 = (i + bw + 1).min(n);
+        let off = j0 + bw - i;
+        let ra = &a[i * wf + off..i * wf + off + (j1 - j0)];
+        let rb = &b[i * wf + off..i * wf + off + (j1 - j0)];
+        let mut s = 0.0;
+        for ((p, q), (u, v)) in ra.iter().zip(rb).zip(x[j0..j1].iter().zip(&y[j0..j1])) {
+            s += p * u + q * v;
+        }
+        out[i] += s;
+    }
+}
+
+fn pair_fixed<const B: usize, const W: usize>(
+    a: &[f64],
+    x: &[f64],
+    b: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+) {
+    let n = x.len();
+    if n < 2 * B + 1 {
+        pair_rows(B, a, x, b, y, out, 0, n);
+        return;
+    }
+    pair_rows(B, a, x, b, y, out, 0, B);
+    for i in B..n - B {
+        let ra: &[f64; W] = a[i * W..(i + 1) * W].try_into().expect("row");
+        let rb: &[f64; W] = b[i * W..(i + 1) * W].try_into().expect("row");
+        let xs: &[f64; W] = x[i - B..=i + B].try_into().expect("window");
+        let ys: &[f64; W] = y[i - B..=i + B].try_into().expect("window");
+        let mut s = 0.0;
+        for k in 0..W {
+            s += ra[k] * xs[k] + rb[k] * ys[k];
+        }
+        out[i] += s;
+    }
+    pair_rows(B, a, x, b, y, out, n - B, n);
+}
+
+/// LLᵀ of a symmetric positive definite band matrix, stored for fast substitutions.
+///
+/// Triangular solves with a narrow band are latency-bound: row i needs row i − 1 finished.
+/// The factor is therefore kept pre-scaled so that the chain from one row to the next is one
+/// multiply and one subtract, without a division: with d = diag(L),
+///
+/// * forward, L y = b:  yᵢ = bᵢ/dᵢ − Σₖ (Lᵢₖ/dᵢ)·yₖ        (`fwd` holds Lᵢₖ/dᵢ);
+/// * backward, Lᵀ x = y: xₖ = yₖ/dₖ − Σᵢ (Lᵢₖ/dₖ)·xᵢ       (`bwd` holds Lᵢₖ/dₖ).
 #[derive(Debug, Clone)]
 pub struct BandedCholesky {
     n: usize,
     bw: usize,
-    /// Row i holds L[i][i−bw..=i] at `l[i*(bw+1) + (bw − (i − j))]`.
-    l: Vec<f64>,
+    /// 1/dᵢ.
+    inv_d: Vec<f64>,
+    /// Row i holds Lᵢₖ/dᵢ for k = i−bw … i−1 at `fwd[i*bw + (bw − (i − k))]` (zero-padded).
+    fwd: Vec<f64>,
+    /// Same layout, Lᵢₖ/dₖ.
+    bwd: Vec<f64>,
 }
 
 impl BandedCholesky {
@@ -123,7 +268,23 @@ impl BandedCholesky {
                 }
             }
         }
-        Ok(Self { n, bw, l })
+        let inv_d: Vec<f64> = (0..n).map(|i| 1.0 / l[i * w + bw]).collect();
+        let mut fwd = vec![0.0; n * bw];
+        let mut bwd = vec![0.0; n * bw];
+        for i in 0..n {
+            for k in i.saturating_sub(bw)..i {
+                let lik = l[i * w + bw - (i - k)];
+                fwd[i * bw + bw - (i - k)] = lik * inv_d[i];
+                bwd[i * bw + bw - (i - k)] = lik * inv_d[k];
+            }
+        }
+        Ok(Self {
+            n,
+            bw,
+            inv_d,
+            fwd,
+            bwd,
+        })
     }
 
     /// Half bandwidth.
@@ -138,75 +299,77 @@ impl SpdSolve for BandedCholesky {
     }
 
     fn solve_in_place(&self, x: &mut [f64]) {
-        // The catenary numbering gives bandwidth 7: a fixed-width kernel lets the compiler
-        // unroll and vectorise the inner products.
+        assert_eq!(x.len(), self.n, "right-hand side length");
+        // The catenary numbering (4 DOFs per station, elements between neighbouring stations)
+        // gives half bandwidth 5: fixed-width kernels let the compiler unroll the products.
         match self.bw {
-            7 => solve_fixed::<7>(&self.l, x),
-            3 => solve_fixed::<3>(&self.l, x),
-            _ => solve_general(self.n, self.bw, &self.l, x),
+            5 => self.solve_fixed::<5>(x),
+            7 => self.solve_fixed::<7>(x),
+            3 => self.solve_fixed::<3>(x),
+            _ => self.solve_any(x),
         }
     }
 }
 
-fn solve_general(n: usize, bw: usize, l: &[f64], x: &mut [f64]) {
-    let w = bw + 1;
-    // L y = b, row by row (contiguous rows).
-    for i in 0..n {
-        let k0 = i.saturating_sub(bw);
-        let row = &l[i * w + bw - (i - k0)..i * w + bw];
-        let s: f64 = row.iter().zip(&x[k0..i]).map(|(a, b)| a * b).sum();
-        x[i] = (x[i] - s) / l[i * w + bw];
-    }
-    // Lᵀ x = y, column-oriented so that row i of L is read contiguously.
-    for i in (0..n).rev() {
-        let xi = x[i] / l[i * w + bw];
-        x[i] = xi;
-        let k0 = i.saturating_sub(bw);
-        let row = &l[i * w + bw - (i - k0)..i * w + bw];
-        for (xk, a) in x[k0..i].iter_mut().zip(row) {
-            *xk -= a * xi;
+impl BandedCholesky {
+    /// Both substitutions for any bandwidth.
+    fn solve_any(&self, x: &mut [f64]) {
+        let bw = self.bw;
+        for i in 0..self.n {
+            let k0 = i.saturating_sub(bw);
+            let row = &self.fwd[i * bw + bw - (i - k0)..(i + 1) * bw];
+            let s: f64 = row.iter().zip(&x[k0..i]).map(|(a, b)| a * b).sum();
+            x[i] = x[i] * self.inv_d[i] - s;
+        }
+        x.iter_mut().zip(&self.inv_d).for_each(|(v, d)| *v *= d);
+        for i in (0..self.n).rev() {
+            let xi = x[i];
+            let k0 = i.saturating_sub(bw);
+            let row = &self.bwd[i * bw + bw - (i - k0)..(i + 1) * bw];
+            for (xk, g) in x[k0..i].iter_mut().zip(row) {
+                *xk -= g * xi;
+            }
         }
     }
-}
 
-fn solve_fixed<const B: usize>(l: &[f64], x: &mut [f64]) {
-    let n = x.len();
-    let w = B + 1;
-    if n <= B {
-        solve_general(n, B, l, x);
-        return;
-    }
-    for i in 0..B {
-        let row = &l[i * w + B - i..i * w + B];
-        let s: f64 = row.iter().zip(&x[..i]).map(|(a, b)| a * b).sum();
-        x[i] = (x[i] - s) / l[i * w + B];
-    }
-    for i in B..n {
-        let base = i * w;
-        let row: &[f64] = &l[base..base + B];
-        let xs: &[f64] = &x[i - B..i];
-        let mut s = 0.0;
-        for k in 0..B {
-            s += row[k] * xs[k];
+    fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
+        let n = x.len();
+        if n <= B {
+            self.solve_any(x);
+            return;
         }
-        x[i] = (x[i] - s) / l[base + B];
-    }
-    for i in (B..n).rev() {
-        let base = i * w;
-        let xi = x[i] / l[base + B];
-        x[i] = xi;
-        let row: &[f64] = &l[base..base + B];
-        let xs: &mut [f64] = &mut x[i - B..i];
-        for k in 0..B {
-            xs[k] -= row[k] * xi;
+        let (fwd, bwd, inv_d) = (&self.fwd, &self.bwd, &self.inv_d);
+        for i in 0..B {
+            let row = &fwd[i * B + B - i..(i + 1) * B];
+            let s: f64 = row.iter().zip(&x[..i]).map(|(a, b)| a * b).sum();
+            x[i] = x[i] * inv_d[i] - s;
         }
-    }
-    for i in (0..B).rev() {
-        let xi = x[i] / l[i * w + B];
-        x[i] = xi;
-        let row = &l[i * w + B - i..i * w + B];
-        for (xk, a) in x[..i].iter_mut().zip(row) {
-            *xk -= a * xi;
+        for i in B..n {
+            let row: &[f64; B] = fwd[i * B..(i + 1) * B].try_into().expect("row");
+            let xs: &[f64; B] = x[i - B..i].try_into().expect("window");
+            // Everything but the previous row first, so that the dependency on x[i−1] is one
+            // multiply and one subtract.
+            let mut t = x[i] * inv_d[i];
+            for k in 0..B - 1 {
+                t -= row[k] * xs[k];
+            }
+            x[i] = t - row[B - 1] * xs[B - 1];
+        }
+        x.iter_mut().zip(inv_d).for_each(|(v, d)| *v *= d);
+        for i in (B..n).rev() {
+            let xi = x[i];
+            let row: &[f64; B] = bwd[i * B..(i + 1) * B].try_into().expect("row");
+            let xs: &mut [f64; B] = (&mut x[i - B..i]).try_into().expect("window");
+            for k in 0..B {
+                xs[k] -= row[k] * xi;
+            }
+        }
+        for i in (0..B).rev() {
+            let xi = x[i];
+            let row = &bwd[i * B + B - i..(i + 1) * B];
+            for (xk, g) in x[..i].iter_mut().zip(row) {
+                *xk -= g * xi;
+            }
         }
     }
 }
@@ -216,13 +379,12 @@ mod tests {
     use super::*;
     use crate::fem::sparse::{Triplets, matvec_into};
 
-    #[test]
-    fn banded_solve_matches_sparse_cholesky() {
-        let n = 200;
+    /// A symmetric diagonally dominant matrix of half bandwidth `bw`.
+    fn band_test_matrix(n: usize, bw: usize) -> SymMatrix {
         let mut t = Triplets::new(n);
         for i in 0..n {
-            t.add(i, i, 10.0 + (i % 7) as f64);
-            for d in 1..=5 {
+            t.add(i, i, 3.0 * bw as f64 + 1.0 + (i % 7) as f64);
+            for d in 1..=bw {
                 if i + d < n {
                     let v = -1.0 / (d as f64 + (i % 3) as f64);
                     t.add(i, i + d, v);
@@ -230,28 +392,69 @@ mod tests {
                 }
             }
         }
-        let a = t.to_matrix().unwrap();
-        let b: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
-        let band = BandedCholesky::new(&a).unwrap();
-        assert_eq!(band.bandwidth(), 5);
-        let mut x = b.clone();
-        band.solve_in_place(&mut x);
-        let mut ax = vec![0.0; n];
-        matvec_into(&a, &x, &mut ax, 0.0, 1.0);
-        for (p, q) in ax.iter().zip(&b) {
-            assert!((p - q).abs() < 1e-10);
+        t.to_matrix().unwrap()
+    }
+
+    #[test]
+    fn banded_solve_matches_sparse_cholesky() {
+        // The fixed-width kernels (3, 7), the general one (1, 5), and systems no larger than
+        // the bandwidth.
+        for (n, bw) in [
+            (200, 7),
+            (200, 3),
+            (200, 5),
+            (200, 1),
+            (6, 7),
+            (8, 7),
+            (3, 3),
+        ] {
+            let a = band_test_matrix(n, bw);
+            let b: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+            let band = BandedCholesky::new(&a).unwrap();
+            assert_eq!(band.bandwidth(), bw.min(n - 1), "n {n} bw {bw}");
+            let mut x = b.clone();
+            band.solve_in_place(&mut x);
+            let mut ax = vec![0.0; n];
+            matvec_into(&a, &x, &mut ax, 0.0, 1.0);
+            for (p, q) in ax.iter().zip(&b) {
+                assert!((p - q).abs() < 1e-10, "n {n} bw {bw}: {p} vs {q}");
+            }
+            let band_a = BandMatrix::from_sparse(&a);
+            let mut y2 = vec![0.0; n];
+            band_a.add_matvec(&x, &mut y2);
+            for (p, q) in y2.iter().zip(&b) {
+                assert!((p - q).abs() < 1e-10);
+            }
+            let sparse = crate::fem::factor::Cholesky::new(&a).unwrap();
+            let mut y = b.clone();
+            sparse.solve_in_place(&mut y);
+            for (p, q) in x.iter().zip(&y) {
+                assert!((p - q).abs() < 1e-12, "n {n} bw {bw}: {p} vs {q}");
+            }
         }
-        let band_a = BandMatrix::from_sparse(&a);
-        let mut y2 = vec![0.0; n];
-        band_a.add_matvec(&x, &mut y2);
-        for (p, q) in y2.iter().zip(&b) {
-            assert!((p - q).abs() < 1e-10);
-        }
-        let sparse = crate::fem::factor::Cholesky::new(&a).unwrap();
-        let mut y = b.clone();
-        sparse.solve_in_place(&mut y);
-        for (p, q) in x.iter().zip(&y) {
-            assert!((p - q).abs() < 1e-12);
+    }
+
+    #[test]
+    fn full_row_pair_product_matches_sparse() {
+        for (n, bw) in [(100, 5), (100, 7), (100, 3), (100, 4), (9, 5), (3, 5)] {
+            let a = band_test_matrix(n, bw);
+            let b = crate::fem::sparse::combine(0.5, &a, 0.0, &a).unwrap();
+            let x: Vec<f64> = (0..n).map(|i| ((i * 13) % 7) as f64 - 3.0).collect();
+            let y: Vec<f64> = (0..n).map(|i| ((i * 5) % 9) as f64 * 0.25).collect();
+            let mut expect = vec![1.0; n];
+            matvec_into(&a, &x, &mut expect, 1.0, 1.0);
+            matvec_into(&b, &y, &mut expect, 1.0, 1.0);
+            // Stored at the matrix's own bandwidth, and widened by 2 (zero padding).
+            for extra in [0, 2] {
+                let rb = BandRows::from_sparse(&b, bw.min(n - 1) + extra);
+                let ra = BandRows::from_sparse(&a, rb.bandwidth());
+                assert_eq!(ra.bandwidth(), bw.min(n - 1) + extra);
+                let mut got = vec![1.0; n];
+                ra.add_matvec_pair(&x, &rb, &y, &mut got);
+                for (p, q) in got.iter().zip(&expect) {
+                    assert!((p - q).abs() < 1e-12, "n {n} bw {bw}+{extra}: {p} vs {q}");
+                }
+            }
         }
     }
 
