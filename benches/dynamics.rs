@@ -1,0 +1,84 @@
+//! Time-step benchmarks of the full FEM on the EN 50318 reference line (20 spans, 0.25 m
+//! elements, 17 600 DOFs), so that the cost of one step can be compared with its kernels in
+//! one run:
+//!
+//! - `banded_solve`: one solve with the factorised effective stiffness K̂ (half bandwidth 5);
+//! - `newmark_rhs`: the right-hand side M·w + C·h (one gather pass over both bands);
+//! - `step_double_320`: one full step of the double-pantograph 320 km/h case (right-hand side,
+//!   solve, contact and dropper active set, state update), starting 2 s into the run so that
+//!   the pantographs are on the evaluated section.
+//!
+//! Run with `cargo bench --bench dynamics`; figures in `docs/performance.md`.
+
+use catenary::dynamics::newmark::Newmark;
+use catenary::dynamics::simulation::{PantographPlacement, Simulation, SimulationSettings};
+use catenary::fem::banded::{BandRows, BandedCholesky, SpdSolve};
+use catenary::fem::sparse::combine;
+use catenary::reference::en50318;
+use catenary::spec::Run;
+use catenary::statics::prepare;
+use divan::Bencher;
+
+fn main() {
+    divan::main();
+}
+
+fn double_320() -> Run {
+    en50318::case("double_320").expect("built-in case")
+}
+
+#[divan::bench(sample_count = 200)]
+fn banded_solve(bencher: Bencher) {
+    let run = double_320();
+    let st = prepare(&run.line).expect("prepare").structure;
+    let nm = Newmark::average_acceleration(run.time_step_s);
+    let k = combine(1.0, &st.stiffness, nm.a0, &st.mass).expect("K + a0 M");
+    let khat = BandedCholesky::new(&combine(1.0, &k, nm.a1, &st.damping).expect("K̂")).expect("SPD");
+    let b: Vec<f64> = (0..st.dof_count())
+        .map(|i| ((i % 17) as f64 - 8.0) * 1e-3)
+        .collect();
+    let mut x = b.clone();
+    bencher.bench_local(|| {
+        x.copy_from_slice(&b);
+        khat.solve_in_place(divan::black_box(&mut x));
+    });
+}
+
+#[divan::bench(sample_count = 200)]
+fn newmark_rhs(bencher: Bencher) {
+    let run = double_320();
+    let st = prepare(&run.line).expect("prepare").structure;
+    let m = BandRows::from_sparse(&st.mass, 0);
+    let c = BandRows::from_sparse(&st.damping, m.bandwidth());
+    let n = st.dof_count();
+    let w: Vec<f64> = (0..n).map(|i| (i % 13) as f64).collect();
+    let h: Vec<f64> = (0..n).map(|i| (i % 7) as f64).collect();
+    let mut out = vec![0.0; n];
+    bencher.bench_local(|| m.add_matvec_pair(&w, &c, &h, divan::black_box(&mut out)));
+}
+
+#[divan::bench(sample_count = 200)]
+fn step_double_320(bencher: Bencher) {
+    let run = double_320();
+    let st = prepare(&run.line).expect("prepare").structure;
+    let settings = SimulationSettings {
+        speed_mps: run.speed_mps,
+        newmark: Newmark::average_acceleration(run.time_step_s),
+        max_iterations: run.max_iterations,
+    };
+    let placements: Vec<PantographPlacement> = run
+        .pantographs
+        .iter()
+        .zip(run.start_positions_m())
+        .map(|((model, _), x)| PantographPlacement {
+            model: model.clone(),
+            start_x_m: x,
+        })
+        .collect();
+    let mut sim = Simulation::new(&st, &placements, settings).expect("start");
+    let warm_up = (2.0 / run.time_step_s) as usize;
+    for _ in 0..warm_up {
+        sim.step().expect("step");
+    }
+    bencher.bench_local(|| sim.step().expect("step"));
+}
