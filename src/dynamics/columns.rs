@@ -252,8 +252,12 @@ mod tests {
                 (None, Some(5)),
             ] {
                 let mut full = vec![0.0; n];
-                plus.map(|i| full[i] += 1.0);
-                minus.map(|i| full[i] -= 1.0);
+                if let Some(i) = plus {
+                    full[i] += 1.0;
+                }
+                if let Some(i) = minus {
+                    full[i] -= 1.0;
+                }
                 chol.solve_in_place(&mut full);
                 let peak = full.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
                 let mut col = LocalColumn::default();
