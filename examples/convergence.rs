@@ -3,6 +3,8 @@
 //! of the statistics of every pantograph and the relative change against the base case.
 //!
 //! `cargo run --release --example convergence -- configs/runs/en50318-double-320.toml`
+//! (`… sensitivity` for line length and section, `… parameters` for the unconfirmed line
+//! parameters: clamp masses, steady arm, messenger-support damper, Rayleigh damping).
 use catenary::dynamics::run::{PantographStats, RecordOptions, simulate};
 use catenary::spec::{Run, RunSpec};
 use rayon::prelude::*;
@@ -23,6 +25,16 @@ fn variant(base: &Run, label: &str) -> (String, Run) {
             r.section_m.0 -= r.line.span_lengths_m[0];
             r.section_m.1 -= r.line.span_lengths_m[0];
         }
+        "clamp masses swapped" => {
+            let l = &mut r.line;
+            std::mem::swap(&mut l.clamp_mass_contact_kg, &mut l.clamp_mass_messenger_kg);
+        }
+        "steady-arm stiffness x0.5" => r.line.steady_arm.vertical_stiffness_n_per_m *= 0.5,
+        "steady-arm stiffness x2" => r.line.steady_arm.vertical_stiffness_n_per_m *= 2.0,
+        "steady-arm mass x0.5" => r.line.steady_arm.mass_kg *= 0.5,
+        "MW support damper 0" => r.line.messenger_support.damping_n_s_per_m = 0.0,
+        "Rayleigh alpha 0" => r.line.rayleigh_alpha_per_s = 0.0,
+        "Rayleigh beta 0" => r.line.rayleigh_beta_s = 0.0,
         _ => {}
     }
     (label.to_string(), r)
@@ -69,7 +81,18 @@ fn main() -> anyhow::Result<()> {
         .nth(2)
         .unwrap_or_else(|| "convergence".into());
     let base = RunSpec::load(std::path::Path::new(&path))?;
-    let labels: Vec<&str> = if which == "sensitivity" {
+    let labels: Vec<&str> = if which == "parameters" {
+        vec![
+            "base",
+            "clamp masses swapped",
+            "steady-arm stiffness x0.5",
+            "steady-arm stiffness x2",
+            "steady-arm mass x0.5",
+            "MW support damper 0",
+            "Rayleigh alpha 0",
+            "Rayleigh beta 0",
+        ]
+    } else if which == "sensitivity" {
         vec![
             "base",
             "+4 spans",

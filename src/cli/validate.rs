@@ -195,18 +195,13 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
         } else {
             print!(
                 "{}",
-                render_checks(
-                    "EN 50318:2018 statics (span in the middle of the line, 200 N)",
-                    &checks
-                )
+                render_statics(&checks, &lengths, max_presag, max_el, pass)
             );
-            println!("statics: {}", if pass { "PASS" } else { "FAIL" });
             for c in &cases {
                 print!("{}", super::validate_dynamic::render(c));
             }
             println!(
-                "
-double-pantograph values inside their ranges: {}/{}",
+                "\ndouble-pantograph values inside their ranges: {}/{}",
                 n - failed,
                 n
             );
@@ -226,31 +221,48 @@ double-pantograph values inside their ranges: {}/{}",
     } else {
         print!(
             "{}",
-            render_checks(
-                "EN 50318:2018 statics (span in the middle of the line, 200 N)",
-                &checks
-            )
+            render_statics(&checks, &lengths, max_presag, max_el, pass)
         );
-        println!("\nmax pre-sag error {max_presag:.3} mm, max elasticity error {max_el:.2} %");
-        let mut t = Table::new(&["dropper", "length [m]", "nominal [m]", "difference [mm]"]);
-        for (i, (l, n)) in lengths
-            .iter()
-            .zip(en::NOMINAL_DROPPER_LENGTHS_M)
-            .enumerate()
-        {
-            t.row(vec![
-                format!("{}", i + 1),
-                format!("{l:.4}"),
-                format!("{n:.3}"),
-                format!("{:+.1}", (l - n) * 1e3),
-            ]);
-        }
-        print!("\n{}", t.render());
-        println!("\nstatics: {}", if pass { "PASS" } else { "FAIL" });
     }
     Ok(if pass {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The static checks, the worst errors, the dropper lengths against nominal and the verdict.
+fn render_statics(
+    checks: &[Check],
+    lengths: &[f64],
+    max_presag_mm: f64,
+    max_elasticity_percent: f64,
+    pass: bool,
+) -> String {
+    let mut out = render_checks(
+        "EN 50318:2018 statics (span in the middle of the line, 200 N)",
+        checks,
+    );
+    out.push_str(&format!(
+        "\nmax pre-sag error {max_presag_mm:.3} mm, max elasticity error {max_elasticity_percent:.2} %\n"
+    ));
+    let mut t = Table::new(&["dropper", "length [m]", "nominal [m]", "difference [mm]"]);
+    for (i, (l, n)) in lengths
+        .iter()
+        .zip(en::NOMINAL_DROPPER_LENGTHS_M)
+        .enumerate()
+    {
+        t.row(vec![
+            format!("{}", i + 1),
+            format!("{l:.4}"),
+            format!("{n:.3}"),
+            format!("{:+.1}", (l - n) * 1e3),
+        ]);
+    }
+    out.push_str(&format!("\n{}", t.render()));
+    out.push_str(&format!(
+        "\nstatics: {}\n",
+        if pass { "PASS" } else { "FAIL" }
+    ));
+    out
 }
