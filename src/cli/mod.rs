@@ -1,14 +1,17 @@
 //! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
 
-// The contour and multi-panel figures are used by the wave-analysis commands, which land with
-// the double-pantograph method; until then parts of this module are unused.
-#[allow(dead_code)]
+mod intervals;
 mod output;
+mod progress;
 mod simulate;
 mod static_cmd;
+mod sweep;
+mod sweep_merge;
+mod sweep_output;
 mod table;
 mod validate;
 mod validate_dynamic;
+mod wave;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -43,6 +46,14 @@ enum Command {
         #[arg(long, default_value = "out/simulate")]
         out: PathBuf,
     },
+    /// Single moving force (double-pantograph method): uplift field, L_c, f_c, intervals.
+    Wave(wave::WaveArgs),
+    /// Optimal and bad pantograph intervals of the three formulas.
+    Intervals(intervals::IntervalsArgs),
+    /// EN 50318 statistics of every pantograph versus spacing (and speed), in parallel.
+    Sweep(sweep::SweepArgs),
+    /// Merge the shard files of a sweep into the whole sweep's table.
+    SweepMerge(sweep_merge::SweepMergeArgs),
     /// Validation against a standard.
     Validate {
         #[command(subcommand)]
@@ -73,6 +84,10 @@ pub fn main() -> ExitCode {
             json,
         }) => static_cmd::run(&line, force_n, json),
         Some(Command::Simulate { run, out }) => simulate::run(&run, &out),
+        Some(Command::Wave(args)) => wave::run(&args),
+        Some(Command::Intervals(args)) => intervals::run(&args),
+        Some(Command::Sweep(args)) => sweep::run(&args),
+        Some(Command::SweepMerge(args)) => sweep_merge::run(&args),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),

@@ -88,3 +88,18 @@ pub fn stats_table(pantographs: &[catenary::dynamics::run::PantographStats]) -> 
     }
     t
 }
+
+/// The interval table of the three formulas: one row per formula and `k` (lengths in m).
+pub fn interval_table(table: &catenary::method::intervals::IntervalTable) -> Table {
+    let mut t = Table::new(&["formula", "k", "optimal [m]", "bad [m]"]);
+    let cell = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |m| format!("{m:.1}"));
+    for r in &table.rows {
+        t.row(vec![
+            r.formula.name().to_owned(),
+            r.k.to_string(),
+            cell(r.optimal_m),
+            cell(r.bad_m),
+        ]);
+    }
+    t
+}

@@ -98,7 +98,7 @@ pub enum IntervalError {
 }
 
 /// The inputs of the three formulas.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntervalInputs {
     /// Span length `L` \[m\].
     pub span_length_m: f64,
@@ -179,12 +179,20 @@ impl IntervalInputs {
         Ok(())
     }
 
-    /// [`IntervalInputs::validate`] plus what `formula` needs.
+    /// What `formula` needs: [`IntervalInputs::validate`] for Zhang and Liu (plus `u < C` for
+    /// Liu); for Xu–Song–Liu, which uses neither `L`, `C` nor `α`, only `v`, `f_c` and `L_c`
+    /// (so it can be computed from a passage analysis alone).
     ///
     /// # Errors
     /// [`IntervalError::NotPositive`], [`IntervalError::SpeedNotBelowWaveSpeed`] (Liu),
     /// [`IntervalError::MissingPassageValues`] (Xu–Song–Liu).
     pub fn validate_for(&self, formula: Formula) -> Result<(), IntervalError> {
+        if formula == Formula::XuSongLiu {
+            positive("speed_mps", self.speed_mps)?;
+            let (f_c_hz, l_c_m) = self.passage()?;
+            positive("f_c_hz", f_c_hz)?;
+            return positive("l_c_m", l_c_m);
+        }
         self.validate()?;
         match formula {
             Formula::Zhang => Ok(()),
@@ -654,6 +662,28 @@ mod tests {
                 name: "speed_mps",
                 ..
             })
+        ));
+    }
+
+    #[test]
+    fn xu_song_liu_needs_neither_span_nor_wave_speed() {
+        // From a passage analysis alone: v = 97.2222 m/s, f_c = 2.5 Hz, L_c = 40 m.
+        let inputs = IntervalInputs::new(f64::NAN, 350.0 / 3.6, f64::NAN).with_passage(2.5, 40.0);
+        let table = IntervalTable::for_formulas(&inputs, &[Formula::XuSongLiu], 4).expect("table");
+        for (r, (opt, bad)) in table.rows.iter().zip(XU_OPTIMAL_M.iter().zip(XU_BAD_M)) {
+            assert!(close(r.optimal_m.expect("opt"), *opt), "{r:?}");
+            assert!(close(r.bad_m.expect("bad"), bad), "{r:?}");
+        }
+        assert!(matches!(
+            Formula::Zhang.optimal_m(&inputs, 1),
+            Err(IntervalError::NotPositive {
+                name: "span_length_m",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Formula::XuSongLiu.optimal_m(&inputs.with_passage(2.5, -1.0), 1),
+            Err(IntervalError::NotPositive { name: "l_c_m", .. })
         ));
     }
 

@@ -14,13 +14,18 @@
 //! meets a valley:
 //! optimal `L_p = (2k−1)/2 · v/f_c + L_c`, bad `L_p = k · v/f_c + L_c`.
 //!
-//! Two files, pure functions without I/O:
+//! Pure functions without I/O (no threads, files or clocks):
 //!
 //! * [`passage`]: `L_c` and `f_c` from the uplift history of an observation point (smoothed
 //!   velocity, the three stages, the post-passage spectrum), and the combination of several
 //!   observation points (support and mid-span);
 //! * [`intervals`]: the optimal and bad intervals of the three formulas (Zhang et al. 2011,
-//!   Liu et al. 2016, Xu–Song–Liu) for `k = 1, 2, …`, and the ones inside a sweep range.
+//!   Liu et al. 2016, Xu–Song–Liu) for `k = 1, 2, …`, and the ones inside a sweep range;
+//! * [`wave`]: the single moving force run on a line (uplift field and the histories of a
+//!   support and a mid-span point) and its analysis with [`passage`] and [`intervals`];
+//! * [`sweep`]: the case list of an interval sweep (speed × spacing), shards of it, one case's
+//!   EN 50318 statistics, and the merge of shard results (the command line runs the cases in
+//!   parallel).
 //!
 //! ```
 //! use catenary::method::intervals::{IntervalInputs, IntervalTable};
@@ -34,3 +39,5 @@
 
 pub mod intervals;
 pub mod passage;
+pub mod sweep;
+pub mod wave;

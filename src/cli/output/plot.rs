@@ -79,6 +79,7 @@ impl LineSeries {
     }
 
     /// A series drawn as steps (each value held until the next x).
+    #[allow(dead_code)] // part of the figure API (tested here); no command draws steps yet
     pub fn step(label: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
         Self {
             style: SeriesStyle::Step,
@@ -121,6 +122,7 @@ pub struct Band {
 }
 
 /// Where the legend goes.
+#[allow(dead_code)] // every corner is tested here; the commands use the default so far
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LegendPosition {
     /// Upper right corner inside the axes.

@@ -1,0 +1,151 @@
+//! `catenary intervals`: the optimal and bad intervals of the three formulas for k = 1…K.
+//!
+//! The span length and the contact-wire wave speed `C = √(T/ρ)` come from a line config, or
+//! from `--span-m` and `--wave-speed-mps` (or `--tension-n` with `--line-density-kg-per-m`).
+//! Xu–Song–Liu needs `--f-c-hz` and `--l-c-m` (from `catenary wave`). Without a wave speed only
+//! Xu–Song–Liu is listed.
+
+use anyhow::{Result, bail};
+use catenary::method::intervals::{Formula, IntervalInputs, IntervalTable};
+use catenary::model::kmh_to_mps;
+use catenary::spec::LineSpec;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `catenary intervals`.
+#[derive(clap::Args, Debug)]
+pub struct IntervalsArgs {
+    /// Line config (TOML): span length and contact-wire wave speed.
+    line: Option<PathBuf>,
+    /// Train speed [km/h].
+    #[arg(long)]
+    speed_kmh: f64,
+    /// Dominant post-passage frequency f_c [Hz] (Xu–Song–Liu).
+    #[arg(long, requires = "l_c_m")]
+    f_c_hz: Option<f64>,
+    /// Passing-stage length L_c [m] (Xu–Song–Liu).
+    #[arg(long, requires = "f_c_hz")]
+    l_c_m: Option<f64>,
+    /// Span length [m] (instead of, or overriding, the line's first span).
+    #[arg(long)]
+    span_m: Option<f64>,
+    /// Contact-wire wave speed [m/s] (instead of the line's).
+    #[arg(long, conflicts_with_all = ["tension_n", "line_density_kg_per_m"])]
+    wave_speed_mps: Option<f64>,
+    /// Contact-wire tension [N], with --line-density-kg-per-m (instead of the line's).
+    #[arg(long, requires = "line_density_kg_per_m")]
+    tension_n: Option<f64>,
+    /// Contact-wire line density [kg/m], with --tension-n.
+    #[arg(long, requires = "tension_n")]
+    line_density_kg_per_m: Option<f64>,
+    /// Zhang et al.'s correction factor α for the catenary type.
+    #[arg(long, default_value_t = 1.0)]
+    zhang_alpha: f64,
+    /// Largest k.
+    #[arg(long, default_value_t = 4)]
+    k_max: u32,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The JSON output.
+#[derive(Debug, Serialize)]
+struct IntervalsReport<'a> {
+    inputs: &'a IntervalInputs,
+    formulas: Vec<FormulaNote>,
+    table: &'a IntervalTable,
+}
+
+#[derive(Debug, Serialize)]
+struct FormulaNote {
+    formula: Formula,
+    name: &'static str,
+    expression: &'static str,
+    citation: &'static str,
+}
+
+/// Runs the command.
+pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
+    let speed_mps = kmh_to_mps(args.speed_kmh);
+    let line = args.line.as_deref().map(LineSpec::load).transpose()?;
+    let span_length_m = args.span_m.or_else(|| {
+        line.as_ref()
+            .and_then(|l| l.span_lengths_m.first().copied())
+    });
+    let wave_speed_mps = match (
+        args.wave_speed_mps,
+        args.tension_n,
+        args.line_density_kg_per_m,
+    ) {
+        (Some(c), _, _) => Some(c),
+        (None, Some(t), Some(rho)) => Some((t / rho).sqrt()),
+        _ => line.as_ref().map(|l| l.contact.wave_speed_mps()),
+    };
+    let passage = args.f_c_hz.zip(args.l_c_m);
+    let formulas: Vec<Formula> = match (span_length_m, wave_speed_mps, passage) {
+        (Some(_), Some(_), Some(_)) => Formula::ALL.to_vec(),
+        (Some(_), Some(_), None) => vec![Formula::Zhang, Formula::Liu],
+        (_, _, Some(_)) => vec![Formula::XuSongLiu],
+        (None, _, None) => bail!(
+            "no span length: give a line config or --span-m (or --f-c-hz and --l-c-m for \
+             Xu-Song-Liu only)"
+        ),
+        (Some(_), None, None) => bail!(
+            "no wave speed: give a line config, --wave-speed-mps, or --tension-n with \
+             --line-density-kg-per-m (or --f-c-hz and --l-c-m for Xu-Song-Liu only)"
+        ),
+    };
+    // Xu–Song–Liu alone does not use L or C; NaN marks them unknown in the JSON.
+    let mut inputs = IntervalInputs::new(
+        span_length_m.unwrap_or(f64::NAN),
+        speed_mps,
+        wave_speed_mps.unwrap_or(f64::NAN),
+    )
+    .with_zhang_alpha(args.zhang_alpha);
+    if let Some((f_c_hz, l_c_m)) = passage {
+        inputs = inputs.with_passage(f_c_hz, l_c_m);
+    }
+    let table = IntervalTable::for_formulas(&inputs, &formulas, args.k_max)?;
+    if args.json {
+        let report = IntervalsReport {
+            inputs: &inputs,
+            formulas: formulas
+                .iter()
+                .map(|&f| FormulaNote {
+                    formula: f,
+                    name: f.name(),
+                    expression: f.expression(),
+                    citation: f.citation(),
+                })
+                .collect(),
+            table: &table,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let known = |v: f64, unit: &str| {
+        if v.is_finite() {
+            format!("{v:.2} {unit}")
+        } else {
+            "not given".to_owned()
+        }
+    };
+    println!(
+        "speed {:.1} km/h ({:.2} m/s), span {}, wave speed {}, alpha {}",
+        args.speed_kmh,
+        speed_mps,
+        known(inputs.span_length_m, "m"),
+        known(inputs.wave_speed_mps, "m/s"),
+        inputs.zhang_alpha
+    );
+    if let Some((f, l)) = passage {
+        println!("f_c {f} Hz, L_c {l} m");
+    }
+    for f in &formulas {
+        println!("  {}: {}", f.name(), f.expression());
+    }
+    print!("{}", super::table::interval_table(&table).render());
+    Ok(ExitCode::SUCCESS)
+}
