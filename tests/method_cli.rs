@@ -1,0 +1,257 @@
+//! The commands of the double-pantograph method, run as a user runs them: a sharded sweep merged
+//! equals the unsharded sweep byte for byte, bad `A:B:STEP` and `i/n` arguments get clear
+//! messages, and the interval calculator prints the hand-computed table.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn catenary(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_catenary"))
+        .args(args)
+        .output()
+        .expect("run catenary")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = catenary(args);
+    assert!(
+        out.status.success(),
+        "catenary {args:?} failed:\n{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("catenary-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// A small two-pantograph run: 8 spans of the Beijing–Tianjin line, 1 m elements, 2 ms steps,
+/// section supports 3–5 (150–250 m).
+fn small_run(dir: &Path) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let line = std::fs::read_to_string(root.join("lines/beijing-tianjin.toml")).expect("line");
+    let line: String = line
+        .lines()
+        .map(|l| match l.split_whitespace().next() {
+            Some("count") => "count = 8",
+            Some("target_element_length_m") => "target_element_length_m = 1.0",
+            _ => l,
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("line.toml"), line).expect("write line");
+    let pantograph = root.join("pantographs/beijing-tianjin.toml");
+    let run = format!(
+        r#"schema_version = 1
+name = "small double"
+line = "line.toml"
+speed_kmh = 350.0
+[[pantographs]]
+config = "{p}"
+[[pantographs]]
+config = "{p}"
+behind_leading_m = 40.0
+[section]
+first_support = 3
+last_support = 5
+[simulation]
+time_step_s = 0.002
+"#,
+        p = pantograph.display()
+    );
+    let path = dir.join("run.toml");
+    std::fs::write(&path, run).expect("write run");
+    path
+}
+
+#[test]
+fn sharded_sweep_merges_to_the_unsharded_sweep_byte_for_byte() {
+    let dir = scratch("sweep");
+    let run = small_run(&dir);
+    let run = run.to_str().expect("utf-8 path");
+    let d = |s: &str| dir.join(s).to_str().expect("utf-8").to_owned();
+    let sweep = [
+        "sweep",
+        run,
+        "--spacing-m",
+        "20:60:20",
+        "--speed-kmh",
+        "300,350",
+    ];
+    ok(&[&sweep[..], &["--out", &d("whole")]].concat());
+    for shard in ["1/3", "2/3", "3/3"] {
+        ok(&[&sweep[..], &["--out", &d("shards"), "--shard", shard]].concat());
+    }
+    ok(&[
+        "sweep-merge",
+        &d("shards/shard-3-of-3.json"),
+        &d("shards/shard-1-of-3.json"),
+        &d("shards/shard-2-of-3.json"),
+        "-o",
+        &d("merged/sweep.csv"),
+        "--plots",
+        &d("merged"),
+    ]);
+    let read = |p: &str| std::fs::read(dir.join(p)).expect(p);
+    let whole = read("whole/sweep.csv");
+    assert_eq!(whole, read("merged/sweep.csv"), "CSV differs");
+    assert_eq!(
+        read("whole/sweep.json"),
+        read("merged/sweep.json"),
+        "JSON differs"
+    );
+    let csv = text(&whole);
+    let mut lines = csv.lines();
+    let header = lines.next().expect("header");
+    assert!(
+        header.starts_with(
+            "speed_kmh,case,speed_mps,spacing_m,pantograph,behind_leading_m,mean_n,std_n"
+        ),
+        "{header}"
+    );
+    // 2 speeds × 3 spacings × 2 pantographs.
+    assert_eq!(lines.count(), 12);
+    for png in [
+        "sigma_vs_spacing_300kmh.png",
+        "sigma_vs_spacing_350kmh.png",
+        "sigma_map.png",
+    ] {
+        assert!(dir.join("whole").join(png).is_file(), "{png}");
+        assert!(dir.join("merged").join(png).is_file(), "{png}");
+    }
+    // An incomplete set of shards is refused.
+    let out = catenary(&[
+        "sweep-merge",
+        &d("shards/shard-1-of-3.json"),
+        "-o",
+        &d("bad.csv"),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("shards missing: [2, 3] of 3"),
+        "{}",
+        text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_range_and_shard_arguments_are_explained() {
+    let dir = scratch("args");
+    let run = small_run(&dir);
+    let run = run.to_str().expect("utf-8 path");
+    for (args, expected) in [
+        (
+            vec!["--spacing-m", "20:60"],
+            "expected START:END:STEP in metres",
+        ),
+        (
+            vec!["--spacing-m", "60:20:5"],
+            "END must not be below START",
+        ),
+        (vec!["--spacing-m", "20:60:0"], "STEP must be positive"),
+        (
+            vec!["--spacing-m", "20:60:x"],
+            "STEP `x` is not a finite number",
+        ),
+        (
+            vec!["--spacing-m", "20:60:20", "--shard", "3/2"],
+            "i must be between 1 and n",
+        ),
+        (
+            vec!["--spacing-m", "20:60:20", "--shard", "2"],
+            "expected i/n with 1 <= i <= n",
+        ),
+        (
+            vec!["--spacing-m", "20:60:20", "--shard", "1/0"],
+            "n must be at least 1",
+        ),
+    ] {
+        let out = catenary(&[&["sweep", run][..], &args].concat());
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = text(&out.stderr);
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+    // A spacing that would run the leading pantograph off the line is refused before running.
+    let out = catenary(&["sweep", run, "--spacing-m", "20:400:20", "--no-wave"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("spacing 120 m") && err.contains("leading pantograph"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn intervals_calculator_prints_the_three_formulas() {
+    let line = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lines/beijing-tianjin.toml");
+    let line = line.to_str().expect("utf-8");
+    let json = ok(&[
+        "intervals",
+        line,
+        "--speed-kmh",
+        "350",
+        "--f-c-hz",
+        "2.5",
+        "--l-c-m",
+        "40",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let rows = v["table"]["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 12);
+    // Hand values of src/method/intervals.rs: Zhang k = 1 optimal 92.318 m, Xu k = 1 bad 78.889 m.
+    let opt = rows[0]["optimal_m"].as_f64().expect("number");
+    assert!((opt - 92.318).abs() < 1e-3, "{opt}");
+    let xu = rows
+        .iter()
+        .find(|r| r["formula"] == "XuSongLiu")
+        .expect("xu");
+    assert!((xu["bad_m"].as_f64().expect("number") - 78.889).abs() < 1e-3);
+    // From f_c and L_c alone: only Xu–Song–Liu.
+    let table = ok(&[
+        "intervals",
+        "--speed-kmh",
+        "350",
+        "--f-c-hz",
+        "2.5",
+        "--l-c-m",
+        "40",
+    ]);
+    assert!(
+        table.contains("Xu-Song-Liu") && !table.contains("Zhang et al. 2011  1"),
+        "{table}"
+    );
+    // From tension and density: Zhang and Liu.
+    let table = ok(&[
+        "intervals",
+        "--speed-kmh",
+        "350",
+        "--span-m",
+        "50",
+        "--tension-n",
+        "27000",
+        "--line-density-kg-per-m",
+        "1.082",
+        "--k-max",
+        "2",
+    ]);
+    assert!(
+        table.contains("Liu et al. 2016") && table.contains("153.9"),
+        "{table}"
+    );
+    let out = catenary(&["intervals", "--speed-kmh", "350", "--span-m", "50"]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("no wave speed"));
+}
