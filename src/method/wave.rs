@@ -166,7 +166,7 @@ impl WaveSettings {
                 "at least 0 and before end_x_m",
             ));
         }
-        if !(self.end_x_m <= length_m) {
+        if !(self.end_x_m.is_finite() && self.end_x_m <= length_m) {
             return Err(bad("end_x_m", self.end_x_m, "on the line"));
         }
         Ok(())
