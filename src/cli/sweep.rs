@@ -3,7 +3,7 @@
 //! speed), in parallel over the cases on all cores.
 
 use super::progress::count_bar;
-use super::sweep_output::{shard_file_name, write_result};
+use super::sweep_output::{shard_file_name, summary_table, write_result};
 use anyhow::{Context, Result};
 use catenary::fem::Structure;
 use catenary::method::intervals::IntervalInputs;
@@ -170,10 +170,11 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         }
         None => {
             write_result(&result, &args.out.join("sweep.csv"), Some(&args.out))?;
+            print!("{}", summary_table(&result).render());
             println!(
-                "{} cases in {wall_s:.1} s ({:.1} s per case and thread); outputs in {}",
+                "{} cases in {wall_s:.1} s on {} threads; outputs in {}",
                 selected.len(),
-                wall_s * rayon::current_num_threads() as f64 / jobs.len().max(1) as f64,
+                rayon::current_num_threads(),
                 args.out.display()
             );
         }

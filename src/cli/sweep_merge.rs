@@ -1,7 +1,7 @@
 //! `catenary sweep-merge <shard files…> -o FILE`: merges the shard files of a sweep into the
 //! table of the whole sweep (the same bytes as the unsharded sweep writes).
 
-use super::sweep_output::write_result;
+use super::sweep_output::{summary_table, write_result};
 use anyhow::{Context, Result};
 use catenary::method::sweep::{SweepResult, merge};
 use std::path::PathBuf;
@@ -39,6 +39,7 @@ pub fn run(args: &SweepMergeArgs) -> Result<ExitCode> {
             .with_context(|| format!("creating {}", parent.display()))?;
     }
     write_result(&merged, &args.output, args.plots.as_deref())?;
+    print!("{}", summary_table(&merged).render());
     println!(
         "{} shards, {} cases, {} rows merged into {}",
         parts.len(),

@@ -45,6 +45,38 @@ pub fn write_result(result: &SweepResult, csv: &Path, plots: Option<&Path>) -> R
     Ok(())
 }
 
+/// The leading and trailing σ (and the trailing pantograph's mean force and contact loss) of
+/// every case, for the terminal.
+pub fn summary_table(result: &SweepResult) -> super::table::Table {
+    let trailing = result.trailing_index();
+    let mut t = super::table::Table::new(&[
+        "speed [km/h]",
+        "spacing [m]",
+        "sigma lead [N]",
+        "sigma trail [N]",
+        "F_m trail [N]",
+        "loss trail [%]",
+    ]);
+    for lead in result.rows.iter().filter(|r| r.pantograph == 0) {
+        let Some(trail) = result
+            .rows
+            .iter()
+            .find(|r| r.case == lead.case && r.pantograph == trailing)
+        else {
+            continue;
+        };
+        t.row(vec![
+            format!("{:.0}", lead.speed_mps * 3.6),
+            format!("{}", lead.spacing_m),
+            format!("{:.2}", lead.std_n),
+            format!("{:.2}", trail.std_n),
+            format!("{:.1}", trail.mean_n),
+            format!("{:.2}", trail.contact_loss_percent),
+        ]);
+    }
+    t
+}
+
 /// Palette index of each formula's markers.
 fn formula_colour(f: Formula) -> usize {
     match f {
