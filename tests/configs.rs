@@ -45,8 +45,8 @@ fn every_shipped_pantograph_config_loads() {
     }
 }
 
-/// Walks every subdirectory of `configs/`: the kinds this build knows must load, files of other
-/// kinds (`runs/`, `rigs/`, `can/`, … as they appear) are skipped, not failed.
+/// Walks every subdirectory of `configs/`: the kinds this build knows (lines, pantographs, runs)
+/// must load, files of other kinds (`rigs/`, `can/`, … as they appear) are skipped, not failed.
 #[test]
 fn every_config_of_a_known_kind_loads_and_others_are_skipped() {
     let mut loaded = 0;
@@ -71,6 +71,10 @@ fn every_config_of_a_known_kind_loads_and_others_are_skipped() {
                 }
                 "pantographs" => {
                     PantographSpec::load(&f).unwrap_or_else(|e| panic!("{e}"));
+                    loaded += 1;
+                }
+                "runs" => {
+                    catenary::spec::RunSpec::load(&f).unwrap_or_else(|e| panic!("{e}"));
                     loaded += 1;
                 }
                 _ => skipped.push(f),
