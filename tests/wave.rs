@@ -80,9 +80,11 @@ fn moving_force_gives_passing_stage_and_post_passage_frequency() {
     }
     assert_eq!(analysis.table.rows.len(), 12, "three formulas, k = 1..4");
     assert_eq!(analysis.table.rows_for(Formula::XuSongLiu).count(), 4);
+    // The method's reading: L_c at the support, f_c at mid-span.
+    assert_eq!(analysis.inputs.l_c_m, Some(analysis.points[0].report.l_c_m));
     assert_eq!(
         analysis.inputs.f_c_hz,
-        Some(analysis.combined.f_c_hz.median)
+        Some(analysis.points[1].report.f_c_hz)
     );
 
     // Doppler (method.md §2): the wave behind the force is much stronger than the one ahead.

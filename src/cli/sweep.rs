@@ -211,7 +211,7 @@ fn wave_intervals(base: &Run, structure: &Structure, speed_mps: f64) -> Result<S
     .and_then(|settings| run_wave(structure, &base.line, &settings, &mut |_| {}))
     .and_then(|record| analyse_record(&record, &base.line, &PassageSettings::default(), 1));
     let inputs = match analysed {
-        Ok(a) => inputs.with_passage(a.combined.f_c_hz.median, a.combined.l_c_m.median),
+        Ok(a) => a.inputs,
         Err(e) => {
             eprintln!(
                 "warning: wave analysis at {:.0} km/h failed ({e}); no Xu-Song-Liu overlay",

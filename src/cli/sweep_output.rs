@@ -104,9 +104,7 @@ fn write_plots(result: &SweepResult, dir: &Path) -> Result<()> {
         };
         let mut plot = LinePlot::new(
             format!(
-                "{}: contact-force sigma vs spacing at {kmh:.0} km/h \
-                 (markers: solid optimal, dashed bad)",
-                result.plan.run_name
+                "contact-force sigma vs spacing at {kmh:.0} km/h (solid: optimal, dashed: bad)"
             ),
             "spacing of the second pantograph [m]",
             "sigma of the contact force [N]",

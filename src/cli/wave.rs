@@ -223,12 +223,13 @@ fn print_summary(r: &WaveReport<'_>, a: &WaveAnalysis) {
     ]);
     print!("{}", t.render());
     println!(
-        "intervals (span {:.1} m, wave speed {:.1} m/s, v = {:.2} m/s, f_c = {:.3} Hz, L_c = {:.2} m):",
+        "intervals (span {:.1} m, wave speed {:.1} m/s, v = {:.2} m/s; as method.md reads them, \
+         L_c = {:.2} m at the support, f_c = {:.3} Hz at mid-span):",
         a.inputs.span_length_m,
         a.inputs.wave_speed_mps,
         a.inputs.speed_mps,
-        c.f_c_hz.median,
-        c.l_c_m.median
+        a.inputs.l_c_m.unwrap_or(f64::NAN),
+        a.inputs.f_c_hz.unwrap_or(f64::NAN)
     );
     print!("{}", super::table::interval_table(&a.table).render());
 }

@@ -1,7 +1,9 @@
 //! The single-moving-force wave analysis of method.md §4: run a constant upward force along the
 //! contact wire, record the uplift field and the uplift at two observation points near the
 //! middle of the line (a support and the following mid-span), and extract `L_c` and `f_c` at
-//! both with [`crate::method::passage`].
+//! both with [`crate::method::passage`]. The interval table takes `L_c` at the support and
+//! `f_c` at the mid-span, as the method reads them (method.md §4); the medians over both points
+//! are reported beside them.
 //!
 //! # Where the force starts and stops
 //! The run starts from the static equilibrium with the force applied at `start_x_m` (so there
@@ -310,8 +312,8 @@ pub struct WaveAnalysis {
     pub points: Vec<PointAnalysis>,
     /// Both points side by side, with median, spread, ….
     pub combined: CombinedPassage,
-    /// Inputs of the interval formulas: the line's first span and contact-wire wave speed,
-    /// `f_c` and `L_c` the medians over the points.
+    /// Inputs of the interval formulas: the line's first span and contact-wire wave speed, and
+    /// the method's reading (method.md §4): `L_c` at the support, `f_c` at the mid-span.
     pub inputs: IntervalInputs,
     /// The three formulas for `k = 1..=k_max`.
     pub table: IntervalTable,
@@ -355,8 +357,12 @@ pub fn analyse_record(
     }
     let reports: Vec<PassageReport> = points.iter().map(|p| p.report.clone()).collect();
     let combined = combine(&reports).map_err(WaveError::Combine)?;
-    let inputs = IntervalInputs::from_line(line, record.settings.speed_mps)?
-        .with_passage(combined.f_c_hz.median, combined.l_c_m.median);
+    // method.md §4: L_c from the support point, f_c as the study reads it, at mid-span (the
+    // points are recorded support first); the combined values are reported beside them.
+    let l_c_m = reports.first().map_or(combined.l_c_m.median, |r| r.l_c_m);
+    let f_c_hz = reports.last().map_or(combined.f_c_hz.median, |r| r.f_c_hz);
+    let inputs =
+        IntervalInputs::from_line(line, record.settings.speed_mps)?.with_passage(f_c_hz, l_c_m);
     let table = IntervalTable::compute(&inputs, k_max)?;
     Ok(WaveAnalysis {
         points,
