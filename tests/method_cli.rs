@@ -35,26 +35,73 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// A small two-pantograph run: 8 spans of the Beijing–Tianjin line, 1 m elements, 2 ms steps,
-/// section supports 3–5 (150–250 m).
-fn small_run(dir: &Path) -> PathBuf {
+/// The Beijing–Tianjin line with `spans` spans and `element_m` elements, written into `dir`.
+fn short_line(dir: &Path, spans: usize, element_m: f64) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let line = std::fs::read_to_string(root.join("lines/beijing-tianjin.toml")).expect("line");
-    let line: String = line
+    let text = std::fs::read_to_string(root.join("lines/beijing-tianjin.toml")).expect("line");
+    let text: String = text
         .lines()
         .map(|l| match l.split_whitespace().next() {
-            Some("count") => "count = 8",
-            Some("target_element_length_m") => "target_element_length_m = 1.0",
-            _ => l,
+            Some("count") => format!("count = {spans}"),
+            Some("target_element_length_m") => format!("target_element_length_m = {element_m}"),
+            _ => l.to_owned(),
         })
         .collect::<Vec<_>>()
         .join("\n");
-    std::fs::write(dir.join("line.toml"), line).expect("write line");
+    let path = dir.join(format!("line-{spans}.toml"));
+    std::fs::write(&path, text).expect("write line");
+    path
+}
+
+#[test]
+fn wave_command_writes_its_files_and_a_json_report() {
+    let dir = scratch("wave");
+    let line = short_line(&dir, 14, 1.0);
+    let out = dir.join("out");
+    let json = ok(&[
+        "wave",
+        line.to_str().expect("utf-8"),
+        "--speed-kmh",
+        "350",
+        "--time-step-s",
+        "0.002",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    assert_eq!(v["points"].as_array().expect("points").len(), 2);
+    for p in v["points"].as_array().expect("points") {
+        assert!(p["l_c_m"].as_f64().expect("L_c") > 0.0);
+        assert!(p["f_c_hz"].as_f64().expect("f_c") > 0.0);
+    }
+    assert_eq!(v["intervals"]["rows"].as_array().expect("rows").len(), 12);
+    for f in [
+        "report.json",
+        "uplift_field.csv",
+        "uplift_contour.png",
+        "observation.csv",
+        "stages_support.png",
+        "stages_midspan.png",
+        "spectrum.png",
+        "spectrum_support.csv",
+        "spectrum_midspan.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A small two-pantograph run: 8 spans of the Beijing–Tianjin line, 1 m elements, 2 ms steps,
+/// section supports 3–5 (150–250 m).
+fn small_run(dir: &Path) -> PathBuf {
+    short_line(dir, 8, 1.0);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     let pantograph = root.join("pantographs/beijing-tianjin.toml");
     let run = format!(
         r#"schema_version = 1
 name = "small double"
-line = "line.toml"
+line = "line-8.toml"
 speed_kmh = 350.0
 [[pantographs]]
 config = "{p}"
