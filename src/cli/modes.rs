@@ -288,3 +288,41 @@ fn render(r: &ModesReport) -> String {
     }
     out
 }
+
+/// Natural frequencies of `st` below `max_hz` (all droppers taut) [Hz], ascending.
+pub fn frequencies_below(st: &Structure, max_hz: f64) -> Result<Vec<f64>> {
+    let opts = EigenOptions {
+        max_frequency_hz: Some(max_hz),
+        parallelism: Par::rayon(0),
+        ..EigenOptions::default()
+    };
+    Ok(
+        solve_generalized(st.stiffness.as_ref(), st.mass.as_ref(), &opts)
+            .context("natural frequencies")?
+            .frequency_hz,
+    )
+}
+
+/// The natural frequency nearest `f_hz`: (1-based mode number, frequency), `None` if there are
+/// none.
+pub fn nearest_frequency(frequencies_hz: &[f64], f_hz: f64) -> Option<(usize, f64)> {
+    frequencies_hz
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| (a.1 - f_hz).abs().total_cmp(&(b.1 - f_hz).abs()))
+        .map(|(i, f)| (i + 1, f))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_frequency;
+
+    #[test]
+    fn nearest_frequency_picks_the_closest() {
+        let f = [1.0, 1.5, 2.4, 3.0];
+        assert_eq!(nearest_frequency(&f, 2.0), Some((3, 2.4)));
+        assert_eq!(nearest_frequency(&f, 0.0), Some((1, 1.0)));
+        assert_eq!(nearest_frequency(&[], 1.0), None);
+    }
+}
