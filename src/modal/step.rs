@@ -1,0 +1,870 @@
+//! The allocation-free time step of the reduced modal model with moving pantographs.
+//!
+//! Per mode `[q, q̇]ₙ₊₁ = A [q, q̇]ₙ + b₀ pₙ + b₁ pₙ₊₁` ([`super::discretise`]). The interface
+//! forces at n+1 (penalty contact of each pantograph through the Hermite-interpolated mode
+//! rows under its head, and for each slack dropper the correction that cancels the force the
+//! taut linear model would give it) enter through b₁, so the CW displacement and the dropper
+//! elongations at n+1 are affine in them: q = q̃ + b₁∘Σⱼ rⱼ fⱼ. The small dense system for the
+//! active forces is solved in pre-allocated storage and the active set iterated exactly as in
+//! [`crate::dynamics::Simulation::step`] (block pivots, then least-index single flips).
+//!
+//! Droppers are checked only within a window around each pantograph (plus those already
+//! slack): far from every pantograph the catenary moves by the small waves it radiates, which
+//! cannot overcome the static dropper tensions (hundreds of N against dropper forces changing
+//! by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
+//! (offline runs call it periodically; it is not part of the cycle).
+//!
+//! # Real-time
+//! [`ModalStepper::step`] allocates nothing and its cost is independent of the line length
+//! for a given number of modes: O(modes × (pantographs + droppers in the windows)).
+
+use super::discretise::{ModalScheme, mode_step};
+use super::error::ModalError;
+use super::reduced::{ReducedModel, dot};
+use super::residual::InterfaceVector;
+use crate::dynamics::{MovingForce, Newmark, SimulationError};
+use crate::model::Pantograph;
+use crate::pantograph::ChainDynamics;
+
+/// Settings of the modal stepper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModalSettings {
+    /// Train speed [m/s].
+    pub speed_mps: f64,
+    /// Time step [s].
+    pub dt_s: f64,
+    /// Discretisation of the modes.
+    pub scheme: ModalScheme,
+    /// Newmark rule of the pantograph chains (same as the full model).
+    pub chain_newmark: Newmark,
+    /// Maximum active-set iterations per step.
+    pub max_iterations: usize,
+    /// Droppers checked behind each pantograph [m].
+    pub window_behind_m: f64,
+    /// Droppers checked ahead of each pantograph [m].
+    pub window_ahead_m: f64,
+    /// Largest number of slack droppers at once (sizes the interface system).
+    pub max_slack_droppers: usize,
+}
+
+impl ModalSettings {
+    /// Defaults for a run: exact discretisation, windows of two spans either side, at most 64
+    /// slack droppers.
+    pub fn for_run(speed_mps: f64, dt_s: f64, span_m: f64, chain_newmark: Newmark) -> Self {
+        Self {
+            speed_mps,
+            dt_s,
+            scheme: ModalScheme::Exact,
+            chain_newmark,
+            max_iterations: 100,
+            window_behind_m: 2.0 * span_m,
+            window_ahead_m: 2.0 * span_m,
+            max_slack_droppers: 64,
+        }
+    }
+}
+
+/// Counters of a modal run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct ModalCounters {
+    /// Steps taken.
+    pub steps: usize,
+    /// Total active-set iterations.
+    pub iterations: usize,
+    /// Largest number of iterations in one step.
+    pub max_iterations_in_step: usize,
+    /// Steps during which at least one pantograph had lost contact.
+    pub contact_loss_steps: usize,
+    /// Largest number of slack droppers at one time.
+    pub max_slack_droppers: usize,
+    /// Largest number of droppers checked in one step.
+    pub max_checked_droppers: usize,
+}
+
+struct Slot {
+    dynamics: ChainDynamics,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    q_bar: Vec<f64>,
+    r: Vec<f64>,
+    start_x_m: f64,
+    head_static_height_m: f64,
+    force_n: f64,
+    in_contact: bool,
+    static_cw_m: f64,
+    head_free_m: f64,
+    /// Contact row at the current position (m).
+    row: Vec<f64>,
+    /// Interface vector at the current position (residual flexibility).
+    vec: InterfaceVector,
+}
+
+/// A running reduced-model simulation.
+pub struct ModalStepper<'a> {
+    model: &'a ReducedModel,
+    settings: ModalSettings,
+    a11: Vec<f64>,
+    a12: Vec<f64>,
+    a21: Vec<f64>,
+    a22: Vec<f64>,
+    b0q: Vec<f64>,
+    b0v: Vec<f64>,
+    b1q: Vec<f64>,
+    b1v: Vec<f64>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    q_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    /// Modal force at the start of the step.
+    p_prev: Vec<f64>,
+    /// Modal force of the moving forces at the end of the step.
+    p_ext: Vec<f64>,
+    /// Σ rⱼ fⱼ of the interface forces.
+    g: Vec<f64>,
+    /// q + (c/k)·q̇ for the fused dropper check.
+    z: Vec<f64>,
+    row_tmp: Vec<f64>,
+    /// b₁q ∘ rⱼ and b₁v ∘ rⱼ of the active interface forces, `cap × m`.
+    yq: Vec<f64>,
+    yv: Vec<f64>,
+    /// Active interface forces: index < pantographs = contact, else dropper + pantographs.
+    active: Vec<usize>,
+    /// Interface vectors of the active forces.
+    active_vec: Vec<InterfaceVector>,
+    mat: Vec<f64>,
+    rhs: Vec<f64>,
+    slots: Vec<Slot>,
+    slack: Vec<bool>,
+    slack_list: Vec<usize>,
+    checked: Vec<usize>,
+    dropper_x_m: Vec<f64>,
+    mark: Vec<u64>,
+    stamp: u64,
+    /// Common damping/stiffness ratio of the droppers, if they share one [s].
+    dropper_ratio_s: Option<f64>,
+    forces: Vec<MovingForce>,
+    time_s: f64,
+    counters: ModalCounters,
+}
+
+impl<'a> ModalStepper<'a> {
+    /// Starts from the static equilibrium of the reduced model under the pantographs' static
+    /// forces (and `forces`), with the tension-only droppers resolved.
+    ///
+    /// # Errors
+    /// [`ModalError`] for invalid settings, a pantograph that cannot be prepared, or a static
+    /// start whose active set does not settle.
+    pub fn new(
+        model: &'a ReducedModel,
+        pantographs: &[(Pantograph, f64)],
+        forces: &[MovingForce],
+        settings: ModalSettings,
+    ) -> Result<Self, ModalError> {
+        if !(settings.dt_s > 0.0) {
+            return Err(ModalError::Invalid(format!("time step {} s", settings.dt_s)));
+        }
+        let m = model.mode_count();
+        let coef: Vec<_> = model
+            .omega2
+            .iter()
+            .zip(&model.damping_per_s)
+            .map(|(w2, c)| mode_step(*w2, *c, settings.dt_s, settings.scheme))
+            .collect();
+        let col = |f: fn(&super::discretise::ModeStep) -> f64| coef.iter().map(f).collect();
+        let np = pantographs.len();
+        let nd = model.droppers.len();
+        let cap = np + settings.max_slack_droppers;
+        let mut slots = Vec::with_capacity(np);
+        for (p, x0) in pantographs {
+            let dynamics = ChainDynamics::new(p, settings.speed_mps, &settings.chain_newmark)?;
+            let n = dynamics.dof_count();
+            let mut row = vec![0.0; m];
+            model.contact_row_into(*x0, &mut row);
+            let vec = model.contact_vector(*x0);
+            slots.push(Slot {
+                dynamics,
+                q: vec![0.0; n],
+                v: vec![0.0; n],
+                a: vec![0.0; n],
+                q_bar: vec![0.0; n],
+                r: vec![0.0; n],
+                start_x_m: *x0,
+                head_static_height_m: 0.0,
+                force_n: 0.0,
+                in_contact: true,
+                static_cw_m: 0.0,
+                head_free_m: 0.0,
+                row,
+                vec,
+            });
+        }
+        let ratio0 = model
+            .droppers
+            .first()
+            .map(|d| d.damping_n_s_per_m / d.stiffness_n_per_m);
+        let dropper_ratio_s = ratio0.filter(|r| {
+            model
+                .droppers
+                .iter()
+                .all(|d| (d.damping_n_s_per_m - r * d.stiffness_n_per_m).abs() <= 1e-12 * d.damping_n_s_per_m.abs().max(1e-300))
+        });
+        let mut s = Self {
+            model,
+            settings,
+            a11: col(|c| c.a[0][0]),
+            a12: col(|c| c.a[0][1]),
+            a21: col(|c| c.a[1][0]),
+            a22: col(|c| c.a[1][1]),
+            b0q: col(|c| c.b0[0]),
+            b0v: col(|c| c.b0[1]),
+            b1q: col(|c| c.b1[0]),
+            b1v: col(|c| c.b1[1]),
+            q: vec![0.0; m],
+            v: vec![0.0; m],
+            q_pred: vec![0.0; m],
+            v_pred: vec![0.0; m],
+            p_prev: vec![0.0; m],
+            p_ext: vec![0.0; m],
+            g: vec![0.0; m],
+            z: vec![0.0; m],
+            row_tmp: vec![0.0; m],
+            yq: vec![0.0; cap * m],
+            yv: vec![0.0; cap * m],
+            active: Vec::with_capacity(cap),
+            active_vec: Vec::with_capacity(cap),
+            mat: vec![0.0; cap * cap],
+            rhs: vec![0.0; cap],
+            slots,
+            slack: vec![false; nd],
+            slack_list: Vec::with_capacity(nd),
+            checked: Vec::with_capacity(nd),
+            dropper_x_m: (0..nd).map(|d| model.dropper_x_m(d)).collect(),
+            mark: vec![0; nd],
+            stamp: 0,
+            dropper_ratio_s,
+            forces: forces.to_vec(),
+            time_s: 0.0,
+            counters: ModalCounters::default(),
+        };
+        s.static_start()?;
+        Ok(s)
+    }
+
+    /// Static equilibrium with the pantographs' static forces: q = Ω⁻²(p + Σ r_d s_d), the
+    /// slack set of the droppers iterated to a fixed point (all droppers checked: set-up time).
+    fn static_start(&mut self) -> Result<(), ModalError> {
+        let m = self.model.mode_count();
+        let mut p = vec![0.0; m];
+        for s in &self.slots {
+            let f0 = s.dynamics.static_force_n;
+            for k in 0..m {
+                p[k] += f0 * s.row[k];
+            }
+        }
+        for f in &self.forces {
+            self.model.contact_row_into(f.start_x_m, &mut self.row_tmp);
+            for k in 0..m {
+                p[k] += f.force_n * self.row_tmp[k];
+            }
+        }
+        let q0: Vec<f64> = (0..m).map(|k| p[k] / self.model.omega2[k]).collect();
+        let nd = self.model.droppers.len();
+        let mut slack = vec![false; nd];
+        let mut s_vals: Vec<f64> = Vec::new();
+        let mut q = q0.clone();
+        let mut settled = false;
+        let res = &self.model.residual;
+        let contact_vecs: Vec<(InterfaceVector, f64)> = self
+            .slots
+            .iter()
+            .map(|s| (s.vec, s.dynamics.static_force_n))
+            .chain(self.forces.iter().map(|f| (self.model.contact_vector(f.start_x_m), f.force_n)))
+            .collect();
+        for _ in 0..200 {
+            let list: Vec<usize> = (0..nd).filter(|&d| slack[d]).collect();
+            let n = list.len();
+            let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+            let mut b = nalgebra::DVector::<f64>::zeros(n);
+            for (i, &d) in list.iter().enumerate() {
+                let e = self.model.droppers[d];
+                let rd = self.model.dropper_row(d);
+                let vd = self.model.dropper_vector(d);
+                a[(i, i)] += 1.0;
+                for (j, &dj) in list.iter().enumerate() {
+                    let rj = self.model.dropper_row(dj);
+                    let gij: f64 = (0..m).map(|k| rd[k] * rj[k] / self.model.omega2[k]).sum();
+                    a[(i, j)] -= e.stiffness_n_per_m
+                        * (gij + res.between(&vd, &self.model.dropper_vector(dj)));
+                }
+                let ures: f64 = contact_vecs.iter().map(|(v, f)| f * res.between(&vd, v)).sum();
+                b[i] = -e.tension_n + e.stiffness_n_per_m * (dot(rd, &q0) + ures);
+            }
+            s_vals = if n > 0 {
+                a.lu()
+                    .solve(&b)
+                    .ok_or(ModalError::StaticStart { iterations: 0 })?
+                    .iter()
+                    .copied()
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            q.copy_from_slice(&q0);
+            for (i, &d) in list.iter().enumerate() {
+                let rd = self.model.dropper_row(d);
+                for k in 0..m {
+                    q[k] += s_vals[i] * rd[k] / self.model.omega2[k];
+                }
+            }
+            let mut changed = false;
+            for d in 0..nd {
+                let e = self.model.droppers[d];
+                let vd = self.model.dropper_vector(d);
+                let ures: f64 = contact_vecs.iter().map(|(v, f)| f * res.between(&vd, v)).sum::<f64>()
+                    + list
+                        .iter()
+                        .zip(&s_vals)
+                        .map(|(&dj, sj)| sj * res.between(&vd, &self.model.dropper_vector(dj)))
+                        .sum::<f64>();
+                let t = e.tension_n
+                    - e.stiffness_n_per_m * (dot(self.model.dropper_row(d), &q) + ures);
+                if (t < 0.0) != slack[d] {
+                    slack[d] = t < 0.0;
+                    changed = true;
+                }
+            }
+            if !changed {
+                settled = true;
+                break;
+            }
+        }
+        if !settled {
+            return Err(ModalError::StaticStart { iterations: 200 });
+        }
+        if slack.iter().filter(|s| **s).count() > self.settings.max_slack_droppers {
+            return Err(ModalError::Invalid(format!(
+                "more droppers slack at the static start than max_slack_droppers = {}",
+                self.settings.max_slack_droppers
+            )));
+        }
+        self.q.copy_from_slice(&q);
+        self.v.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..m {
+            self.p_prev[k] = q[k] * self.model.omega2[k];
+        }
+        self.slack = slack;
+        self.slack_list.clear();
+        for d in 0..nd {
+            if self.slack[d] {
+                self.slack_list.push(d);
+            }
+        }
+        // The interface forces of the static state (for the residual flexibility).
+        self.active.clear();
+        self.active_vec.clear();
+        let np = self.slots.len();
+        let mut k = 0;
+        for (p, s) in self.slots.iter().enumerate() {
+            self.active.push(p);
+            self.active_vec.push(s.vec);
+            self.rhs[k] = s.dynamics.static_force_n;
+            k += 1;
+        }
+        for (&d, sv) in self.slack_list.iter().zip(&s_vals) {
+            self.active.push(np + d);
+            self.active_vec.push(self.model.dropper_vector(d));
+            self.rhs[k] = *sv;
+            k += 1;
+        }
+        let _ = contact_vecs;
+        for i in 0..self.slots.len() {
+            let s = &self.slots[i];
+            let mut cw = self.model.static_cw_height_m(s.start_x_m) + dot(&s.row, &self.q);
+            cw += self.residual_at(&s.vec);
+            for f in &self.forces {
+                cw += f.force_n
+                    * self
+                        .model
+                        .residual
+                        .between(&s.vec, &self.model.contact_vector(f.start_x_m));
+            }
+            let s = &mut self.slots[i];
+            s.head_static_height_m =
+                cw + s.dynamics.static_force_n / s.dynamics.contact_stiffness_n_per_m;
+            s.force_n = s.dynamics.static_force_n;
+        }
+        Ok(())
+    }
+
+    /// The model.
+    pub fn model(&self) -> &ReducedModel {
+        self.model
+    }
+
+    /// Time [s].
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Counters so far.
+    pub fn counters(&self) -> ModalCounters {
+        self.counters
+    }
+
+    /// Modal displacements.
+    pub fn modal_displacement(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Number of pantographs.
+    pub fn pantograph_count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Contact-point position of pantograph `i` [m].
+    pub fn pantograph_x_m(&self, i: usize) -> f64 {
+        self.slots[i].start_x_m + self.settings.speed_mps * self.time_s
+    }
+
+    /// Contact force of pantograph `i` [N].
+    pub fn contact_force_n(&self, i: usize) -> f64 {
+        self.slots[i].force_n
+    }
+
+    /// Head displacement of pantograph `i` from its static pose [m].
+    pub fn head_displacement_m(&self, i: usize) -> f64 {
+        self.slots[i].q[0]
+    }
+
+    /// Quasi-static displacement R·f of the current interface forces along `v` [m].
+    fn residual_at(&self, v: &InterfaceVector) -> f64 {
+        let res = &self.model.residual;
+        self.active_vec
+            .iter()
+            .zip(&self.rhs)
+            .map(|(a, f)| f * res.between(v, a))
+            .sum()
+    }
+
+    /// Contact-wire displacement at station `s` [m] (modes plus residual flexibility).
+    pub fn cw_station_displacement_m(&self, s: usize) -> f64 {
+        dot(self.model.cw_w_row(s), &self.q) + self.residual_at(&self.model.station_vector(s))
+    }
+
+    /// Contact-wire displacement at `x_m` [m] (allocation-free).
+    pub fn cw_displacement_m(&self, x_m: f64) -> f64 {
+        let (e, w) = self.model.contact_weights(x_m);
+        w[0] * dot(self.model.cw_w_row(e), &self.q)
+            + w[1] * dot(self.model.cw_rot_row(e), &self.q)
+            + w[2] * dot(self.model.cw_w_row(e + 1), &self.q)
+            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.q)
+            + self.residual_at(&self.model.contact_vector(x_m))
+    }
+
+    /// Dropper forces now (0 when slack) [N]. O(droppers × modes): not for the cycle.
+    pub fn dropper_forces_into(&self, out: &mut [f64]) {
+        for (d, o) in out.iter_mut().enumerate() {
+            *o = if self.slack[d] {
+                0.0
+            } else {
+                self.taut_tension_n(d).max(0.0)
+            };
+        }
+    }
+
+    /// Number of slack droppers now.
+    pub fn slack_count(&self) -> usize {
+        self.slack_list.len()
+    }
+
+    /// Tension dropper `d` would carry if taut, with the current state [N].
+    fn taut_tension_n(&self, d: usize) -> f64 {
+        let e = self.model.droppers[d];
+        let r = self.model.dropper_row(d);
+        let ures = self.residual_at(&self.model.dropper_vector(d));
+        e.tension_n
+            - e.stiffness_n_per_m * (dot(r, &self.q) + ures)
+            - e.damping_n_s_per_m * dot(r, &self.v)
+    }
+
+    /// Droppers outside every pantograph's window that would be slack now (the window claim
+    /// checked). O(droppers × modes): offline use, not for the cycle.
+    pub fn slack_outside_window(&self) -> usize {
+        (0..self.model.droppers.len())
+            .filter(|&d| !self.slack[d] && !self.in_window(d) && self.taut_tension_n(d) < 0.0)
+            .count()
+    }
+
+    fn in_window(&self, d: usize) -> bool {
+        let x = self.dropper_x_m[d];
+        self.slots.iter().any(|s| {
+            let xp = s.start_x_m + self.settings.speed_mps * self.time_s;
+            x >= xp - self.settings.window_behind_m && x <= xp + self.settings.window_ahead_m
+        })
+    }
+
+    /// Advances one time step; returns the active-set iterations it took.
+    ///
+    /// # Errors
+    /// [`SimulationError::OffLine`] when a pantograph or force leaves the line,
+    /// [`SimulationError::ActiveSet`] when the active set does not settle or more droppers go
+    /// slack than the settings allow, [`SimulationError::Singular`], and
+    /// [`SimulationError::NonFinite`].
+    ///
+    /// # Real-time
+    /// Allocation-free.
+    pub fn step(&mut self) -> Result<usize, SimulationError> {
+        let m = self.model.mode_count();
+        let np = self.slots.len();
+        let step_index = self.counters.steps;
+        let t_new = self.time_s + self.settings.dt_s;
+        let length_m = self.model.length_m();
+        let speed = self.settings.speed_mps;
+
+        // External moving forces at n+1.
+        self.p_ext.iter_mut().for_each(|x| *x = 0.0);
+        for (i, f) in self.forces.iter().enumerate() {
+            let x = f.start_x_m + speed * t_new;
+            if !(0.0..=length_m).contains(&x) {
+                return Err(SimulationError::OffLine {
+                    index: np + i,
+                    x_m: x,
+                    length_m,
+                });
+            }
+            self.model.contact_row_into(x, &mut self.row_tmp);
+            for k in 0..m {
+                self.p_ext[k] += f.force_n * self.row_tmp[k];
+            }
+        }
+        // Free response of the modes.
+        for k in 0..m {
+            let (q, v, p0, p1) = (self.q[k], self.v[k], self.p_prev[k], self.p_ext[k]);
+            self.q_pred[k] = self.a11[k] * q + self.a12[k] * v + self.b0q[k] * p0 + self.b1q[k] * p1;
+            self.v_pred[k] = self.a21[k] * q + self.a22[k] * v + self.b0v[k] * p0 + self.b1v[k] * p1;
+        }
+        // Pantograph predictions and contact rows at the new position.
+        let nm = self.settings.chain_newmark;
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            let x = s.start_x_m + speed * t_new;
+            if !(0.0..=length_m).contains(&x) {
+                return Err(SimulationError::OffLine {
+                    index: i,
+                    x_m: x,
+                    length_m,
+                });
+            }
+            chain_predict(s, &nm);
+            s.head_free_m = s.q_bar[0] + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
+            self.model.contact_row_into(x, &mut s.row);
+            s.vec = self.model.contact_vector(x);
+            s.static_cw_m = self.model.static_cw_height_m(x);
+        }
+        // Droppers to check: the windows, and every slack dropper.
+        self.checked.clear();
+        self.stamp = self.stamp.wrapping_add(1);
+        for s in &self.slots {
+            let xp = s.start_x_m + speed * t_new;
+            let lo = self
+                .dropper_x_m
+                .partition_point(|&x| x < xp - self.settings.window_behind_m);
+            let hi = self
+                .dropper_x_m
+                .partition_point(|&x| x <= xp + self.settings.window_ahead_m);
+            for d in lo..hi {
+                if self.mark[d] != self.stamp {
+                    self.mark[d] = self.stamp;
+                    self.checked.push(d);
+                }
+            }
+        }
+        for &d in &self.slack_list {
+            if self.mark[d] != self.stamp {
+                self.mark[d] = self.stamp;
+                self.checked.push(d);
+            }
+        }
+
+        let mut iterations = 0;
+        loop {
+            iterations += 1;
+            if iterations > self.settings.max_iterations {
+                return Err(SimulationError::ActiveSet {
+                    step: step_index,
+                    time_s: t_new,
+                    iterations: iterations - 1,
+                });
+            }
+            self.active.clear();
+            self.active_vec.clear();
+            for p in 0..np {
+                if self.slots[p].in_contact {
+                    self.active.push(p);
+                    self.active_vec.push(self.slots[p].vec);
+                }
+            }
+            for &d in &self.slack_list {
+                if self.active.len() == self.active.capacity() {
+                    return Err(SimulationError::ActiveSet {
+                        step: step_index,
+                        time_s: t_new,
+                        iterations,
+                    });
+                }
+                self.active.push(np + d);
+                self.active_vec.push(self.model.dropper_vector(d));
+            }
+            let na = self.active.len();
+            let model: &'a ReducedModel = self.model;
+            let res = &model.residual;
+            // yⱼ = b₁ ∘ rⱼ.
+            for (j, &a) in self.active.iter().enumerate() {
+                let r = if a < np {
+                    &self.slots[a].row[..]
+                } else {
+                    self.model.dropper_row(a - np)
+                };
+                let yq = &mut self.yq[j * m..(j + 1) * m];
+                let yv = &mut self.yv[j * m..(j + 1) * m];
+                for k in 0..m {
+                    yq[k] = self.b1q[k] * r[k];
+                    yv[k] = self.b1v[k] * r[k];
+                }
+            }
+            for i in 0..na {
+                let a = self.active[i];
+                for j in 0..na {
+                    self.mat[i * na + j] = 0.0;
+                }
+                if a < np {
+                    let s = &self.slots[a];
+                    let kc = s.dynamics.contact_stiffness_n_per_m;
+                    self.mat[i * na + i] += 1.0 + kc * s.dynamics.head_flexibility();
+                    for j in 0..na {
+                        self.mat[i * na + j] += kc
+                            * (dot(&s.row, &self.yq[j * m..(j + 1) * m])
+                                + res.between(&s.vec, &self.active_vec[j]));
+                    }
+                    self.rhs[i] = kc
+                        * (s.head_static_height_m + s.head_free_m
+                            - s.static_cw_m
+                            - dot(&s.row, &self.q_pred));
+                } else {
+                    let d = a - np;
+                    let e = self.model.droppers[d];
+                    let r = self.model.dropper_row(d);
+                    let vd = self.active_vec[i];
+                    self.mat[i * na + i] += 1.0;
+                    for j in 0..na {
+                        self.mat[i * na + j] -= e.stiffness_n_per_m
+                            * (dot(r, &self.yq[j * m..(j + 1) * m])
+                                + res.between(&vd, &self.active_vec[j]))
+                            + e.damping_n_s_per_m * dot(r, &self.yv[j * m..(j + 1) * m]);
+                    }
+                    self.rhs[i] = -e.tension_n
+                        + e.stiffness_n_per_m * dot(r, &self.q_pred)
+                        + e.damping_n_s_per_m * dot(r, &self.v_pred);
+                }
+            }
+            if na > 0 && !lu_solve_in_place(&mut self.mat[..na * na], na, &mut self.rhs[..na]) {
+                return Err(SimulationError::Singular { step: step_index });
+            }
+            // q = q̃ + b₁ ∘ Σ rⱼ fⱼ.
+            self.g.iter_mut().for_each(|x| *x = 0.0);
+            for (j, &a) in self.active.iter().enumerate() {
+                let f = self.rhs[j];
+                let r = if a < np {
+                    &self.slots[a].row[..]
+                } else {
+                    self.model.dropper_row(a - np)
+                };
+                for k in 0..m {
+                    self.g[k] += f * r[k];
+                }
+            }
+            for k in 0..m {
+                self.q[k] = self.q_pred[k] + self.b1q[k] * self.g[k];
+                self.v[k] = self.v_pred[k] + self.b1v[k] * self.g[k];
+            }
+            for (j, &a) in self.active.iter().enumerate() {
+                if a < np {
+                    self.slots[a].force_n = self.rhs[j];
+                }
+            }
+            // Active-set check, as in the full model.
+            let single = iterations > BLOCK_PIVOT_PASSES;
+            let mut changed = false;
+            for s in self.slots.iter_mut() {
+                if single && changed {
+                    break;
+                }
+                if s.in_contact {
+                    if s.force_n < 0.0 {
+                        s.in_contact = false;
+                        changed = true;
+                    }
+                } else {
+                    s.force_n = 0.0;
+                    let ures: f64 = self
+                        .active_vec
+                        .iter()
+                        .zip(&self.rhs)
+                        .map(|(a, f)| f * res.between(&s.vec, a))
+                        .sum();
+                    let gap = s.head_static_height_m + s.head_free_m
+                        - s.static_cw_m
+                        - dot(&s.row, &self.q)
+                        - ures;
+                    if gap > 0.0 {
+                        s.in_contact = true;
+                        changed = true;
+                    }
+                }
+            }
+            if let Some(ratio) = self.dropper_ratio_s {
+                for k in 0..m {
+                    self.z[k] = self.q[k] + ratio * self.v[k];
+                }
+            }
+            for &d in &self.checked {
+                if single && changed {
+                    break;
+                }
+                let e = self.model.droppers[d];
+                let r = self.model.dropper_row(d);
+                let vd = self.model.dropper_vector(d);
+                let ures: f64 = self
+                    .active_vec
+                    .iter()
+                    .zip(&self.rhs)
+                    .map(|(a, f)| f * res.between(&vd, a))
+                    .sum();
+                let t = match self.dropper_ratio_s {
+                    Some(_) => e.tension_n - e.stiffness_n_per_m * (dot(r, &self.z) + ures),
+                    None => {
+                        e.tension_n
+                            - e.stiffness_n_per_m * (dot(r, &self.q) + ures)
+                            - e.damping_n_s_per_m * dot(r, &self.v)
+                    }
+                };
+                let want = t < 0.0;
+                if want != self.slack[d] {
+                    self.slack[d] = want;
+                    changed = true;
+                    if want {
+                        self.slack_list.push(d);
+                    } else if let Some(pos) = self.slack_list.iter().position(|&x| x == d) {
+                        self.slack_list.remove(pos);
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        // The modal force at n+1 starts the next step.
+        for k in 0..m {
+            self.p_prev[k] = self.p_ext[k] + self.g[k];
+        }
+        let mut lost = false;
+        for s in self.slots.iter_mut() {
+            if !s.in_contact {
+                s.force_n = 0.0;
+                lost = true;
+            }
+            let f = s.force_n;
+            chain_finish(s, &nm, f);
+        }
+        if !self.q.iter().all(|x| x.is_finite()) {
+            return Err(SimulationError::NonFinite { step: step_index });
+        }
+        self.time_s = t_new;
+        let c = &mut self.counters;
+        c.steps += 1;
+        c.iterations += iterations;
+        c.max_iterations_in_step = c.max_iterations_in_step.max(iterations);
+        if lost {
+            c.contact_loss_steps += 1;
+        }
+        c.max_slack_droppers = c.max_slack_droppers.max(self.slack_list.len());
+        c.max_checked_droppers = c.max_checked_droppers.max(self.checked.len());
+        Ok(iterations)
+    }
+}
+
+/// Active-set passes that flip every violated constraint at once (as the full model).
+const BLOCK_PIVOT_PASSES: usize = 6;
+
+/// q̄ = K̂⁻¹ [M(a0 q + a2 v + a3 a) + C(a1 q + a4 v + a5 a)] in place.
+fn chain_predict(s: &mut Slot, nm: &Newmark) {
+    let n = s.q.len();
+    let d = &s.dynamics;
+    for i in 0..n {
+        let mut r = 0.0;
+        for j in 0..n {
+            r += d.mass[(i, j)] * (s.q[j] * nm.a0 + s.v[j] * nm.a2 + s.a[j] * nm.a3)
+                + d.damping[(i, j)] * (s.q[j] * nm.a1 + s.v[j] * nm.a4 + s.a[j] * nm.a5);
+        }
+        s.r[i] = r;
+    }
+    for i in 0..n {
+        let mut x = 0.0;
+        for j in 0..n {
+            x += d.khat_inv[(i, j)] * s.r[j];
+        }
+        s.q_bar[i] = x;
+    }
+}
+
+/// Completes the chain step with contact force `f_n` (as `ChainState::finish`, in place).
+fn chain_finish(s: &mut Slot, nm: &Newmark, f_n: f64) {
+    let df = f_n - s.dynamics.static_force_n;
+    for i in 0..s.q.len() {
+        let q_new = s.q_bar[i] - s.dynamics.khat_inv[(i, 0)] * df;
+        let a_new = (q_new - s.q[i]) * nm.a0 - s.v[i] * nm.a2 - s.a[i] * nm.a3;
+        s.v[i] += (s.a[i] * (1.0 - nm.gamma) + a_new * nm.gamma) * nm.dt_s;
+        s.a[i] = a_new;
+        s.q[i] = q_new;
+    }
+}
+
+/// Solves the row-major n×n system in place by LU with partial pivoting (b ← A⁻¹b).
+/// Returns false when singular.
+fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    for c in 0..n {
+        let mut piv = c;
+        for r in c + 1..n {
+            if a[r * n + c].abs() > a[piv * n + c].abs() {
+                piv = r;
+            }
+        }
+        if a[piv * n + c] == 0.0 || !a[piv * n + c].is_finite() {
+            return false;
+        }
+        if piv != c {
+            for j in 0..n {
+                a.swap(c * n + j, piv * n + j);
+            }
+            b.swap(c, piv);
+        }
+        let d = a[c * n + c];
+        for r in c + 1..n {
+            let f = a[r * n + c] / d;
+            if f != 0.0 {
+                for j in c..n {
+                    a[r * n + j] -= f * a[c * n + j];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let mut x = b[c];
+        for j in c + 1..n {
+            x -= a[c * n + j] * b[j];
+        }
+        b[c] = x / a[c * n + c];
+    }
+    true
+}
