@@ -8,7 +8,7 @@
 //! active forces is solved in pre-allocated storage and the active set iterated exactly as in
 //! [`crate::dynamics::Simulation::step`] (block pivots, then least-index single flips).
 //!
-//! Droppers are checked only within a window around each pantograph (plus those already
+//! Droppers are checked only within a window around each pantograph and moving force (plus those already
 //! slack): far from every pantograph the catenary moves by the small waves it radiates, which
 //! cannot overcome the static dropper tensions (hundreds of N against dropper forces changing
 //! by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
@@ -498,8 +498,9 @@ impl<'a> ModalStepper<'a> {
 
     fn in_window(&self, d: usize) -> bool {
         let x = self.dropper_x_m[d];
-        self.slots.iter().any(|s| {
-            let xp = s.start_x_m + self.settings.speed_mps * self.time_s;
+        let starts = self.slots.iter().map(|s| s.start_x_m);
+        starts.chain(self.forces.iter().map(|f| f.start_x_m)).any(|x0| {
+            let xp = x0 + self.settings.speed_mps * self.time_s;
             x >= xp - self.settings.window_behind_m && x <= xp + self.settings.window_ahead_m
         })
     }
@@ -564,8 +565,13 @@ impl<'a> ModalStepper<'a> {
         // Droppers to check: the windows, and every slack dropper.
         self.checked.clear();
         self.stamp = self.stamp.wrapping_add(1);
-        for s in &self.slots {
-            let xp = s.start_x_m + speed * t_new;
+        let np_all = self.slots.len() + self.forces.len();
+        for i in 0..np_all {
+            let xp = if i < self.slots.len() {
+                self.slots[i].start_x_m
+            } else {
+                self.forces[i - self.slots.len()].start_x_m
+            } + speed * t_new;
             let lo = self
                 .dropper_x_m
                 .partition_point(|&x| x < xp - self.settings.window_behind_m);
