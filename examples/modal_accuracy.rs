@@ -78,6 +78,20 @@ fn main() -> anyhow::Result<()> {
             }
         }
         let t0 = Instant::now();
+        if flag("--skip-full") {
+            for &cut in &cutoffs {
+                let model = ReducedModel::new(&line, &prepared.structure, &modes, cut)?;
+                let mut opts = ModalRunOptions { record: RecordOptions { dropper_every: 0 }, window_spans: window, ..ModalRunOptions::default() };
+                if flag("--newmark") {
+                    opts.scheme = ModalScheme::Newmark(Newmark::average_acceleration(run.time_step_s));
+                }
+                let o = simulate_modal(&run, &model, opts, &mut |_| {})?;
+                for m in &o.outcome.stats {
+                    println!("{name} {cut} Hz p{}: mean {:.2} sigma {:.2} max {:.1} min {:.1}; {:?} outside {}", m.index, m.force.mean_n, m.force.std_n, m.force.max_n, m.force.min_n, o.modal, o.slack_outside_window);
+                }
+            }
+            continue;
+        }
         let full = simulate_on(&run, &prepared.structure, RecordOptions { dropper_every: 0 }, &mut |_| {})?;
         let full_wall = t0.elapsed().as_secs_f64();
         for f in &full.stats {

@@ -4,6 +4,7 @@
 // the double-pantograph method; until then parts of this module are unused.
 #[allow(dead_code)]
 mod output;
+mod reduce;
 mod simulate;
 mod static_cmd;
 mod table;
@@ -42,6 +43,22 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out/simulate")]
         out: PathBuf,
+        #[command(flatten)]
+        model: simulate::ModelArgs,
+    },
+    /// Reduced modal model of a line: writes the model file `simulate --model modal` loads.
+    Reduce {
+        /// Line config (TOML).
+        line: PathBuf,
+        /// Cut-off frequency: every mode below it is kept [Hz].
+        #[arg(long, default_value_t = catenary::modal::DEFAULT_MAX_FREQUENCY_HZ)]
+        max_hz: f64,
+        /// Mesh element length override [m] (match the run's `simulation.element_length_m`).
+        #[arg(long)]
+        element_length_m: Option<f64>,
+        /// Output file.
+        #[arg(short, long)]
+        out: PathBuf,
     },
     /// Validation against a standard.
     Validate {
@@ -72,7 +89,13 @@ pub fn main() -> ExitCode {
             force_n,
             json,
         }) => static_cmd::run(&line, force_n, json),
-        Some(Command::Simulate { run, out }) => simulate::run(&run, &out),
+        Some(Command::Simulate { run, out, model }) => simulate::run(&run, &out, &model),
+        Some(Command::Reduce {
+            line,
+            max_hz,
+            element_length_m,
+            out,
+        }) => reduce::run(&line, max_hz, element_length_m, &out),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),

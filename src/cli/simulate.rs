@@ -1,16 +1,59 @@
-//! `catenary simulate <run.toml>`: runs the full FEM and writes a JSON report, CSV time
-//! histories and PNG plots.
+//! `catenary simulate <run.toml> [--model full|modal]`: runs the full FEM (or the reduced modal
+//! model) and writes a JSON report, CSV time histories and PNG plots.
 
 use super::output::csv::write_columns;
 use super::output::plot::{Band, LegendPosition, LinePlot, LineSeries, SeriesStyle};
 use anyhow::{Context, Result};
 use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
+use catenary::modal::ReducedModel;
+use catenary::modal::file::decode_checked;
+use catenary::modal::reduced::line_hash;
+use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
 use catenary::spec::{Run, RunSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// Which model `simulate` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// The full nonlinear FEM.
+    Full,
+    /// The reduced modal model.
+    Modal,
+}
+
+/// Model options of `simulate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// Model to run.
+    #[arg(long, value_enum, default_value_t = ModelKind::Full)]
+    pub model: ModelKind,
+    /// Cut-off of the modal model when it is computed for this run [Hz].
+    #[arg(long, default_value_t = catenary::modal::DEFAULT_MAX_FREQUENCY_HZ)]
+    pub max_hz: f64,
+    /// Modal model file written by `catenary reduce` (checked against the run's line).
+    #[arg(long)]
+    pub modes_file: Option<std::path::PathBuf>,
+}
+
+/// What the report says about a modal run.
+#[derive(Debug, Serialize)]
+pub struct ModalInfo {
+    /// Modes of the model.
+    pub modes: usize,
+    /// Cut-off of the model [Hz].
+    pub max_frequency_hz: f64,
+    /// Where the model came from.
+    pub source: String,
+    /// Counters of the modal stepper.
+    pub counters: catenary::modal::step::ModalCounters,
+    /// Droppers found slack outside the windows at the periodic checks (0: the window held).
+    pub slack_outside_window: usize,
+}
 
 /// The JSON report of a run.
 #[derive(Debug, Serialize)]
@@ -25,6 +68,11 @@ pub struct SimulateReport<'a> {
     pub dofs: usize,
     /// Evaluation section [m].
     pub section_m: (f64, f64),
+    /// Model run.
+    pub model: ModelKind,
+    /// Modal model details (modal runs only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modal: Option<ModalInfo>,
     /// Simulated time [s].
     pub simulated_s: f64,
     /// Wall time [s].
@@ -43,8 +91,12 @@ pub struct SimulateReport<'a> {
 pub const FILTER_NOTE: &str = "zero-phase Butterworth (forward-backward, scipy sosfiltfilt convention): 4th-order low-pass at 20 Hz (8th-order effective); sigma(0-5 Hz) from a 4th-order 5 Hz low-pass; sigma(5-20 Hz) from a 4th-order 5-20 Hz band-pass";
 
 /// Runs the command.
-pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
+pub fn run(path: &Path, out_dir: &Path, model: &ModelArgs) -> Result<ExitCode> {
     let run = RunSpec::load(path)?;
+    let reduced = match model.model {
+        ModelKind::Full => None,
+        ModelKind::Modal => Some(load_or_reduce(&run, model)?),
+    };
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let bar = ProgressBar::new(1000);
     bar.set_style(
@@ -53,10 +105,26 @@ pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
     );
     bar.set_message(run.name.clone());
     let t0 = Instant::now();
-    let out = simulate(&run, RecordOptions::default(), &mut |f| {
-        bar.set_position((f * 1000.0) as u64)
-    })
-    .with_context(|| format!("simulating {}", path.display()))?;
+    let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
+    let (out, modal) = match &reduced {
+        None => (
+            simulate(&run, RecordOptions::default(), &mut progress)
+                .with_context(|| format!("simulating {}", path.display()))?,
+            None,
+        ),
+        Some((m, source)) => {
+            let o = simulate_modal(&run, m, ModalRunOptions::default(), &mut progress)
+                .with_context(|| format!("simulating {} (modal model)", path.display()))?;
+            let info = ModalInfo {
+                modes: o.modes,
+                max_frequency_hz: m.max_frequency_hz,
+                source: source.clone(),
+                counters: o.modal,
+                slack_outside_window: o.slack_outside_window,
+            };
+            (o.outcome, Some(info))
+        }
+    };
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
     let report = SimulateReport {
@@ -65,6 +133,8 @@ pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
         time_step_s: run.time_step_s,
         dofs: out.dofs,
         section_m: out.section_m,
+        model: model.model,
+        modal,
         simulated_s: run.duration_s(),
         wall_s: wall,
         real_time_factor: run.duration_s() / wall,
@@ -80,12 +150,44 @@ pub fn run(path: &Path, out_dir: &Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The modal model of the run: from `--modes-file` (checked against the run's line) or
+/// computed now at `--max-hz`. Returns it with a description of its origin.
+fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)> {
+    match &args.modes_file {
+        Some(p) => {
+            let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+            let name = p.display().to_string();
+            let m = decode_checked(&bytes, &name, &line_hash(&run.line))?;
+            Ok((m, name))
+        }
+        None => {
+            let t0 = Instant::now();
+            let m = catenary::modal::reduce(&run.line, args.max_hz)
+                .context("computing the modal model")?;
+            println!(
+                "modal model: {} modes below {} Hz computed in {:.1} s (save it with `catenary reduce`)",
+                m.mode_count(),
+                args.max_hz,
+                t0.elapsed().as_secs_f64()
+            );
+            Ok((m, format!("computed for this run at {} Hz", args.max_hz)))
+        }
+    }
+}
+
 fn print_summary(r: &SimulateReport<'_>) {
+    if let Some(m) = &r.modal {
+        println!(
+            "modal model ({}): {} modes below {} Hz, max {} droppers checked per step, {} slack outside the windows",
+            m.source, m.modes, m.max_frequency_hz, m.counters.max_checked_droppers, m.slack_outside_window
+        );
+    }
     println!(
-        "{}: {:.0} km/h, {} DOFs, dt {} s, {:.2} s simulated in {:.2} s (real-time factor {:.2}), {} steps, {} active-set iterations (max {} in a step)",
+        "{}: {:.0} km/h, {} {}, dt {} s, {:.2} s simulated in {:.2} s (real-time factor {:.2}), {} steps, {} active-set iterations (max {} in a step)",
         r.run,
         r.speed_kmh,
         r.dofs,
+        if r.modal.is_some() { "modes" } else { "DOFs" },
         r.time_step_s,
         r.simulated_s,
         r.wall_s,

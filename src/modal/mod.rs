@@ -8,6 +8,7 @@
 //! * [`step`]: the allocation-free time step with pantographs, contact and slack droppers.
 //! * [`simulate`]: a complete run producing the full model's histories and statistics.
 //! * [`file`]: the versioned binary model file.
+//! * [`synthetic`]: a synthetic model of a given size for timing.
 //!
 //! ```no_run
 //! use catenary::modal::{ReducedModel, line_modes::line_modes};
@@ -27,8 +28,12 @@ pub mod reduced;
 pub mod residual;
 pub mod simulate;
 pub mod step;
+pub mod synthetic;
 
 pub use error::ModalError;
+
+/// Default cut-off of the modal model [Hz] (about 4× the 20 Hz band of the statistics).
+pub const DEFAULT_MAX_FREQUENCY_HZ: f64 = 80.0;
 pub use reduced::ReducedModel;
 
 /// Builds the reduced model of `line` with every mode below `max_frequency_hz`.

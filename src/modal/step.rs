@@ -48,8 +48,8 @@ pub struct ModalSettings {
 }
 
 impl ModalSettings {
-    /// Defaults for a run: exact discretisation, windows of two spans either side, at most 64
-    /// slack droppers.
+    /// Defaults for a run: exact discretisation, windows of two spans either side, at most 256
+    /// slack droppers at once (capped at the line's droppers).
     pub fn for_run(speed_mps: f64, dt_s: f64, span_m: f64, chain_newmark: Newmark) -> Self {
         Self {
             speed_mps,
@@ -59,7 +59,7 @@ impl ModalSettings {
             max_iterations: 100,
             window_behind_m: 2.0 * span_m,
             window_ahead_m: 2.0 * span_m,
-            max_slack_droppers: 64,
+            max_slack_droppers: 256,
         }
     }
 }
@@ -174,7 +174,7 @@ impl<'a> ModalStepper<'a> {
         let col = |f: fn(&super::discretise::ModeStep) -> f64| coef.iter().map(f).collect();
         let np = pantographs.len();
         let nd = model.droppers.len();
-        let cap = np + settings.max_slack_droppers;
+        let cap = np + settings.max_slack_droppers.min(nd);
         let mut slots = Vec::with_capacity(np);
         for (p, x0) in pantographs {
             let dynamics = ChainDynamics::new(p, settings.speed_mps, &settings.chain_newmark)?;
@@ -281,7 +281,7 @@ impl<'a> ModalStepper<'a> {
             .map(|s| (s.vec, s.dynamics.static_force_n))
             .chain(self.forces.iter().map(|f| (self.model.contact_vector(f.start_x_m), f.force_n)))
             .collect();
-        for _ in 0..200 {
+        for pass in 0..200 {
             let list: Vec<usize> = (0..nd).filter(|&d| slack[d]).collect();
             let n = list.len();
             let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
@@ -319,6 +319,10 @@ impl<'a> ModalStepper<'a> {
             }
             let mut changed = false;
             for d in 0..nd {
+                // Block pivots first, then one flip per pass (least index), as in the step.
+                if pass >= BLOCK_PIVOT_PASSES && changed {
+                    break;
+                }
                 let e = self.model.droppers[d];
                 let vd = self.model.dropper_vector(d);
                 let ures: f64 = contact_vecs.iter().map(|(v, f)| f * res.between(&vd, v)).sum::<f64>()

@@ -1,0 +1,45 @@
+//! `catenary reduce <line.toml> --max-hz F -o FILE`: computes the modes of the line (every
+//! dropper taut) below the cut-off and writes the reduced modal model file.
+
+use anyhow::{Context, Result};
+use catenary::modal::file::encode;
+use catenary::modal::reduced::hash_hex;
+use catenary::spec::LineSpec;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Runs the command. `element_length_m` overrides the line's mesh (as a run file's
+/// `simulation.element_length_m` does; the model must be built with the run's mesh).
+pub fn run(
+    line_path: &Path,
+    max_hz: f64,
+    element_length_m: Option<f64>,
+    out: &Path,
+) -> Result<ExitCode> {
+    let mut line = LineSpec::load(line_path)?;
+    if let Some(h) = element_length_m {
+        anyhow::ensure!(h > 0.0, "--element-length-m must be > 0, found {h}");
+        line = line.with_element_length(h);
+    }
+    let t0 = Instant::now();
+    let model = catenary::modal::reduce(&line, max_hz)
+        .with_context(|| format!("reducing {}", line_path.display()))?;
+    let bytes = encode(&model);
+    std::fs::write(out, &bytes).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{}: {} modes below {max_hz} Hz ({:.2}–{:.2} Hz), {} stations, {} droppers, residual flexibility within {:.1} m; {:.1} MB written to {} in {:.1} s",
+        line.name,
+        model.mode_count(),
+        model.omega2[0].sqrt() / (2.0 * std::f64::consts::PI),
+        model.omega2[model.mode_count() - 1].sqrt() / (2.0 * std::f64::consts::PI),
+        model.station_x_m.len(),
+        model.droppers.len(),
+        model.residual_reach_m,
+        bytes.len() as f64 / 1e6,
+        out.display(),
+        t0.elapsed().as_secs_f64()
+    );
+    println!("line hash {}", hash_hex(&model.line_hash));
+    Ok(ExitCode::SUCCESS)
+}
