@@ -33,7 +33,8 @@ fn bench(bencher: Bencher, modes: usize, pantographs: usize) {
         .iter()
         .map(|&x| (panto.clone(), x))
         .collect();
-    let settings = ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
+    let settings =
+        ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
     let mut sim = ModalStepper::new(&m, &starts, &[], settings).expect("stepper");
     bencher.bench_local(|| {
         if sim.pantograph_x_m(0) > 1000.0 {

@@ -6,19 +6,21 @@
 //!
 //! `--spans`/`--element` shorten the line (development aid); `--newmark` steps the modes with
 //! the full model's Newmark rule instead of the exact scheme.
-use catenary::dynamics::run::{RecordOptions, simulate_on};
 use catenary::dynamics::Newmark;
+use catenary::dynamics::run::{RecordOptions, simulate_on};
+use catenary::modal::ReducedModel;
 use catenary::modal::discretise::ModalScheme;
 use catenary::modal::line_modes::line_modes;
 use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
-use catenary::modal::ReducedModel;
 use catenary::reference::en50318;
 use catenary::statics::prepare;
 use std::time::Instant;
 
 fn arg(name: &str) -> Option<String> {
     let a: Vec<String> = std::env::args().collect();
-    a.iter().position(|x| x == name).and_then(|i| a.get(i + 1).cloned())
+    a.iter()
+        .position(|x| x == name)
+        .and_then(|i| a.get(i + 1).cloned())
 }
 
 fn main() -> anyhow::Result<()> {
@@ -80,25 +82,60 @@ fn main() -> anyhow::Result<()> {
         let t0 = Instant::now();
         if flag("--skip-full") {
             for &cut in &cutoffs {
-                let model = ReducedModel::new(&line, &prepared.structure, &modes, cut)?;
-                let mut opts = ModalRunOptions { record: RecordOptions { dropper_every: 0 }, window_spans: window, ..ModalRunOptions::default() };
+                let model = match arg("--reach") {
+                    Some(r) => ReducedModel::with_reach(
+                        &line,
+                        &prepared.structure,
+                        &modes,
+                        cut,
+                        r.parse()?,
+                    )?,
+                    None => ReducedModel::new(&line, &prepared.structure, &modes, cut)?,
+                };
+                let mut opts = ModalRunOptions {
+                    record: RecordOptions { dropper_every: 0 },
+                    window_spans: window,
+                    ..ModalRunOptions::default()
+                };
                 if flag("--newmark") {
-                    opts.scheme = ModalScheme::Newmark(Newmark::average_acceleration(run.time_step_s));
+                    opts.scheme =
+                        ModalScheme::Newmark(Newmark::average_acceleration(run.time_step_s));
                 }
                 let o = simulate_modal(&run, &model, opts, &mut |_| {})?;
                 for m in &o.outcome.stats {
-                    println!("{name} {cut} Hz p{}: mean {:.2} sigma {:.2} max {:.1} min {:.1}; {:?} outside {}", m.index, m.force.mean_n, m.force.std_n, m.force.max_n, m.force.min_n, o.modal, o.slack_outside_window);
+                    println!(
+                        "{name} {cut} Hz p{}: mean {:.2} sigma {:.2} max {:.1} min {:.1}; {:?} outside {}",
+                        m.index,
+                        m.force.mean_n,
+                        m.force.std_n,
+                        m.force.max_n,
+                        m.force.min_n,
+                        o.modal,
+                        o.slack_outside_window
+                    );
                 }
             }
             continue;
         }
-        let full = simulate_on(&run, &prepared.structure, RecordOptions { dropper_every: 0 }, &mut |_| {})?;
+        let full = simulate_on(
+            &run,
+            &prepared.structure,
+            RecordOptions { dropper_every: 0 },
+            &mut |_| {},
+        )?;
         let full_wall = t0.elapsed().as_secs_f64();
         for f in &full.stats {
             let s = &f.force;
             println!(
                 "| {name} | {} full | – | {} DOFs | {:.2} N | {:.2} N | {:.2} N | {:.2} N | {:.1} N | {:.1} N | {full_wall:.1} |",
-                f.index + 1, full.dofs, s.mean_n, s.std_n, s.std_0_5hz_n, s.std_5_20hz_n, s.max_n, s.min_n
+                f.index + 1,
+                full.dofs,
+                s.mean_n,
+                s.std_n,
+                s.std_0_5hz_n,
+                s.std_5_20hz_n,
+                s.max_n,
+                s.min_n
             );
         }
         for &cut in &cutoffs {
@@ -139,7 +176,10 @@ fn main() -> anyhow::Result<()> {
                 );
             }
             if modal.slack_outside_window > 0 {
-                println!("  (warning: {} droppers slack outside the window)", modal.slack_outside_window);
+                println!(
+                    "  (warning: {} droppers slack outside the window)",
+                    modal.slack_outside_window
+                );
             }
         }
     }

@@ -26,7 +26,9 @@ fn main() -> anyhow::Result<()> {
     let run = en50318::case("double_320")?;
     let dt = run.time_step_s;
     let panto = run.pantographs[0].0.clone();
-    println!("| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | max droppers checked | max slack |");
+    println!(
+        "| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | max droppers checked | max slack |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for modes in [500, 1000, 2000] {
         let mut shapes = vec![0.0; n * modes];
@@ -43,7 +45,10 @@ fn main() -> anyhow::Result<()> {
         let f_hz = e.frequency_hz[modes - 1];
         let m = ReducedModel::new(&line, s, &lm, f_hz)?;
         for np in [1, 2] {
-            let starts: Vec<_> = [255.0, 55.0][..np].iter().map(|&x| (panto.clone(), x)).collect();
+            let starts: Vec<_> = [255.0, 55.0][..np]
+                .iter()
+                .map(|&x| (panto.clone(), x))
+                .collect();
             let settings =
                 ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
             let mut sim = ModalStepper::new(&m, &starts, &[], settings)?;

@@ -55,7 +55,11 @@ fn all_modes_reproduce_the_full_model_under_a_moving_force() {
     ms.scheme = ModalScheme::Newmark(nm);
     let mut modal = ModalStepper::new(&model, &[], &[force], ms).unwrap();
     let mesh = &p.structure.mesh;
-    let probe = [mesh.midspan_stations[0], mesh.support_stations[1], mesh.midspan_stations[1]];
+    let probe = [
+        mesh.midspan_stations[0],
+        mesh.support_stations[1],
+        mesh.midspan_stations[1],
+    ];
     let mut max_u: f64 = 0.0;
     let mut max_err: f64 = 0.0;
     for _ in 0..1200 {
@@ -134,8 +138,13 @@ fn truncated_model_matches_the_full_model_on_a_short_en50318_line() {
         if let Some(s) = spacing {
             run = run.with_spacing(1, s);
         }
-        let full = simulate_on(&run, &p.structure, RecordOptions { dropper_every: 0 }, &mut |_| {})
-            .unwrap();
+        let full = simulate_on(
+            &run,
+            &p.structure,
+            RecordOptions { dropper_every: 0 },
+            &mut |_| {},
+        )
+        .unwrap();
         let opts = ModalRunOptions {
             record: RecordOptions { dropper_every: 0 },
             ..ModalRunOptions::default()
@@ -173,20 +182,35 @@ fn model_file_round_trips_and_checks_version_hash_and_integrity() {
     let msg = e.to_string();
     assert!(matches!(e, ModelFileError::LineMismatch { .. }));
     assert!(msg.contains("m.bin"), "{msg}");
-    assert!(msg.contains(&catenary::modal::reduced::hash_hex(&model.line_hash)), "{msg}");
-    assert!(msg.contains(&catenary::modal::reduced::hash_hex(&line_hash(&other))), "{msg}");
+    assert!(
+        msg.contains(&catenary::modal::reduced::hash_hex(&model.line_hash)),
+        "{msg}"
+    );
+    assert!(
+        msg.contains(&catenary::modal::reduced::hash_hex(&line_hash(&other))),
+        "{msg}"
+    );
 
     let mut v = bytes.clone();
     v[8] = 9;
-    assert!(matches!(decode(&v, "m.bin"), Err(ModelFileError::Version { found: 9, .. })));
+    assert!(matches!(
+        decode(&v, "m.bin"),
+        Err(ModelFileError::Version { found: 9, .. })
+    ));
     let e = decode(&bytes[..bytes.len() / 2], "m.bin").unwrap_err();
     assert!(matches!(e, ModelFileError::Truncated { .. }), "{e}");
     assert!(e.to_string().contains("m.bin"));
     let mut c = bytes.clone();
     let mid = c.len() / 2;
     c[mid] ^= 0x40;
-    assert!(matches!(decode(&c, "m.bin"), Err(ModelFileError::Corrupt { .. })));
-    assert!(matches!(decode(b"NOTAMODEL...", "x"), Err(ModelFileError::BadMagic { .. })));
+    assert!(matches!(
+        decode(&c, "m.bin"),
+        Err(ModelFileError::Corrupt { .. })
+    ));
+    assert!(matches!(
+        decode(b"NOTAMODEL...", "x"),
+        Err(ModelFileError::BadMagic { .. })
+    ));
     // Never panics on arbitrary prefixes or garbage.
     for n in (0..bytes.len()).step_by(997) {
         let _ = decode(&bytes[..n], "m.bin");

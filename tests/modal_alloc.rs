@@ -69,8 +69,10 @@ fn modal_step_allocates_nothing_with_two_pantographs_and_slack_droppers() {
     let run = en50318::case("double_320").unwrap();
     let dt = run.time_step_s;
     let p = run.pantographs[0].0.clone();
-    let settings = ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
-    let mut sim = ModalStepper::new(&model, &[(p.clone(), 60.0), (p, 10.0)], &[], settings).unwrap();
+    let settings =
+        ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
+    let mut sim =
+        ModalStepper::new(&model, &[(p.clone(), 60.0), (p, 10.0)], &[], settings).unwrap();
     let mut result = Ok(0);
     let n = allocations_in(|| {
         for _ in 0..2500 {
@@ -81,6 +83,9 @@ fn modal_step_allocates_nothing_with_two_pantographs_and_slack_droppers() {
         }
     });
     result.unwrap();
-    assert!(sim.counters().max_slack_droppers > 0, "exercise slack droppers");
+    assert!(
+        sim.counters().max_slack_droppers > 0,
+        "exercise slack droppers"
+    );
     assert_eq!(n, 0, "{n} allocations in 2500 steps");
 }

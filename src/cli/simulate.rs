@@ -179,7 +179,11 @@ fn print_summary(r: &SimulateReport<'_>) {
     if let Some(m) = &r.modal {
         println!(
             "modal model ({}): {} modes below {} Hz, max {} droppers checked per step, {} slack outside the windows",
-            m.source, m.modes, m.max_frequency_hz, m.counters.max_checked_droppers, m.slack_outside_window
+            m.source,
+            m.modes,
+            m.max_frequency_hz,
+            m.counters.max_checked_droppers,
+            m.slack_outside_window
         );
     }
     println!(

@@ -114,9 +114,8 @@ fn newmark(omega2: f64, c: f64, nm: &Newmark) -> ModeStep {
     let step = |q: f64, v: f64, p0: f64, p1: f64| -> (f64, f64) {
         let a = p0 - c * v - omega2 * q;
         let khat = omega2 + nm.a0 + nm.a1 * c;
-        let rhs = p1
-            + (nm.a0 * q + nm.a2 * v + nm.a3 * a)
-            + c * (nm.a1 * q + nm.a4 * v + nm.a5 * a);
+        let rhs =
+            p1 + (nm.a0 * q + nm.a2 * v + nm.a3 * a) + c * (nm.a1 * q + nm.a4 * v + nm.a5 * a);
         let qn = rhs / khat;
         let an = nm.acceleration(qn, q, v, a);
         (qn, nm.velocity(v, a, an))
@@ -136,7 +135,14 @@ fn newmark(omega2: f64, c: f64, nm: &Newmark) -> ModeStep {
 mod tests {
     use super::*;
 
-    fn run(ms: &ModeStep, q0: f64, v0: f64, p: impl Fn(f64) -> f64, dt: f64, n: usize) -> (f64, f64) {
+    fn run(
+        ms: &ModeStep,
+        q0: f64,
+        v0: f64,
+        p: impl Fn(f64) -> f64,
+        dt: f64,
+        n: usize,
+    ) -> (f64, f64) {
         let (mut q, mut v) = (q0, v0);
         for i in 0..n {
             let (p0, p1) = (p(i as f64 * dt), p((i + 1) as f64 * dt));

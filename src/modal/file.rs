@@ -24,7 +24,9 @@ pub enum ModelFileError {
         origin: String,
     },
     /// Written by another format version.
-    #[error("{origin}: model file format version {found}, this build reads version {expected}; rebuild it with `catenary reduce`")]
+    #[error(
+        "{origin}: model file format version {found}, this build reads version {expected}; rebuild it with `catenary reduce`"
+    )]
     Version {
         /// Origin of the bytes.
         origin: String,
@@ -52,7 +54,9 @@ pub enum ModelFileError {
         detail: String,
     },
     /// Built from another line config.
-    #[error("{origin}: the model was built from a different line (model line hash {file_hash}, this run's line hash {run_hash}); rebuild it with `catenary reduce`")]
+    #[error(
+        "{origin}: the model was built from a different line (model line hash {file_hash}, this run's line hash {run_hash}); rebuild it with `catenary reduce`"
+    )]
     LineMismatch {
         /// Origin of the bytes.
         origin: String,
@@ -78,7 +82,8 @@ pub fn encode(model: &ReducedModel) -> Vec<u8> {
     ] {
         b.extend_from_slice(&(n as u64).to_le_bytes());
     }
-    let f = |b: &mut Vec<u8>, v: &[f64]| v.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
+    let f =
+        |b: &mut Vec<u8>, v: &[f64]| v.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
     f(&mut b, &model.omega2);
     f(&mut b, &model.damping_per_s);
     f(&mut b, &model.station_x_m);
@@ -91,7 +96,10 @@ pub fn encode(model: &ReducedModel) -> Vec<u8> {
     }
     for d in &model.droppers {
         b.extend_from_slice(&(d.station as u64).to_le_bytes());
-        f(&mut b, &[d.stiffness_n_per_m, d.damping_n_s_per_m, d.tension_n]);
+        f(
+            &mut b,
+            &[d.stiffness_n_per_m, d.damping_n_s_per_m, d.tension_n],
+        );
     }
     f(&mut b, &model.dropper_rows);
     let res = &model.residual;
@@ -138,7 +146,9 @@ impl Reader<'_> {
         Ok(f64::from_bits(self.u64()?))
     }
     fn f64s(&mut self, n: usize) -> Result<Vec<f64>, ModelFileError> {
-        let bytes = n.checked_mul(8).ok_or_else(|| self.corrupt("array size overflows"))?;
+        let bytes = n
+            .checked_mul(8)
+            .ok_or_else(|| self.corrupt("array size overflows"))?;
         let s = self.take(bytes)?;
         Ok(s.chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
@@ -251,7 +261,7 @@ pub fn decode(bytes: &[u8], source: &str) -> Result<ReducedModel, ModelFileError
         || m == 0
         || support_stations.iter().any(|&s| s >= ns)
         || droppers.iter().any(|d| d.station >= ns)
-        || omega2.iter().any(|w| !(*w > 0.0))
+        || omega2.iter().any(|w| w.is_nan() || *w <= 0.0)
         || nix != ns
         || index
             .iter()

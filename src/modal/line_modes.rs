@@ -1,7 +1,7 @@
 //! Modes of a catenary [`Structure`] with every dropper taut: `K φ = ω² M φ`, M-orthonormal.
 
-use super::error::ModalError;
 use super::eigen::{EigenOptions, solve_generalized};
+use super::error::ModalError;
 use crate::fem::Structure;
 use nalgebra::{DMatrix, SymmetricEigen};
 

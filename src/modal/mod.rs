@@ -40,7 +40,10 @@ pub use reduced::ReducedModel;
 ///
 /// # Errors
 /// [`ModalError`] when the line cannot be prepared or the eigensolver fails.
-pub fn reduce(line: &crate::model::Line, max_frequency_hz: f64) -> Result<ReducedModel, ModalError> {
+pub fn reduce(
+    line: &crate::model::Line,
+    max_frequency_hz: f64,
+) -> Result<ReducedModel, ModalError> {
     let prepared = crate::statics::prepare(line)?;
     let modes = line_modes::line_modes(&prepared.structure, max_frequency_hz)?;
     ReducedModel::new(line, &prepared.structure, &modes, max_frequency_hz)

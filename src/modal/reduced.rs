@@ -64,12 +64,26 @@ pub struct ReducedModel {
     pub residual: Residual,
 }
 
-/// Default reach of the residual flexibility: three contact-wire wavelengths at the cut-off,
-/// at least 2 m [m].
+/// Default reach of the residual flexibility [m]: three contact-wire wavelengths at the
+/// cut-off, and at least twice the largest gap between neighbouring droppers (across a support
+/// too), so that every dropper is coupled to its neighbours. Measured: on EN 50318 at 80 Hz a
+/// reach of 4.8 m (below the 5.75 m dropper spacing) let slack droppers cascade; 12 m is
+/// stable and accurate.
 pub fn default_residual_reach_m(line: &Line, max_frequency_hz: f64) -> f64 {
     let c = (line.contact.tension_n / line.contact.line_density_kg_per_m).sqrt();
-    let r = 3.0 * c / max_frequency_hz;
-    if r.is_finite() { r.max(2.0) } else { 2.0 }
+    let waves = 3.0 * c / max_frequency_hz;
+    let p = &line.dropper_positions_m;
+    let mut gap: f64 = 0.0;
+    for w in p.windows(2) {
+        gap = gap.max(w[1] - w[0]);
+    }
+    if let (Some(first), Some(last), Some(span)) =
+        (p.first(), p.last(), line.span_lengths_m.first())
+    {
+        gap = gap.max(span - last + first);
+    }
+    let r = if waves.is_finite() { waves } else { 0.0 };
+    r.max(2.0 * gap).max(2.0)
 }
 
 /// SHA-256 of the validated line (its canonical JSON): the identity a model file carries.
@@ -97,6 +111,20 @@ impl ReducedModel {
         max_frequency_hz: f64,
     ) -> Result<ReducedModel, ModalError> {
         let reach_m = default_residual_reach_m(line, max_frequency_hz);
+        Self::with_reach(line, structure, modes, max_frequency_hz, reach_m)
+    }
+
+    /// As [`ReducedModel::new`] with the residual flexibility kept within `reach_m`.
+    ///
+    /// # Errors
+    /// [`ModalError::Fem`] when the stiffness cannot be factorised.
+    pub fn with_reach(
+        line: &Line,
+        structure: &Structure,
+        modes: &LineModes,
+        max_frequency_hz: f64,
+        reach_m: f64,
+    ) -> Result<ReducedModel, ModalError> {
         let residual = residual_flexibility(structure, modes, reach_m)?;
         let m = modes.mode_count();
         let mesh = &structure.mesh;
@@ -140,7 +168,8 @@ impl ReducedModel {
         for d in &structure.droppers {
             for k in 0..m {
                 let sh = modes.shape(k);
-                dropper_rows.push(d.cw_dof.map_or(0.0, |i| sh[i]) - d.mw_dof.map_or(0.0, |i| sh[i]));
+                dropper_rows
+                    .push(d.cw_dof.map_or(0.0, |i| sh[i]) - d.mw_dof.map_or(0.0, |i| sh[i]));
             }
         }
         Ok(ReducedModel {

@@ -161,8 +161,11 @@ impl<'a> ModalStepper<'a> {
         forces: &[MovingForce],
         settings: ModalSettings,
     ) -> Result<Self, ModalError> {
-        if !(settings.dt_s > 0.0) {
-            return Err(ModalError::Invalid(format!("time step {} s", settings.dt_s)));
+        if settings.dt_s.is_nan() || settings.dt_s <= 0.0 {
+            return Err(ModalError::Invalid(format!(
+                "time step {} s",
+                settings.dt_s
+            )));
         }
         let m = model.mode_count();
         let coef: Vec<_> = model
@@ -204,10 +207,10 @@ impl<'a> ModalStepper<'a> {
             .first()
             .map(|d| d.damping_n_s_per_m / d.stiffness_n_per_m);
         let dropper_ratio_s = ratio0.filter(|r| {
-            model
-                .droppers
-                .iter()
-                .all(|d| (d.damping_n_s_per_m - r * d.stiffness_n_per_m).abs() <= 1e-12 * d.damping_n_s_per_m.abs().max(1e-300))
+            model.droppers.iter().all(|d| {
+                (d.damping_n_s_per_m - r * d.stiffness_n_per_m).abs()
+                    <= 1e-12 * d.damping_n_s_per_m.abs().max(1e-300)
+            })
         });
         let mut s = Self {
             model,
@@ -279,7 +282,11 @@ impl<'a> ModalStepper<'a> {
             .slots
             .iter()
             .map(|s| (s.vec, s.dynamics.static_force_n))
-            .chain(self.forces.iter().map(|f| (self.model.contact_vector(f.start_x_m), f.force_n)))
+            .chain(
+                self.forces
+                    .iter()
+                    .map(|f| (self.model.contact_vector(f.start_x_m), f.force_n)),
+            )
             .collect();
         for pass in 0..200 {
             let list: Vec<usize> = (0..nd).filter(|&d| slack[d]).collect();
@@ -297,7 +304,10 @@ impl<'a> ModalStepper<'a> {
                     a[(i, j)] -= e.stiffness_n_per_m
                         * (gij + res.between(&vd, &self.model.dropper_vector(dj)));
                 }
-                let ures: f64 = contact_vecs.iter().map(|(v, f)| f * res.between(&vd, v)).sum();
+                let ures: f64 = contact_vecs
+                    .iter()
+                    .map(|(v, f)| f * res.between(&vd, v))
+                    .sum();
                 b[i] = -e.tension_n + e.stiffness_n_per_m * (dot(rd, &q0) + ures);
             }
             s_vals = if n > 0 {
@@ -325,14 +335,17 @@ impl<'a> ModalStepper<'a> {
                 }
                 let e = self.model.droppers[d];
                 let vd = self.model.dropper_vector(d);
-                let ures: f64 = contact_vecs.iter().map(|(v, f)| f * res.between(&vd, v)).sum::<f64>()
+                let ures: f64 = contact_vecs
+                    .iter()
+                    .map(|(v, f)| f * res.between(&vd, v))
+                    .sum::<f64>()
                     + list
                         .iter()
                         .zip(&s_vals)
                         .map(|(&dj, sj)| sj * res.between(&vd, &self.model.dropper_vector(dj)))
                         .sum::<f64>();
-                let t = e.tension_n
-                    - e.stiffness_n_per_m * (dot(self.model.dropper_row(d), &q) + ures);
+                let t =
+                    e.tension_n - e.stiffness_n_per_m * (dot(self.model.dropper_row(d), &q) + ures);
                 if (t < 0.0) != slack[d] {
                     slack[d] = t < 0.0;
                     changed = true;
@@ -503,10 +516,12 @@ impl<'a> ModalStepper<'a> {
     fn in_window(&self, d: usize) -> bool {
         let x = self.dropper_x_m[d];
         let starts = self.slots.iter().map(|s| s.start_x_m);
-        starts.chain(self.forces.iter().map(|f| f.start_x_m)).any(|x0| {
-            let xp = x0 + self.settings.speed_mps * self.time_s;
-            x >= xp - self.settings.window_behind_m && x <= xp + self.settings.window_ahead_m
-        })
+        starts
+            .chain(self.forces.iter().map(|f| f.start_x_m))
+            .any(|x0| {
+                let xp = x0 + self.settings.speed_mps * self.time_s;
+                x >= xp - self.settings.window_behind_m && x <= xp + self.settings.window_ahead_m
+            })
     }
 
     /// Advances one time step; returns the active-set iterations it took.
@@ -546,8 +561,10 @@ impl<'a> ModalStepper<'a> {
         // Free response of the modes.
         for k in 0..m {
             let (q, v, p0, p1) = (self.q[k], self.v[k], self.p_prev[k], self.p_ext[k]);
-            self.q_pred[k] = self.a11[k] * q + self.a12[k] * v + self.b0q[k] * p0 + self.b1q[k] * p1;
-            self.v_pred[k] = self.a21[k] * q + self.a22[k] * v + self.b0v[k] * p0 + self.b1v[k] * p1;
+            self.q_pred[k] =
+                self.a11[k] * q + self.a12[k] * v + self.b0q[k] * p0 + self.b1q[k] * p1;
+            self.v_pred[k] =
+                self.a21[k] * q + self.a22[k] * v + self.b0v[k] * p0 + self.b1v[k] * p1;
         }
         // Pantograph predictions and contact rows at the new position.
         let nm = self.settings.chain_newmark;

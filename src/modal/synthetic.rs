@@ -11,7 +11,11 @@ use crate::fem::{Dof, Structure};
 /// supports of `structure`, and a residual band of realistic width (±40 interface DOFs). The
 /// dropper rows are small, so no dropper goes slack: it times the common step (contact only,
 /// every dropper in the windows checked).
-pub fn synthetic_model(structure: &Structure, line_density_kg_per_m: f64, modes: usize) -> ReducedModel {
+pub fn synthetic_model(
+    structure: &Structure,
+    line_density_kg_per_m: f64,
+    modes: usize,
+) -> ReducedModel {
     let mesh = &structure.mesh;
     let ns = mesh.station_count();
     let length_m = *mesh.x_m.last().unwrap_or(&1.0);
