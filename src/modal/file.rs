@@ -4,7 +4,8 @@
 //!
 //! Layout: `b"CATMODAL"`, format version (u32), line hash (32 bytes), cut-off (f64), counts
 //! (modes, stations, supports, droppers: u64), then the arrays in the order of the
-//! [`ReducedModel`] fields, and finally the SHA-256 of everything before it.
+//! [`ReducedModel`] fields, the residual flexibility (reach, band, interface count, station
+//! index table, band values), and finally the SHA-256 of everything before it.
 
 use super::reduced::{ReducedDropper, ReducedModel, hash_hex};
 use sha2::{Digest, Sha256};
