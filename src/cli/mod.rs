@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
 
+mod damper;
 mod intervals;
 mod modes;
 mod output;
@@ -74,6 +75,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Merge the shard files of a sweep into the whole sweep's table.
     SweepMerge(sweep_merge::SweepMergeArgs),
+    /// The run with a vertical damper at every steady arm, for each value of a range.
+    DamperStudy(damper::DamperArgs),
     /// Validation against a standard.
     Validate {
         #[command(subcommand)]
@@ -109,6 +112,7 @@ pub fn main() -> ExitCode {
         Some(Command::Intervals(args)) => intervals::run(&args),
         Some(Command::Sweep(args)) => sweep::run(&args),
         Some(Command::SweepMerge(args)) => sweep_merge::run(&args),
+        Some(Command::DamperStudy(args)) => damper::run(&args),
         Some(Command::Reduce {
             line,
             max_hz,

@@ -37,6 +37,7 @@
 //! assert_eq!(table.rows.len(), 12);
 //! ```
 
+pub mod damper;
 pub mod intervals;
 pub mod passage;
 pub mod sweep;
