@@ -2,8 +2,8 @@
 //! solve of the same matrices, and the `catenary modes` command end to end.
 
 use catenary::modal::eigen::{EigenOptions, count_below, solve_generalized};
+use catenary::modal::line_modes::line_modes_dense;
 use catenary::statics::prepare;
-use nalgebra::{DMatrix, SymmetricEigen};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -27,30 +27,6 @@ fn scratch(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("catenary-modes-{}-{name}", std::process::id()))
 }
 
-fn dense(m: &catenary::fem::sparse::SymMatrix) -> DMatrix<f64> {
-    let n = m.nrows();
-    let mut d = DMatrix::zeros(n, n);
-    for t in m.triplet_iter() {
-        d[(t.row, t.col)] += *t.val;
-    }
-    d
-}
-
-/// Frequencies of K φ = ω² M φ by Cholesky of M and a dense symmetric solve [Hz], ascending.
-fn dense_frequencies_hz(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Vec<f64> {
-    let l = m.clone().cholesky().expect("M positive definite").l();
-    let li = l.clone().try_inverse().unwrap();
-    let a = &li * k * li.transpose();
-    let a = (&a + a.transpose()) * 0.5;
-    let mut f: Vec<f64> = SymmetricEigen::new(a)
-        .eigenvalues
-        .iter()
-        .map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
-        .collect();
-    f.sort_by(f64::total_cmp);
-    f
-}
-
 #[test]
 fn sparse_modes_of_a_catenary_equal_a_dense_solve() {
     let dir = scratch("dense");
@@ -62,8 +38,11 @@ fn sparse_modes_of_a_catenary_equal_a_dense_solve() {
         ..EigenOptions::default()
     };
     let pairs = solve_generalized(st.stiffness.as_ref(), st.mass.as_ref(), &opts).unwrap();
-    let reference: Vec<f64> = dense_frequencies_hz(&dense(&st.stiffness), &dense(&st.mass))
-        .into_iter()
+    let reference: Vec<f64> = line_modes_dense(&st)
+        .unwrap()
+        .omega2
+        .iter()
+        .map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
         .filter(|&f| f < max_hz)
         .collect();
     assert!(reference.len() > 20, "{} modes", reference.len());
