@@ -11,7 +11,7 @@
 //! Run with `cargo bench --bench dynamics`; figures in `docs/performance.md`.
 
 use catenary::dynamics::newmark::Newmark;
-use catenary::dynamics::simulation::{PantographPlacement, Simulation, SimulationSettings};
+use catenary::dynamics::simulation::Simulation;
 use catenary::fem::banded::{BandRows, BandedCholesky, SpdSolve};
 use catenary::fem::sparse::combine;
 use catenary::reference::en50318;
@@ -61,20 +61,8 @@ fn newmark_rhs(bencher: Bencher) {
 fn step_double_320(bencher: Bencher) {
     let run = double_320();
     let st = prepare(&run.line).expect("prepare").structure;
-    let settings = SimulationSettings {
-        speed_mps: run.speed_mps,
-        newmark: Newmark::average_acceleration(run.time_step_s),
-        max_iterations: run.max_iterations,
-    };
-    let placements: Vec<PantographPlacement> = run
-        .pantographs
-        .iter()
-        .zip(run.start_positions_m())
-        .map(|((model, _), x)| PantographPlacement {
-            model: model.clone(),
-            start_x_m: x,
-        })
-        .collect();
+    let settings = catenary::dynamics::run::settings(&run);
+    let placements = catenary::dynamics::run::placements(&run);
     let mut sim = Simulation::new(&st, &placements, settings).expect("start");
     let warm_up = (2.0 / run.time_step_s) as usize;
     for _ in 0..warm_up {

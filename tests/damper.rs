@@ -1,53 +1,11 @@
 //! The steady-arm damper study end to end on a short line: one row per value and pantograph,
 //! the undamped case equals a plain run of the same config, and a damper changes the response.
+//! The small run: 8 spans of the Beijing–Tianjin line, two pantographs 40 m apart (common).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{scratch, small_run};
 use std::process::Command;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("catenary-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-/// 8 spans of the Beijing–Tianjin line (1 m elements) and a two-pantograph run on it, 2 ms
-/// steps, section supports 3–5.
-fn small_run(dir: &Path) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let line = std::fs::read_to_string(root.join("lines/beijing-tianjin.toml")).expect("line");
-    let line: String = line
-        .lines()
-        .map(|l| match l.split_whitespace().next() {
-            Some("count") => "count = 8".to_owned(),
-            Some("target_element_length_m") => "target_element_length_m = 1.0".to_owned(),
-            _ => l.to_owned(),
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    std::fs::write(dir.join("line.toml"), line).expect("write line");
-    let run = format!(
-        r#"schema_version = 1
-name = "small double"
-line = "line.toml"
-speed_kmh = 350.0
-[[pantographs]]
-config = "{p}"
-[[pantographs]]
-config = "{p}"
-behind_leading_m = 40.0
-[section]
-first_support = 3
-last_support = 5
-[simulation]
-time_step_s = 0.002
-"#,
-        p = root.join("pantographs/beijing-tianjin.toml").display()
-    );
-    let path = dir.join("run.toml");
-    std::fs::write(&path, run).expect("write run");
-    path
-}
 
 #[test]
 fn damper_study_rows_match_plain_runs_and_respond_to_damping() {

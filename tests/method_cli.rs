@@ -2,7 +2,10 @@
 //! equals the unsharded sweep byte for byte, bad `A:B:STEP` and `i/n` arguments get clear
 //! messages, and the interval calculator prints the hand-computed table.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{scratch, short_line, small_run};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn catenary(args: &[&str]) -> Output {
@@ -25,32 +28,6 @@ fn ok(args: &[&str]) -> String {
         text(&out.stderr)
     );
     text(&out.stdout)
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("catenary-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-/// The Beijing–Tianjin line with `spans` spans and `element_m` elements, written into `dir`.
-fn short_line(dir: &Path, spans: usize, element_m: f64) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let text = std::fs::read_to_string(root.join("lines/beijing-tianjin.toml")).expect("line");
-    let text: String = text
-        .lines()
-        .map(|l| match l.split_whitespace().next() {
-            Some("count") => format!("count = {spans}"),
-            Some("target_element_length_m") => format!("target_element_length_m = {element_m}"),
-            _ => l.to_owned(),
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let path = dir.join(format!("line-{spans}.toml"));
-    std::fs::write(&path, text).expect("write line");
-    path
 }
 
 #[test]
@@ -90,35 +67,6 @@ fn wave_command_writes_its_files_and_a_json_report() {
         assert!(out.join(f).is_file(), "{f}");
     }
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A small two-pantograph run: 8 spans of the Beijing–Tianjin line, 1 m elements, 2 ms steps,
-/// section supports 3–5 (150–250 m).
-fn small_run(dir: &Path) -> PathBuf {
-    short_line(dir, 8, 1.0);
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let pantograph = root.join("pantographs/beijing-tianjin.toml");
-    let run = format!(
-        r#"schema_version = 1
-name = "small double"
-line = "line-8.toml"
-speed_kmh = 350.0
-[[pantographs]]
-config = "{p}"
-[[pantographs]]
-config = "{p}"
-behind_leading_m = 40.0
-[section]
-first_support = 3
-last_support = 5
-[simulation]
-time_step_s = 0.002
-"#,
-        p = pantograph.display()
-    );
-    let path = dir.join("run.toml");
-    std::fs::write(&path, run).expect("write run");
-    path
 }
 
 #[test]

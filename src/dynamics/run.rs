@@ -103,6 +103,33 @@ impl Default for RecordOptions {
     }
 }
 
+/// The integrator settings of `run` (Newmark average acceleration, or damped with the run's
+/// γ > ½).
+pub fn settings(run: &Run) -> SimulationSettings {
+    let newmark = if run.newmark_gamma > 0.5 {
+        Newmark::damped(run.newmark_gamma, run.time_step_s)
+    } else {
+        Newmark::average_acceleration(run.time_step_s)
+    };
+    SimulationSettings {
+        speed_mps: run.speed_mps,
+        newmark,
+        max_iterations: run.max_iterations,
+    }
+}
+
+/// The pantographs of `run` at their start positions.
+pub fn placements(run: &Run) -> Vec<PantographPlacement> {
+    run.pantographs
+        .iter()
+        .zip(run.start_positions_m())
+        .map(|((model, _), x)| PantographPlacement {
+            model: model.clone(),
+            start_x_m: x,
+        })
+        .collect()
+}
+
 /// Runs `run`, calling `progress(fraction)` now and then.
 pub fn simulate(
     run: &Run,
@@ -120,25 +147,8 @@ pub fn simulate_on(
     options: RecordOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutcome, RunError> {
-    let newmark = if run.newmark_gamma > 0.5 {
-        Newmark::damped(run.newmark_gamma, run.time_step_s)
-    } else {
-        Newmark::average_acceleration(run.time_step_s)
-    };
-    let settings = SimulationSettings {
-        speed_mps: run.speed_mps,
-        newmark,
-        max_iterations: run.max_iterations,
-    };
-    let placements: Vec<PantographPlacement> = run
-        .pantographs
-        .iter()
-        .zip(run.start_positions_m())
-        .map(|((model, _), x)| PantographPlacement {
-            model: model.clone(),
-            start_x_m: x,
-        })
-        .collect();
+    let settings = settings(run);
+    let placements = placements(run);
     let mut sim = Simulation::new(structure, &placements, settings)?;
     let steps = (run.duration_s() / run.time_step_s).ceil() as usize;
     let np = placements.len();
