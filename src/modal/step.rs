@@ -81,7 +81,28 @@ pub struct ModalCounters {
     pub max_checked_droppers: usize,
 }
 
+/// How a pantograph slot is coupled to the catenary.
+///
+/// The two external couplings are the two causalities of hardware-in-the-loop emulation: the
+/// pantograph is on a test rig, and the stepper exchanges one quantity per step with it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Coupling {
+    /// A simulated lumped-mass pantograph with penalty contact (offline runs).
+    #[default]
+    Chain,
+    /// Force in, displacement out: the contact force at n+1 is given
+    /// ([`ModalStepper::set_force_input`]); the stepper returns the CW height at the point.
+    Force,
+    /// Displacement in, force out: the head displacement from its static pose at n+1 is given
+    /// ([`ModalStepper::set_head_input`]); the penalty contact force with the CW is solved with
+    /// the step and returned (loss of contact included).
+    Head,
+}
+
 struct Slot {
+    coupling: Coupling,
+    /// External input: the force [N] (`Force`) or the head displacement [m] (`Head`).
+    input: f64,
     dynamics: ChainDynamics,
     q: Vec<f64>,
     v: Vec<f64>,
@@ -145,6 +166,8 @@ pub struct ModalStepper<'a> {
     dropper_ratio_s: Option<f64>,
     forces: Vec<MovingForce>,
     time_s: f64,
+    /// Distance travelled by the train since the start [m].
+    distance_m: f64,
     counters: ModalCounters,
 }
 
@@ -158,6 +181,25 @@ impl<'a> ModalStepper<'a> {
     pub fn new(
         model: &'a ReducedModel,
         pantographs: &[(Pantograph, f64)],
+        forces: &[MovingForce],
+        settings: ModalSettings,
+    ) -> Result<Self, ModalError> {
+        let slots: Vec<_> = pantographs
+            .iter()
+            .map(|(p, x)| (p.clone(), *x, Coupling::Chain))
+            .collect();
+        Self::with_couplings(model, &slots, forces, settings)
+    }
+
+    /// As [`ModalStepper::new`], with each pantograph's [`Coupling`]. External slots start
+    /// from the same static state as a simulated pantograph (the pantograph's static force at
+    /// the settings' speed): a `Force` slot's input starts at that force, a `Head` slot's at 0.
+    ///
+    /// # Errors
+    /// As [`ModalStepper::new`].
+    pub fn with_couplings(
+        model: &'a ReducedModel,
+        pantographs: &[(Pantograph, f64, Coupling)],
         forces: &[MovingForce],
         settings: ModalSettings,
     ) -> Result<Self, ModalError> {
@@ -179,13 +221,19 @@ impl<'a> ModalStepper<'a> {
         let nd = model.droppers.len();
         let cap = np + settings.max_slack_droppers.min(nd);
         let mut slots = Vec::with_capacity(np);
-        for (p, x0) in pantographs {
+        for (p, x0, coupling) in pantographs {
             let dynamics = ChainDynamics::new(p, settings.speed_mps, &settings.chain_newmark)?;
+            let input = match coupling {
+                Coupling::Force => dynamics.static_force_n,
+                Coupling::Chain | Coupling::Head => 0.0,
+            };
             let n = dynamics.dof_count();
             let mut row = vec![0.0; m];
             model.contact_row_into(*x0, &mut row);
             let vec = model.contact_vector(*x0);
             slots.push(Slot {
+                coupling: *coupling,
+                input,
                 dynamics,
                 q: vec![0.0; n],
                 v: vec![0.0; n],
@@ -248,6 +296,7 @@ impl<'a> ModalStepper<'a> {
             dropper_ratio_s,
             forces: forces.to_vec(),
             time_s: 0.0,
+            distance_m: 0.0,
             counters: ModalCounters::default(),
         };
         s.static_start()?;
@@ -441,7 +490,87 @@ impl<'a> ModalStepper<'a> {
 
     /// Contact-point position of pantograph `i` [m].
     pub fn pantograph_x_m(&self, i: usize) -> f64 {
-        self.slots[i].start_x_m + self.settings.speed_mps * self.time_s
+        self.slots[i].start_x_m + self.distance_m
+    }
+
+    /// Distance the train has travelled since the start [m].
+    pub fn distance_m(&self) -> f64 {
+        self.distance_m
+    }
+
+    /// Train speed used by the next step [m/s].
+    pub fn speed_mps(&self) -> f64 {
+        self.settings.speed_mps
+    }
+
+    /// Sets the train speed for the following steps (speed profiles). The pantographs' static
+    /// and aerodynamic forces stay those of the speed the stepper was built with.
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn set_speed_mps(&mut self, speed_mps: f64) {
+        self.settings.speed_mps = speed_mps;
+    }
+
+    /// Coupling of pantograph `i`.
+    pub fn coupling(&self, i: usize) -> Coupling {
+        self.slots[i].coupling
+    }
+
+    /// Static contact force of pantograph `i` at the start [N].
+    pub fn static_force_n(&self, i: usize) -> f64 {
+        self.slots[i].dynamics.static_force_n
+    }
+
+    /// Sets the contact force [N] that a [`Coupling::Force`] slot applies in the next step
+    /// (ignored by other slots).
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn set_force_input(&mut self, i: usize, force_n: f64) {
+        self.slots[i].input = force_n;
+    }
+
+    /// Sets the head displacement from its static pose [m] that a [`Coupling::Head`] slot has
+    /// at the end of the next step (ignored by other slots).
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn set_head_input(&mut self, i: usize, head_displacement_m: f64) {
+        self.slots[i].input = head_displacement_m;
+    }
+
+    /// Absolute contact-wire height at pantograph `i`'s contact point now [m]: the static
+    /// shape plus the modal and residual displacement.
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes + active interface forces).
+    pub fn cw_height_at_pantograph_m(&self, i: usize) -> f64 {
+        let x = self.pantograph_x_m(i);
+        self.model.static_cw_height_m(x) + self.cw_displacement_m(x)
+    }
+
+    /// Vertical velocity of the contact wire at `x_m` [m/s]: the modal part (the residual
+    /// flexibility is quasi-static and adds no velocity of its own here).
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes).
+    pub fn cw_velocity_mps(&self, x_m: f64) -> f64 {
+        let (e, w) = self.model.contact_weights(x_m);
+        w[0] * dot(self.model.cw_w_row(e), &self.v)
+            + w[1] * dot(self.model.cw_rot_row(e), &self.v)
+            + w[2] * dot(self.model.cw_w_row(e + 1), &self.v)
+            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.v)
+    }
+
+    /// Static height of pantograph `i`'s head at the start [m] (absolute).
+    pub fn head_static_height_m(&self, i: usize) -> f64 {
+        self.slots[i].head_static_height_m
+    }
+
+    /// Whether pantograph `i` is in contact after the last step (a `Force` slot always is).
+    pub fn in_contact(&self, i: usize) -> bool {
+        self.slots[i].in_contact
     }
 
     /// Contact force of pantograph `i` [N].
@@ -450,8 +579,14 @@ impl<'a> ModalStepper<'a> {
     }
 
     /// Head displacement of pantograph `i` from its static pose [m].
+    /// (For a `Head` slot, its input; for a `Force` slot, 0: the head is on the rig.)
     pub fn head_displacement_m(&self, i: usize) -> f64 {
-        self.slots[i].q[0]
+        let s = &self.slots[i];
+        match s.coupling {
+            Coupling::Chain => s.q[0],
+            Coupling::Head => s.input,
+            Coupling::Force => 0.0,
+        }
     }
 
     /// Quasi-static displacement R·f of the current interface forces along `v` [m].
@@ -519,7 +654,7 @@ impl<'a> ModalStepper<'a> {
         starts
             .chain(self.forces.iter().map(|f| f.start_x_m))
             .any(|x0| {
-                let xp = x0 + self.settings.speed_mps * self.time_s;
+                let xp = x0 + self.distance_m;
                 x >= xp - self.settings.window_behind_m && x <= xp + self.settings.window_ahead_m
             })
     }
@@ -540,12 +675,13 @@ impl<'a> ModalStepper<'a> {
         let step_index = self.counters.steps;
         let t_new = self.time_s + self.settings.dt_s;
         let length_m = self.model.length_m();
-        let speed = self.settings.speed_mps;
+        // Distance travelled at n+1 (speed profiles change the speed between steps).
+        let d_new = self.distance_m + self.settings.speed_mps * self.settings.dt_s;
 
         // External moving forces at n+1.
         self.p_ext.iter_mut().for_each(|x| *x = 0.0);
         for (i, f) in self.forces.iter().enumerate() {
-            let x = f.start_x_m + speed * t_new;
+            let x = f.start_x_m + d_new;
             if !(0.0..=length_m).contains(&x) {
                 return Err(SimulationError::OffLine {
                     index: np + i,
@@ -569,7 +705,7 @@ impl<'a> ModalStepper<'a> {
         // Pantograph predictions and contact rows at the new position.
         let nm = self.settings.chain_newmark;
         for (i, s) in self.slots.iter_mut().enumerate() {
-            let x = s.start_x_m + speed * t_new;
+            let x = s.start_x_m + d_new;
             if !(0.0..=length_m).contains(&x) {
                 return Err(SimulationError::OffLine {
                     index: i,
@@ -577,8 +713,15 @@ impl<'a> ModalStepper<'a> {
                     length_m,
                 });
             }
-            chain_predict(s, &nm);
-            s.head_free_m = s.q_bar[0] + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
+            match s.coupling {
+                Coupling::Chain => {
+                    chain_predict(s, &nm);
+                    s.head_free_m =
+                        s.q_bar[0] + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
+                }
+                Coupling::Head => s.head_free_m = s.input,
+                Coupling::Force => s.in_contact = true,
+            }
             self.model.contact_row_into(x, &mut s.row);
             s.vec = self.model.contact_vector(x);
             s.static_cw_m = self.model.static_cw_height_m(x);
@@ -592,7 +735,7 @@ impl<'a> ModalStepper<'a> {
                 self.slots[i].start_x_m
             } else {
                 self.forces[i - self.slots.len()].start_x_m
-            } + speed * t_new;
+            } + d_new;
             let lo = self
                 .dropper_x_m
                 .partition_point(|&x| x < xp - self.settings.window_behind_m);
@@ -664,10 +807,18 @@ impl<'a> ModalStepper<'a> {
                 for j in 0..na {
                     self.mat[i * na + j] = 0.0;
                 }
-                if a < np {
+                if a < np && self.slots[a].coupling == Coupling::Force {
+                    // A given force: the identity row.
+                    self.mat[i * na + i] = 1.0;
+                    self.rhs[i] = self.slots[a].input;
+                } else if a < np {
                     let s = &self.slots[a];
                     let kc = s.dynamics.contact_stiffness_n_per_m;
-                    self.mat[i * na + i] += 1.0 + kc * s.dynamics.head_flexibility();
+                    let flex = match s.coupling {
+                        Coupling::Chain => s.dynamics.head_flexibility(),
+                        Coupling::Head | Coupling::Force => 0.0,
+                    };
+                    self.mat[i * na + i] += 1.0 + kc * flex;
                     for j in 0..na {
                         self.mat[i * na + j] += kc
                             * (dot(&s.row, &self.yq[j * m..(j + 1) * m])
@@ -725,6 +876,9 @@ impl<'a> ModalStepper<'a> {
             for s in self.slots.iter_mut() {
                 if single && changed {
                     break;
+                }
+                if s.coupling == Coupling::Force {
+                    continue;
                 }
                 if s.in_contact {
                     if s.force_n < 0.0 {
@@ -800,13 +954,16 @@ impl<'a> ModalStepper<'a> {
                 s.force_n = 0.0;
                 lost = true;
             }
-            let f = s.force_n;
-            chain_finish(s, &nm, f);
+            if s.coupling == Coupling::Chain {
+                let f = s.force_n;
+                chain_finish(s, &nm, f);
+            }
         }
         if !self.q.iter().all(|x| x.is_finite()) {
             return Err(SimulationError::NonFinite { step: step_index });
         }
         self.time_s = t_new;
+        self.distance_m = d_new;
         let c = &mut self.counters;
         c.steps += 1;
         c.iterations += iterations;
