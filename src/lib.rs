@@ -20,6 +20,7 @@
 
 pub mod analysis;
 pub mod dynamics;
+pub mod emulator;
 pub mod fem;
 pub mod method;
 pub mod modal;

@@ -6,6 +6,7 @@ mod modes;
 mod output;
 mod progress;
 mod reduce;
+mod rt_check;
 mod simulate;
 mod static_cmd;
 mod sweep;
@@ -77,6 +78,13 @@ enum Command {
     SweepMerge(sweep_merge::SweepMergeArgs),
     /// The run with a vertical damper at every steady arm, for each value of a range.
     DamperStudy(damper::DamperArgs),
+    /// Real-time readiness of this machine (preemption, SCHED_FIFO, memlock, isolated CPUs,
+    /// clocksource, RT throttling…) with advice.
+    RtCheck {
+        /// Machine-readable JSON report on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validation against a standard.
     Validate {
         #[command(subcommand)]
@@ -122,6 +130,7 @@ pub fn main() -> ExitCode {
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),
+        Some(Command::RtCheck { json }) => rt_check::run(json),
         None => validate::run(false, false),
     };
     match result {

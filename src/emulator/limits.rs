@@ -1,0 +1,241 @@
+//! [`CommandLimiter`]: every command leaves through it, so the rig is never commanded outside
+//! its limits (position, velocity, acceleration of a position command; range and rate of a
+//! force command).
+
+/// Limits on what the emulator may command, in the rig's absolute coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandLimits {
+    /// Lowest commanded CW height [m].
+    pub cw_height_min_m: f64,
+    /// Highest commanded CW height [m].
+    pub cw_height_max_m: f64,
+    /// Largest commanded vertical speed [m/s].
+    pub velocity_max_mps: f64,
+    /// Largest commanded vertical acceleration [m/s²].
+    pub acceleration_max_mps2: f64,
+    /// Largest commanded contact force (displacement-in causality) [N]; the lowest is 0.
+    pub force_max_n: f64,
+    /// Largest rate of change of a commanded force [N/s].
+    pub force_rate_max_n_per_s: f64,
+}
+
+impl CommandLimits {
+    /// Checks the limits are ordered, finite and positive; the message names the key.
+    ///
+    /// # Errors
+    /// The offending key and what was expected.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("velocity_max_mps", self.velocity_max_mps),
+            ("acceleration_max_mps2", self.acceleration_max_mps2),
+            ("force_max_n", self.force_max_n),
+            ("force_rate_max_n_per_s", self.force_rate_max_n_per_s),
+        ];
+        for (k, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("limits.{k} = {v}: expected a finite value > 0"));
+            }
+        }
+        if !(self.cw_height_min_m.is_finite()
+            && self.cw_height_max_m.is_finite()
+            && self.cw_height_min_m < self.cw_height_max_m)
+        {
+            return Err(format!(
+                "limits.cw_height_min_m = {} and cw_height_max_m = {}: expected finite, min < max",
+                self.cw_height_min_m, self.cw_height_max_m
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What the limiter did to one command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Clipped {
+    /// The position (or force) range was hit.
+    pub range: bool,
+    /// The velocity (or force rate) limit was hit.
+    pub rate: bool,
+    /// The acceleration limit was hit.
+    pub acceleration: bool,
+}
+
+impl Clipped {
+    /// Any limit was hit.
+    pub fn any(self) -> bool {
+        self.range || self.rate || self.acceleration
+    }
+}
+
+/// Shapes position commands to the limits: a command is clipped to the stroke, its change per
+/// cycle to `velocity_max·dt`, and the change of that change to `acceleration_max·dt²`, in this
+/// order of priority (the range always holds). The velocity sent with it is the limited one.
+#[derive(Debug, Clone, Copy)]
+pub struct CommandLimiter {
+    limits: CommandLimits,
+    dt_s: f64,
+    last: Option<(f64, f64)>,
+}
+
+impl CommandLimiter {
+    /// A limiter for cycles of `dt_s`.
+    pub fn new(limits: CommandLimits, dt_s: f64) -> Self {
+        Self {
+            limits,
+            dt_s,
+            last: None,
+        }
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> &CommandLimits {
+        &self.limits
+    }
+
+    /// Starts from `value` at rest (no rate limit on the first command after a reset).
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn reset(&mut self, value: f64) {
+        self.last = Some((value, 0.0));
+    }
+
+    /// The limited position command and its velocity for a wanted position.
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn position(&mut self, wanted_m: f64) -> (f64, f64, Clipped) {
+        let l = self.limits;
+        let mut c = Clipped::default();
+        let mut y = wanted_m;
+        if !y.is_finite() {
+            // Never forward a non-finite command: hold.
+            y = self.last.map_or(l.cw_height_min_m, |(p, _)| p);
+            c.range = true;
+        }
+        let (y_prev, v_prev) = self.last.unwrap_or((y.clamp(l.cw_height_min_m, l.cw_height_max_m), 0.0));
+        let dt = self.dt_s;
+        let mut v = (y - y_prev) / dt;
+        let dv_max = l.acceleration_max_mps2 * dt;
+        if (v - v_prev).abs() > dv_max {
+            v = v_prev + dv_max.copysign(v - v_prev);
+            c.acceleration = true;
+        }
+        if v.abs() > l.velocity_max_mps {
+            v = l.velocity_max_mps.copysign(v);
+            c.rate = true;
+        }
+        y = y_prev + v * dt;
+        if y < l.cw_height_min_m || y > l.cw_height_max_m {
+            y = y.clamp(l.cw_height_min_m, l.cw_height_max_m);
+            v = (y - y_prev) / dt;
+            c.range = true;
+        }
+        self.last = Some((y, v));
+        (y, v, c)
+    }
+
+    /// The limited force command for a wanted force: clipped to `[0, force_max]` and its change
+    /// per cycle to `force_rate_max·dt`.
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn force(&mut self, wanted_n: f64) -> (f64, Clipped) {
+        let l = self.limits;
+        let mut c = Clipped::default();
+        let prev = self.last.map(|(f, _)| f);
+        let mut f = if wanted_n.is_finite() {
+            wanted_n
+        } else {
+            c.range = true;
+            prev.unwrap_or(0.0)
+        };
+        if let Some(p) = prev {
+            let df = l.force_rate_max_n_per_s * self.dt_s;
+            if (f - p).abs() > df {
+                f = p + df.copysign(f - p);
+                c.rate = true;
+            }
+        }
+        if !(0.0..=l.force_max_n).contains(&f) {
+            f = f.clamp(0.0, l.force_max_n);
+            c.range = true;
+        }
+        self.last = Some((f, 0.0));
+        (f, c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> CommandLimits {
+        CommandLimits {
+            cw_height_min_m: 5.0,
+            cw_height_max_m: 5.6,
+            velocity_max_mps: 1.0,
+            acceleration_max_mps2: 100.0,
+            force_max_n: 400.0,
+            force_rate_max_n_per_s: 1e5,
+        }
+    }
+
+    #[test]
+    fn wild_position_commands_stay_inside_every_limit() {
+        let dt = 5e-4;
+        let mut lim = CommandLimiter::new(limits(), dt);
+        lim.reset(5.3);
+        let mut state = 12345u64;
+        let (mut y0, mut v0) = (5.3, 0.0);
+        for k in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let wanted = match k % 7 {
+                0 => f64::NAN,
+                1 => f64::INFINITY,
+                2 => -1e9,
+                _ => 4.0 + (state % 10_000) as f64 * 2e-4,
+            };
+            let (y, v, _) = lim.position(wanted);
+            assert!((5.0..=5.6).contains(&y), "{y}");
+            assert!(v.abs() <= 1.0 + 1e-12, "{v}");
+            assert!(((y - y0) / dt).abs() <= 1.0 + 1e-9);
+            // Acceleration holds except when the stroke end forces a stop.
+            if y > 5.0 && y < 5.6 && y0 > 5.0 && y0 < 5.6 {
+                assert!((v - v0).abs() <= 100.0 * dt + 1e-9, "{} {}", v, v0);
+            }
+            (y0, v0) = (y, v);
+        }
+    }
+
+    #[test]
+    fn commands_inside_the_limits_pass_unchanged() {
+        let mut lim = CommandLimiter::new(limits(), 5e-4);
+        lim.reset(5.3);
+        for k in 1..1000 {
+            let w = 5.3 + 0.01 * (k as f64 * 5e-4 * 2.0 * std::f64::consts::PI).sin();
+            let (y, _, c) = lim.position(w);
+            assert!(!c.any());
+            assert!((y - w).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn force_commands_are_clipped_to_range_and_rate() {
+        let mut lim = CommandLimiter::new(limits(), 5e-4);
+        lim.reset(100.0);
+        let (f, c) = lim.force(1e6);
+        assert_eq!((f, c.rate), (150.0, true));
+        for _ in 0..100 {
+            let (f, _) = lim.force(1e6);
+            assert!(f <= 400.0);
+        }
+        let (f, _) = lim.force(f64::NAN);
+        assert_eq!(f, 400.0);
+        lim.reset(10.0);
+        assert_eq!(lim.force(-50.0).0, 0.0);
+    }
+}

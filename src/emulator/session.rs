@@ -1,0 +1,130 @@
+//! [`run_session`]: the fixed-rate loop around an [`Emulator`]: poll each link, run the cycle,
+//! send each command, let an in-process peer (the simulated rig) take its turn, hand the
+//! records to a sink (the telemetry queue). Nothing here allocates per cycle.
+//!
+//! The lifecycle is driven by cycle counts: arm at cycle 0, start after `arm_cycles`, stop
+//! after `safe_hold_cycles` in the safe or fault state, or at `max_cycles`.
+
+use super::emulator::{Control, Emulator};
+use super::lifecycle::{Reason, State};
+use super::record::{ChannelInput, CycleRecord};
+use catenary_bridges::{EmulatorLink, LinkStats, RigCommand};
+use catenary_realtime::{Clock, FixedRateLoop, TimingReport};
+
+/// Cycle counts that drive the lifecycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SessionOptions {
+    /// Cycles armed (the rig settles on the static command) before running.
+    pub arm_cycles: u64,
+    /// Cycles in the safe or fault state before the session stops.
+    pub safe_hold_cycles: u64,
+    /// Hard cycle limit (a stop is requested there).
+    pub max_cycles: u64,
+}
+
+/// What a session did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionOutcome {
+    /// Cycles executed.
+    pub cycles: u64,
+    /// Final state.
+    pub state: State,
+    /// The reason of the last transition out of running.
+    pub reason: Reason,
+    /// State and reason when the emulator left `Running` (safe state, fault or end).
+    pub left_running: Option<(u64, State, Reason)>,
+    /// Timing of the loop.
+    pub timing: TimingReport,
+    /// Each link's counters at the end.
+    pub links: Vec<LinkStats>,
+}
+
+/// Runs the emulator in `rt` until it stops. `peer(now_ns)` runs after the commands were sent
+/// (for an in-process rig over loopback; pass `|_| {}` for a remote one); `sink` receives each
+/// cycle's records (it must not block: e.g. `TelemetrySender::try_send`).
+///
+/// # Real-time
+/// Allocates only before the first cycle; the cycles are real-time safe when `peer` and
+/// `sink` are.
+pub fn run_session<C: Clock, L: EmulatorLink>(
+    rt: &mut FixedRateLoop<C>,
+    emulator: &mut Emulator<'_>,
+    links: &mut [L],
+    options: SessionOptions,
+    mut peer: impl FnMut(u64),
+    mut sink: impl FnMut(&[CycleRecord]),
+) -> SessionOutcome {
+    let n = emulator.channel_count();
+    assert_eq!(links.len(), n, "one link per channel");
+    let mut inputs: Vec<ChannelInput> = links
+        .iter()
+        .map(|l| ChannelInput {
+            poll: catenary_bridges::Poll::Closed,
+            link: l.stats(),
+        })
+        .collect();
+    let mut commands = vec![RigCommand::default(); n];
+    let mut records = vec![CycleRecord::default(); n];
+    let mut cycles = 0u64;
+    let mut last_compute_ns = 0u64;
+    let mut safe_since: Option<u64> = None;
+    let mut left_running = None;
+    let mut stop_requested = false;
+    loop {
+        let info = rt.next_cycle();
+        let now = info.deadline_ns;
+        for (input, link) in inputs.iter_mut().zip(links.iter_mut()) {
+            input.poll = link.poll();
+            input.link = link.stats();
+        }
+        let control = if cycles == 0 {
+            Control::Arm
+        } else if cycles == options.arm_cycles.max(1) {
+            Control::Start
+        } else if stop_requested {
+            Control::Stop
+        } else {
+            Control::None
+        };
+        let before = emulator.state();
+        emulator.cycle(now, control, &inputs, &mut commands, &mut records);
+        let after = emulator.state();
+        if before == State::Running && after != State::Running {
+            left_running = Some((cycles, after, emulator.reason()));
+        }
+        for (link, c) in links.iter_mut().zip(&commands) {
+            // Back-pressure is counted by the link; the next cycle sends a newer command.
+            let _ = link.send(c);
+        }
+        peer(now);
+        for r in records.iter_mut() {
+            r.deviation_ns = info.deviation_ns;
+            r.compute_ns = last_compute_ns;
+        }
+        sink(&records);
+        cycles += 1;
+        if after.is_safe_or_fault() {
+            let since = *safe_since.get_or_insert(cycles);
+            if cycles - since >= options.safe_hold_cycles {
+                stop_requested = true;
+            }
+        }
+        if cycles >= options.max_cycles {
+            stop_requested = true;
+        }
+        let end = rt.clock().now_ns();
+        last_compute_ns = end.saturating_sub(info.wake_ns);
+        rt.end_cycle();
+        if after == State::Stopped {
+            break;
+        }
+    }
+    SessionOutcome {
+        cycles,
+        state: emulator.state(),
+        reason: emulator.reason(),
+        left_running,
+        timing: rt.stats().report(),
+        links: links.iter().map(|l| l.stats()).collect(),
+    }
+}
