@@ -1,6 +1,6 @@
 //! Generic real-time runtime: clocks, a fixed-rate loop on absolute deadlines,
 //! cycle timing statistics, OS real-time set-up, a readiness check of the
-//! machine and lock-free telemetry.
+//! machine, lock-free telemetry and MCAP recording.
 //!
 //! * [`Clock`] with [`MonotonicClock`] (`CLOCK_MONOTONIC`, absolute
 //!   `clock_nanosleep`) and [`SimClock`] (deterministic, for tests);
@@ -12,7 +12,10 @@
 //! * [`bare_sleep_loop`]: the same grid with no work, as a reference;
 //! * [`RtSetup`]: SCHED_FIFO, `mlockall`, CPU affinity, reported per step;
 //! * [`rt_check::check`]: preemption model, limits, isolation, clocksource…;
-//! * [`telemetry`]: bounded queue from the cycle to a [`telemetry::Recorder`].
+//! * [`telemetry`]: bounded queue from the cycle to a [`telemetry::Recorder`];
+//! * [`recording`]: MCAP files (JSON + JSON Schema) written by the recorder
+//!   thread ([`recording::record_to_mcap`]) and read back bit-exactly
+//!   ([`recording::McapReader`]) for replay; not cycle-safe.
 //!
 //! Functions document under `# Real-time` whether they may run in the cycle.
 //!
@@ -58,6 +61,7 @@ mod histogram;
 mod loop_config;
 mod monotonic_clock;
 mod os_error;
+pub mod recording;
 mod report;
 pub mod rt_check;
 mod rt_setup;
