@@ -364,6 +364,42 @@ fn recorder_counts_failed_samples_and_still_finishes_the_file() {
 }
 
 #[test]
+fn a_panicking_sample_closure_still_leaves_a_complete_file() {
+    let path = temp_file("panicking-sink");
+    let mut writer = McapWriter::create(&path).expect("create");
+    let channel = writer
+        .add_channel::<Sample>(TOPIC, "Sample", SAMPLE_SCHEMA)
+        .expect("channel");
+    let (tx, rx) = telemetry::channel::<Sample>(16).expect("capacity > 0");
+    let recorder = recording::record_to_mcap(rx, writer, RecorderConfig::default(), move |w, s| {
+        assert!(
+            s.cycle != 3,
+            "sink gives up at cycle 3 (intended by the test)"
+        );
+        let st = stamp(s);
+        w.write(&channel, st.log_time_ns, st.publish_time_ns, st.sequence, s)
+    })
+    .expect("spawn");
+    for i in 0..6 {
+        while !tx.try_send(sample(i)) {
+            std::thread::yield_now();
+        }
+    }
+    drop(tx);
+    let err = recorder.finish().expect_err("the sink panicked");
+    assert!(matches!(err, McapWriteError::Recorder { .. }), "{err:?}");
+    let reader = McapReader::open(&path).expect("the file is complete");
+    let rec = reader
+        .metadata_named("recording")
+        .expect("recording metadata");
+    assert_eq!(
+        (rec["written"].as_str(), rec["recorder_panicked"].as_str()),
+        ("3", "true")
+    );
+    assert_eq!(reader.read_all::<Sample>(TOPIC).expect("read").len(), 3);
+}
+
+#[test]
 fn messages_come_back_in_log_time_order() {
     let path = temp_file("order");
     let mut writer = McapWriter::create(&path).expect("create");

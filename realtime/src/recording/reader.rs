@@ -277,6 +277,9 @@ impl McapReader {
 
 /// Iterator over the decoded messages of one topic; see
 /// [`McapReader::messages`]. Ends after the first error.
+///
+/// # Real-time
+/// NOT cycle-safe (decompresses chunks, decodes JSON, allocates).
 pub struct Messages<'r, T> {
     reader: &'r McapReader,
     channel: &'r ChannelInfo,

@@ -49,6 +49,10 @@ struct SinkState {
 
 /// A recorder thread writing samples into an MCAP file; finish it with
 /// [`finish`](Self::finish) once the cycle's sender is dropped.
+///
+/// # Real-time
+/// NOT cycle-safe: keep it on the set-up/tear-down side; the cycle holds
+/// only the [`TelemetrySender`](crate::telemetry::TelemetrySender).
 #[derive(Debug)]
 pub struct McapRecorder {
     path: PathBuf,
@@ -156,19 +160,14 @@ impl McapRecorder {
     /// write the `recording` metadata record (`received`, `dropped`,
     /// `written`, `failed`, and `first_error` if any) and finish the file.
     ///
-    /// Returns [`McapWriteError::SamplesFailed`] if any sample failed (the
-    /// file is complete all the same).
+    /// Returns [`McapWriteError::SamplesFailed`] if any sample failed, or
+    /// [`McapWriteError::Recorder`] if the sample closure panicked (the file
+    /// is completed all the same, with `recorder_panicked = true`).
     ///
     /// # Real-time
     /// NOT cycle-safe.
     pub fn finish(self) -> Result<RecordingCounts, McapWriteError> {
-        let queue = self
-            .recorder
-            .join()
-            .map_err(|source| McapWriteError::Recorder {
-                path: self.path.clone(),
-                source,
-            })?;
+        let joined = self.recorder.join();
         let state = self
             .state
             .lock()
@@ -177,21 +176,35 @@ impl McapRecorder {
         let Some(mut state) = state else {
             unreachable!("the sink state is taken only here, once");
         };
+        let mut entries = BTreeMap::from([
+            ("written".to_owned(), state.written.to_string()),
+            ("failed".to_owned(), state.failed.to_string()),
+        ]);
+        if let Some(e) = &state.first_error {
+            entries.insert("first_error".to_owned(), e.to_string());
+        }
+        let queue = match joined {
+            Ok(queue) => queue,
+            Err(source) => {
+                // The sink panicked: still complete the file with what was
+                // written, and say so; the panic is the error reported.
+                entries.insert("recorder_panicked".to_owned(), "true".to_owned());
+                let _ = state.writer.add_metadata(RECORDING_METADATA, entries);
+                let _ = state.writer.finish();
+                return Err(McapWriteError::Recorder {
+                    path: self.path,
+                    source,
+                });
+            }
+        };
         let counts = RecordingCounts {
             received: queue.received,
             dropped: queue.dropped,
             written: state.written,
             failed: state.failed,
         };
-        let mut entries = BTreeMap::from([
-            ("received".to_owned(), counts.received.to_string()),
-            ("dropped".to_owned(), counts.dropped.to_string()),
-            ("written".to_owned(), counts.written.to_string()),
-            ("failed".to_owned(), counts.failed.to_string()),
-        ]);
-        if let Some(e) = &state.first_error {
-            entries.insert("first_error".to_owned(), e.to_string());
-        }
+        entries.insert("received".to_owned(), counts.received.to_string());
+        entries.insert("dropped".to_owned(), counts.dropped.to_string());
         state.writer.add_metadata(RECORDING_METADATA, entries)?;
         state.writer.finish()?;
         match state.first_error {

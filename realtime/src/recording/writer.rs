@@ -32,7 +32,11 @@ pub enum ChunkCompression {
 /// Handle of a channel registered on one [`McapWriter`]; `T` is the only
 /// type [`McapWriter::write`] accepts on it.
 ///
-/// Cheap to clone; valid only with the writer that made it (checked).
+/// Valid only with the writer that made it (checked at every write).
+///
+/// # Real-time
+/// NOT cycle-safe (cloning copies the topic string); it belongs to the
+/// recorder thread with the writer.
 #[derive(Debug)]
 pub struct TypedChannel<T> {
     writer_id: u64,
