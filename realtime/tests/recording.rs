@@ -445,6 +445,7 @@ fn truncated_file_gives_a_clear_error() {
         std::fs::write(&cut, &bytes[..len]).expect("write");
         let err = McapReader::open(&cut).expect_err("truncated file rejected");
         let text = err.to_string();
+        eprintln!("{len} bytes: {text}");
         assert!(text.contains("recording-truncated.mcap"), "{text}");
         assert!(
             matches!(
@@ -548,6 +549,7 @@ fn wrong_type_on_read_names_topic_and_index() {
         other => panic!("expected Decode, got {other:?}"),
     }
     let text = err.to_string();
+    eprintln!("{text}");
     assert!(
         text.contains("recording-wrong-type.mcap") && text.contains("`/maybe` message 6"),
         "{text}"
