@@ -1,0 +1,438 @@
+//! The emulator in a simulated-clock loop over the loopback link: lifecycle, one test per
+//! injected fault class (each must end in the safe or fault state within its configured number
+//! of cycles, with every command inside the limits), and replay determinism.
+
+use catenary::dynamics::Newmark;
+use catenary::emulator::limits::CommandLimits;
+use catenary::emulator::predictor::PredictorModel;
+use catenary::emulator::replay::replay;
+use catenary::emulator::session::{SessionOptions, SessionOutcome, run_session};
+use catenary::emulator::speed::SpeedProfile;
+use catenary::emulator::supervisor::SupervisorConfig;
+use catenary::emulator::{
+    Causality, CycleRecord, Emulator, EmulatorSettings, Reason, State,
+};
+use catenary::modal::ReducedModel;
+use catenary::modal::line_modes::line_modes;
+use catenary::modal::step::{ModalSettings, ModalStepper};
+use catenary::reference::en50318;
+use catenary::statics::prepare;
+use catenary_bridges::loopback::{self, FaultConfig, FaultSpec, RigEnd};
+use catenary_bridges::{
+    CommandMode, Link, RigCommand, RigMeasurement, StatusFlags,
+};
+use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
+use std::sync::OnceLock;
+
+const PERIOD_NS: u64 = 500_000;
+
+fn model() -> &'static ReducedModel {
+    static M: OnceLock<ReducedModel> = OnceLock::new();
+    M.get_or_init(|| {
+        let mut line = en50318::line().unwrap();
+        line.span_lengths_m = vec![55.0; 6];
+        line.element_length_m = 1.0;
+        let p = prepare(&line).unwrap();
+        let modes = line_modes(&p.structure, 50.0).unwrap();
+        ReducedModel::new(&line, &p.structure, &modes, 50.0).unwrap()
+    })
+}
+
+fn limits() -> CommandLimits {
+    CommandLimits {
+        cw_height_min_m: 5.0,
+        cw_height_max_m: 5.6,
+        velocity_max_mps: 1.0,
+        acceleration_max_mps2: 200.0,
+        force_max_n: 500.0,
+        force_rate_max_n_per_s: 2e5,
+    }
+}
+
+fn emulator(causality: Causality, supervisor: SupervisorConfig) -> Emulator<'static> {
+    let dt = PERIOD_NS as f64 * 1e-9;
+    let speed = 20.0;
+    let panto = en50318::case("single_320").unwrap().pantographs[0].0.clone();
+    let settings = ModalSettings::for_run(speed, dt, 55.0, Newmark::average_acceleration(dt));
+    let stepper = ModalStepper::with_couplings(
+        model(),
+        &[(panto, 40.0, causality.coupling())],
+        &[],
+        settings,
+    )
+    .unwrap();
+    Emulator::new(
+        stepper,
+        EmulatorSettings {
+            period_ns: PERIOD_NS,
+            causality,
+            limits: limits(),
+            supervisor,
+            compensation: Some(PredictorModel {
+                delay_s: 2.5e-3,
+                bandwidth_hz: 40.0,
+                damping_ratio: 0.7,
+            }),
+            duration_s: 5.0,
+            safe_cw_height_m: None,
+            safe_force_n: 50.0,
+        },
+        SpeedProfile::constant(speed),
+    )
+    .unwrap()
+}
+
+/// A stand-in rig: echoes the commanded height as the actuator position and measures a force
+/// that varies smoothly around the static force (a spring against the commanded motion).
+struct EchoRig {
+    end: RigEnd,
+    seq: u64,
+    last: Option<RigCommand>,
+    status: StatusFlags,
+    force_offset_n: f64,
+    y0: Option<f64>,
+}
+
+impl EchoRig {
+    fn cycle(&mut self, now_ns: u64) {
+        if let Some(c) = self.end.poll_latest().message() {
+            self.last = Some(c);
+        }
+        let c = self.last.unwrap_or_default();
+        let y = c.cw_height_m;
+        let y0 = *self.y0.get_or_insert(y);
+        self.seq += 1;
+        let m = RigMeasurement {
+            seq: self.seq,
+            timestamp_ns: now_ns,
+            status: self.status,
+            pantograph: 0,
+            contact_force_n: 169.3 + self.force_offset_n - 2000.0 * (y - y0)
+                + 20.0 * (now_ns as f64 * 1e-9 * 2.0 * std::f64::consts::PI * 3.0).sin(),
+            head_displacement_m: if c.mode == CommandMode::ContactForce {
+                0.001 * (now_ns as f64 * 1e-9 * 20.0).sin()
+            } else {
+                y - y0
+            },
+            actuator_position_m: y,
+            ..RigMeasurement::default()
+        };
+        let _ = self.end.send(&m);
+    }
+}
+
+struct Outcome {
+    session: SessionOutcome,
+    records: Vec<CycleRecord>,
+}
+
+/// Runs a session; `fault_at` cycles after start, `inject` changes the rig or its link.
+fn run(
+    causality: Causality,
+    supervisor: SupervisorConfig,
+    cycles: u64,
+    fault_at: u64,
+    inject: impl Fn(&mut EchoRig),
+) -> Outcome {
+    let mut emu = emulator(causality, supervisor);
+    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
+    e.open().unwrap();
+    r.open().unwrap();
+    let mut rig = EchoRig {
+        end: r,
+        seq: 0,
+        last: None,
+        status: StatusFlags::VALID,
+        force_offset_n: 0.0,
+        y0: None,
+    };
+    let mut rt = FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
+    let mut records = Vec::with_capacity(cycles as usize + 10);
+    let mut k = 0u64;
+    let mut links = [e];
+    let session = run_session(
+        &mut rt,
+        &mut emu,
+        &mut links,
+        SessionOptions {
+            arm_cycles: 20,
+            safe_hold_cycles: 3000,
+            max_cycles: cycles,
+        },
+        |now| {
+            if k == fault_at.saturating_add(20) {
+                inject(&mut rig);
+            }
+            k += 1;
+            rig.cycle(now);
+        },
+        |recs| records.extend_from_slice(recs),
+    );
+    Outcome { session, records }
+}
+
+/// Every command inside the limits, and the command rate within the velocity limit.
+fn assert_within_limits(records: &[CycleRecord]) {
+    let l = limits();
+    let dt = PERIOD_NS as f64 * 1e-9;
+    for w in records.windows(2) {
+        let (a, b) = (&w[0].command, &w[1].command);
+        match b.mode {
+            CommandMode::CwHeight => {
+                assert!(
+                    (l.cw_height_min_m..=l.cw_height_max_m).contains(&b.cw_height_m),
+                    "cycle {}: {}",
+                    w[1].cycle,
+                    b.cw_height_m
+                );
+                assert!(b.cw_velocity_mps.abs() <= l.velocity_max_mps + 1e-9);
+                assert!(((b.cw_height_m - a.cw_height_m) / dt).abs() <= l.velocity_max_mps + 1e-9);
+            }
+            CommandMode::ContactForce => {
+                assert!((0.0..=l.force_max_n).contains(&b.contact_force_n));
+            }
+        }
+    }
+}
+
+/// Cycles from the fault to the first record in the safe or fault state.
+fn cycles_to_safe(o: &Outcome, fault_at: u64) -> u64 {
+    let start = 20 + fault_at;
+    let first = o
+        .records
+        .iter()
+        .find(|r| r.state.is_safe_or_fault())
+        .unwrap_or_else(|| panic!("never left running: {:?}", o.session));
+    first.cycle.saturating_sub(start)
+}
+
+fn check_fault(
+    name: &str,
+    inject: impl Fn(&mut EchoRig),
+    want: (State, Reason),
+    max_cycles_to_safe: u64,
+) {
+    let sup = SupervisorConfig::default();
+    let fault_at = 400;
+    let o = run(Causality::ForceIn, sup, 4000, fault_at, inject);
+    let (_, state, reason) = o.session.left_running.expect("left running");
+    assert_eq!((state, reason), want, "{name}");
+    let n = cycles_to_safe(&o, fault_at);
+    println!("{name}: {state:?}/{reason:?} after {n} cycles (bound {max_cycles_to_safe})");
+    assert!(n <= max_cycles_to_safe, "{name}: {n} cycles");
+    assert_within_limits(&o.records);
+    // The command ramps to the safe height (the static height at the contact point) and holds.
+    let last = o.records.last().unwrap();
+    let x = last.x_m;
+    let target = model().static_cw_height_m(x);
+    assert!(
+        (last.command.cw_height_m - target).abs() < 1e-9,
+        "{name}: final command {} vs safe {}",
+        last.command.cw_height_m,
+        target
+    );
+    assert!(last.command.status.contains(StatusFlags::NOT_READY));
+}
+
+fn set(spec: FaultSpec) -> impl Fn(&mut EchoRig) {
+    move |rig: &mut EchoRig| rig.end.set_faults(spec).unwrap()
+}
+
+#[test]
+fn no_fault_runs_to_the_end_of_the_duration() {
+    let o = run(Causality::ForceIn, SupervisorConfig::default(), 20_000, u64::MAX, |_| {});
+    assert_eq!(o.session.state, State::Stopped);
+    assert_eq!(o.session.reason, Reason::EndOfRun);
+    // 5 s running at 2 kHz, plus the armed cycles and the final one.
+    let running = o.records.iter().filter(|r| r.state == State::Running).count();
+    assert_eq!(running, 9999);
+    assert_within_limits(&o.records);
+    // The model moved the CW (the force varies) and the train advanced 20 m/s × 5 s.
+    let x0 = o.records[0].x_m;
+    assert!((o.records.last().unwrap().x_m - x0 - 100.0).abs() < 1e-6);
+    let spread = o
+        .records
+        .iter()
+        .map(|r| r.model_output)
+        .fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+    assert!(spread.1 - spread.0 > 1e-3, "{spread:?}");
+    assert_eq!(o.records[0].state, State::Armed);
+}
+
+#[test]
+fn dropped_messages_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        drop_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    let n = SupervisorConfig::default().stale_after_cycles;
+    check_fault("drop", set(spec), (State::Safe, Reason::Stale), n + 1);
+}
+
+#[test]
+fn corrupted_frames_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        corrupt_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    let n = SupervisorConfig::default().stale_after_cycles;
+    check_fault("corrupt", set(spec), (State::Safe, Reason::Stale), n + 1);
+}
+
+#[test]
+fn non_finite_values_end_in_the_fault_state() {
+    let spec = FaultSpec {
+        non_finite_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    check_fault(
+        "non-finite",
+        set(spec),
+        (State::Fault, Reason::NonFiniteInput),
+        2,
+    );
+}
+
+#[test]
+fn duplicated_messages_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        duplicate_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    let s = SupervisorConfig::default();
+    check_fault(
+        "duplicate",
+        set(spec),
+        (State::Safe, Reason::LinkDegraded),
+        2 * s.max_anomalies_per_window as u64 + 2,
+    );
+}
+
+#[test]
+fn reordered_messages_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        reorder_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    let s = SupervisorConfig::default();
+    check_fault(
+        "reorder",
+        set(spec),
+        (State::Safe, Reason::LinkDegraded),
+        4 * s.max_anomalies_per_window as u64 + 4,
+    );
+}
+
+#[test]
+fn delayed_messages_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        delay_messages: 30,
+        ..FaultSpec::NONE
+    };
+    let s = SupervisorConfig::default();
+    // The delay line first withholds every frame (stale), then delivers old ones (late).
+    check_fault(
+        "delay",
+        set(spec),
+        (State::Safe, Reason::Stale),
+        s.stale_after_cycles + 1,
+    );
+}
+
+#[test]
+fn old_but_arriving_data_end_in_the_safe_state() {
+    let spec = FaultSpec {
+        delay_messages: 25,
+        ..FaultSpec::NONE
+    };
+    let s = SupervisorConfig {
+        stale_after_cycles: 40,
+        ..SupervisorConfig::default()
+    };
+    let o = run(Causality::ForceIn, s, 4000, 400, set(spec));
+    let (_, state, reason) = o.session.left_running.unwrap();
+    assert_eq!((state, reason), (State::Safe, Reason::Late));
+    let n = cycles_to_safe(&o, 400);
+    assert!(n <= 25 + 2, "{n}");
+    assert_within_limits(&o.records);
+}
+
+#[test]
+fn rig_fault_flags_end_in_the_fault_state() {
+    check_fault(
+        "estop",
+        |rig: &mut EchoRig| rig.status = StatusFlags::VALID | StatusFlags::ESTOP,
+        (State::Fault, Reason::RigFault),
+        2,
+    );
+}
+
+#[test]
+fn implausible_forces_end_in_the_fault_state() {
+    check_fault(
+        "implausible",
+        |rig: &mut EchoRig| rig.force_offset_n = 5000.0,
+        (State::Fault, Reason::ImplausibleInput),
+        2,
+    );
+}
+
+#[test]
+fn model_divergence_ends_in_the_fault_state() {
+    let s = SupervisorConfig {
+        divergence_limit_m: 1e-4,
+        ..SupervisorConfig::default()
+    };
+    let o = run(Causality::ForceIn, s, 4000, u64::MAX, |_| {});
+    let (_, state, reason) = o.session.left_running.unwrap();
+    assert_eq!((state, reason), (State::Fault, Reason::ModelDivergence));
+    assert_within_limits(&o.records);
+}
+
+#[test]
+fn displacement_in_causality_commands_forces_within_limits() {
+    let o = run(
+        Causality::DisplacementIn,
+        SupervisorConfig::default(),
+        6000,
+        u64::MAX,
+        |_| {},
+    );
+    assert_within_limits(&o.records);
+    let running: Vec<_> = o.records.iter().filter(|r| r.state == State::Running).collect();
+    assert!(running.len() > 5000);
+    assert!(running.iter().all(|r| r.command.mode == CommandMode::ContactForce));
+    let mean = running.iter().map(|r| r.command.contact_force_n).sum::<f64>() / running.len() as f64;
+    assert!((mean - 169.3).abs() < 30.0, "{mean}");
+    // Then a drop: the force ramps to the safe force.
+    let spec = FaultSpec {
+        drop_probability: 1.0,
+        ..FaultSpec::NONE
+    };
+    let o = run(Causality::DisplacementIn, SupervisorConfig::default(), 4000, 400, set(spec));
+    assert_eq!(o.session.left_running.unwrap().2, Reason::Stale);
+    assert_eq!(o.records.last().unwrap().command.contact_force_n, 50.0);
+    assert_within_limits(&o.records);
+}
+
+#[test]
+fn replay_reproduces_every_output_bit_exactly() {
+    let spec = FaultSpec {
+        drop_probability: 0.02,
+        duplicate_probability: 0.01,
+        ..FaultSpec::NONE
+    };
+    let o = run(Causality::ForceIn, SupervisorConfig::default(), 3000, 100, set(spec));
+    let mut fresh = emulator(Causality::ForceIn, SupervisorConfig::default());
+    let s = replay(&mut fresh, &o.records).unwrap();
+    assert_eq!(s.records, o.records.len() as u64);
+    assert_eq!(s.mismatches, 0, "{s:?}");
+    // A changed input is noticed.
+    let mut changed = o.records.clone();
+    let k = changed.iter().position(|r| r.cycle > 500 && r.measurement.seq > 0).unwrap();
+    changed[k].measurement.contact_force_n += 1.0;
+    let mut fresh = emulator(Causality::ForceIn, SupervisorConfig::default());
+    let s = replay(&mut fresh, &changed).unwrap();
+    assert!(s.mismatches > 0);
+    assert_eq!(s.first_mismatch_cycle, Some(changed[k].cycle));
+}
