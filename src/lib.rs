@@ -26,5 +26,6 @@ pub mod modal;
 pub mod model;
 pub mod pantograph;
 pub mod reference;
+pub mod rig;
 pub mod spec;
 pub mod statics;
