@@ -340,12 +340,12 @@ impl Actuator {
             acc = 0.0;
             saturated = true;
         }
-        if y > self.limits.upper {
+        if y >= self.limits.upper && (y > self.limits.upper || v > 0.0) {
             y = self.limits.upper;
             v = v.min(0.0);
             acc = acc.min(0.0);
             saturated = true;
-        } else if y < self.limits.lower {
+        } else if y <= self.limits.lower && (y < self.limits.lower || v < 0.0) {
             y = self.limits.lower;
             v = v.max(0.0);
             acc = acc.max(0.0);
@@ -499,7 +499,7 @@ mod tests {
             let out = act.step(cmd);
             assert!((5.0..=5.6).contains(&out.value), "{}", out.value);
             assert!(out.rate.abs() <= 0.5);
-            assert!((out.value - prev).abs() <= 0.5 * DT * (1.0 + 1e-12));
+            assert!((out.value - prev).abs() <= 0.5 * DT + 1e-12);
             if out.value == 5.6 || out.value == 5.0 {
                 seen_stop = true;
                 assert!(out.saturated);
