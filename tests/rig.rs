@@ -89,6 +89,8 @@ impl C {
 }
 
 /// Solves a x = b by Gaussian elimination with partial pivoting.
+// Index loops mirror the elimination formulas (as in the library).
+#[allow(clippy::needless_range_loop)]
 fn solve(mut a: Vec<Vec<C>>, mut b: Vec<C>) -> Vec<C> {
     let n = b.len();
     for col in 0..n {
@@ -164,7 +166,10 @@ fn static_start_is_an_equilibrium() {
         for k in 1..=10_000u64 {
             // A command every other cycle: `None` holds it.
             let m = r.step((k % 2 == 0).then_some(&cmd));
-            assert!((m.contact_force_n - f0).abs() < 1e-6, "{causality:?} {k}: {m:?}");
+            assert!(
+                (m.contact_force_n - f0).abs() < 1e-6,
+                "{causality:?} {k}: {m:?}"
+            );
             assert!(m.head_displacement_m.abs() < 1e-12 && m.head_velocity_mps.abs() < 1e-9);
             assert_eq!(m.seq, k);
             assert_eq!(m.timestamp_ns, k * 500_000);
@@ -191,7 +196,8 @@ fn rig_time_sequence_and_index_in_the_measurement() {
 fn sinusoidal_cw_gives_the_analytic_contact_force_response() {
     let p = pantograph();
     let k_c = p.contact_stiffness_n_per_m;
-    for (f_hz, y) in [(2.0, 0.01), (8.0, 0.002)] {
+    // Tolerances: a few times the discretisation error seen (Newmark at 0.5 ms, 1 kHz actuator).
+    for (f_hz, y, tol) in [(2.0, 0.01, 1e-4), (8.0, 0.002, 1e-3)] {
         let mut r = rig(&perfect(), Causality::ForceInDisplacementOut);
         let (settle, window) = (24_000, 4_000); // 12 s of settling, then 2 s (whole periods)
         let mut force_samples = Vec::with_capacity(window);
@@ -221,7 +227,7 @@ fn sinusoidal_cw_gives_the_analytic_contact_force_response() {
         let expected = C(k_c * (q[0].0 - 1.0), k_c * q[0].1);
         let err = measured.sub(expected).abs() / expected.abs();
         assert!(
-            err < 1e-3,
+            err < tol,
             "{f_hz} Hz: F/Y {measured:?} vs analytic {expected:?} (|F/Y| {} N/m), rel. error {err}",
             expected.abs()
         );
@@ -257,7 +263,7 @@ fn force_causality_gives_the_analytic_head_response() {
             .collect(),
     );
     let err = measured.sub(x[0]).abs() / x[0].abs();
-    assert!(err < 1e-3, "Q/F {measured:?} vs {:?}: {err}", x[0]);
+    assert!(err < 1e-4, "Q/F {measured:?} vs {:?}: {err}", x[0]);
 }
 
 #[test]
@@ -278,7 +284,9 @@ fn delay_shifts_the_response_by_exactly_the_delay_samples() {
         CW0 + 0.02 * (2.0 * PI * 1.5 * t).sin() + if k > 3000 { 0.03 } else { 0.0 }
     };
     let run = |r: &mut SimulatedRig| -> Vec<RigMeasurement> {
-        (0..8000).map(|k| r.step(Some(&height(command(k))))).collect()
+        (0..8000)
+            .map(|k| r.step(Some(&height(command(k)))))
+            .collect()
     };
     let a = run(&mut direct);
     let b = run(&mut delayed);
@@ -301,10 +309,7 @@ fn delay_shifts_the_response_by_exactly_the_delay_samples() {
         assert!((x.head_displacement_m - y.head_displacement_m).abs() < 1e-12);
     }
     // And the delay does change the response (the test above can fail).
-    assert!(
-        (0..a.len())
-            .any(|k| (a[k].contact_force_n - b[k].contact_force_n).abs() > 1.0)
-    );
+    assert!((0..a.len()).any(|k| (a[k].contact_force_n - b[k].contact_force_n).abs() > 1.0));
 }
 
 #[test]
@@ -375,7 +380,10 @@ fn loss_of_contact_gives_zero_force_and_contact_returns() {
             returned = true;
         }
     }
-    assert!(lost > 10 && returned, "lost for {lost} cycles, returned {returned}");
+    assert!(
+        lost > 10 && returned,
+        "lost for {lost} cycles, returned {returned}"
+    );
     // Settles 0.2 m higher, where the chain's springs to the roof push 0.2 m / (static head
     // flexibility + 1/k_c) less.
     let flexibility = solve(
@@ -384,7 +392,7 @@ fn loss_of_contact_gives_zero_force_and_contact_returns() {
             .map(|i| C(if i == 0 { 1.0 } else { 0.0 }, 0.0))
             .collect(),
     )[0]
-        .0;
+    .0;
     let expected =
         r.static_contact_force_n() - 0.2 / (flexibility + 1.0 / p.contact_stiffness_n_per_m);
     assert!(
@@ -469,9 +477,23 @@ fn commands_of_the_other_mode_or_not_finite_are_rejected() {
 fn set_up_errors_name_the_argument() {
     let p = pantograph();
     let err = |r: Result<SimulatedRig, catenary::rig::RigError>| r.unwrap_err().to_string();
-    let e = err(SimulatedRig::new(&p, speed(), 0.0, &quiet(), Causality::default(), CW0));
+    let e = err(SimulatedRig::new(
+        &p,
+        speed(),
+        0.0,
+        &quiet(),
+        Causality::default(),
+        CW0,
+    ));
     assert!(e.contains("dt_s"), "{e}");
-    let e = err(SimulatedRig::new(&p, speed(), DT, &quiet(), Causality::default(), 6.0));
+    let e = err(SimulatedRig::new(
+        &p,
+        speed(),
+        DT,
+        &quiet(),
+        Causality::default(),
+        6.0,
+    ));
     assert!(e.contains("initial_cw_height_m"), "{e}");
     let bad = RigConfig {
         actuator: ActuatorDynamics {
@@ -480,6 +502,13 @@ fn set_up_errors_name_the_argument() {
         },
         ..quiet()
     };
-    let e = err(SimulatedRig::new(&p, speed(), DT, &bad, Causality::default(), CW0));
+    let e = err(SimulatedRig::new(
+        &p,
+        speed(),
+        DT,
+        &bad,
+        Causality::default(),
+        CW0,
+    ));
     assert!(e.contains("actuator.bandwidth_hz"), "{e}");
 }

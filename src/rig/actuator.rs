@@ -559,11 +559,11 @@ mod tests {
         assert!(reference().validate().is_ok());
         let e = Actuator::new(reference(), ActuatorLimits::NONE, 0.0, 0.0).unwrap_err();
         assert_eq!(e.field, "dt_s");
-        let e = Actuator::new(reference(), ActuatorLimits::stroke(5.0, 5.6, 1.0), DT, 4.0)
-            .unwrap_err();
+        let e =
+            Actuator::new(reference(), ActuatorLimits::stroke(5.0, 5.6, 1.0), DT, 4.0).unwrap_err();
         assert_eq!(e.field, "initial");
-        let e = Actuator::new(reference(), ActuatorLimits::stroke(5.6, 5.0, 1.0), DT, 5.3)
-            .unwrap_err();
+        let e =
+            Actuator::new(reference(), ActuatorLimits::stroke(5.6, 5.0, 1.0), DT, 5.3).unwrap_err();
         assert_eq!(e.field, "upper");
     }
 

@@ -140,7 +140,11 @@ mod tests {
             let h = chain.predict();
             st.predict(&d, &nm);
             // Summation orders differ: rounding accumulates slowly.
-            assert!((h - st.head_prediction_m()).abs() < 1e-11, "{k}: {h} {}", st.head_prediction_m());
+            assert!(
+                (h - st.head_prediction_m()).abs() < 1e-11,
+                "{k}: {h} {}",
+                st.head_prediction_m()
+            );
             chain.finish(f);
             st.finish(&d, &nm, f);
             for i in 0..d.dof_count() {

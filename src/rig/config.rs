@@ -219,9 +219,18 @@ mod tests {
         let cases = [
             ("schema_version = 2", "schema_version"),
             ("schema_version = 1\nstroke_max_m = 4.0", "stroke_max_m"),
-            ("schema_version = 1\nmax_velocity_mps = 0.0", "max_velocity_mps"),
-            ("schema_version = 1\nload_cell_noise_std_n = -1.0", "load_cell_noise_std_n"),
-            ("schema_version = 1\ncontact_stiffness_n_per_m = 0.0", "contact_stiffness_n_per_m"),
+            (
+                "schema_version = 1\nmax_velocity_mps = 0.0",
+                "max_velocity_mps",
+            ),
+            (
+                "schema_version = 1\nload_cell_noise_std_n = -1.0",
+                "load_cell_noise_std_n",
+            ),
+            (
+                "schema_version = 1\ncontact_stiffness_n_per_m = 0.0",
+                "contact_stiffness_n_per_m",
+            ),
             ("schema_version = 1\nstroke_min = 5.0", "stroke_min"),
             (
                 "schema_version = 1\n[actuator]\ndelay_s = -0.001\nbandwidth_hz = 40.0\n\
