@@ -64,7 +64,7 @@ pub struct SimulatedRig {
     contact_stiffness_n_per_m: f64,
     initial_cw_height_m: f64,
     static_head_height_m: f64,
-    /// Set-point in force: the last accepted command's CW height [m] or force [N].
+    /// Set-point in effect: the last accepted command's CW height [m] or force [N].
     set_point: f64,
     steps: u64,
     /// True contact force at the end of the last cycle [N].
