@@ -1,11 +1,15 @@
 //! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
 
 mod damper;
+mod emulate;
+mod emulate_model;
+mod emulate_report;
 mod intervals;
 mod modes;
 mod output;
 mod progress;
 mod reduce;
+mod replay;
 mod rt_check;
 mod simulate;
 mod static_cmd;
@@ -78,6 +82,17 @@ enum Command {
     SweepMerge(sweep_merge::SweepMergeArgs),
     /// The run with a vertical damper at every steady arm, for each value of a range.
     DamperStudy(damper::DamperArgs),
+    /// HIL emulation: the modal catenary in a fixed-rate loop against a rig (default: the
+    /// simulated rig over loopback, EN 50318 line, 2 kHz); the main job.
+    Emulate(emulate::EmulateArgs),
+    /// Re-runs the emulator on a recording's inputs; checks the outputs are bit-identical.
+    Replay {
+        /// MCAP file written by `catenary emulate --record`.
+        file: PathBuf,
+        /// Machine-readable JSON summary on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Real-time readiness of this machine (preemption, SCHED_FIFO, memlock, isolated CPUs,
     /// clocksource, RT throttling…) with advice.
     RtCheck {
@@ -131,7 +146,12 @@ pub fn main() -> ExitCode {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),
         Some(Command::RtCheck { json }) => rt_check::run(json),
-        None => validate::run(false, false),
+        Some(Command::Emulate(args)) => emulate::run(&args),
+        Some(Command::Replay { file, json }) => replay::run(&file, json),
+        None => emulate::run(&emulate::EmulateArgs {
+            link: "loopback".into(),
+            ..Default::default()
+        }),
     };
     match result {
         Ok(code) => code,

@@ -333,9 +333,26 @@ impl<'m> Emulator<'m> {
             let c = &mut self.channels[i];
             c.prev_output = output;
             let wanted = match state {
-                State::Running => match c.predictor.as_mut() {
-                    Some(p) => p.compensate(output, Some(rate)).0,
-                    None => output,
+                State::Running => match (c.predictor.as_mut(), s.causality) {
+                    // Delay compensation: the command is the CW height predicted τ ahead
+                    // (τ = the actuator's delay plus the cycle the measurement takes), in three
+                    // parts: the static geometry where the contact point will be (exact); the
+                    // modal part extrapolated to first order in time; the residual
+                    // flexibility's part, the quasi-static answer to the measured force
+                    // itself, as it is. The actuator's second-order lag is not compensated
+                    // here: inverting it (u = y + 2ζ/ω·ẏ + ÿ/ω²), or predicting over its group
+                    // delay 2ζ/ω as well, destabilised the coupling in our measurements
+                    // (docs/hil.md), since both raise the loop gain near the bandwidth.
+                    (Some(p), Causality::ForceIn) => {
+                        let st = &self.stepper;
+                        let modal = st.cw_modal_height_at_pantograph_m(i);
+                        let tau = p.model().delay_s;
+                        st.static_cw_height_ahead_m(i, tau)
+                            + st.cw_modal_prediction_m(i, tau)
+                            + (output - modal)
+                    }
+                    (Some(p), Causality::DisplacementIn) => p.compensate(output, Some(rate)).0,
+                    (None, _) => output,
                 },
                 State::Configured | State::Armed => output,
                 State::Safe | State::Fault => {

@@ -14,7 +14,9 @@
 //! * [`Predictor`](predictor::Predictor): cancels a delay + second-order actuator model.
 //! * [`EnergyMonitor`](energy::EnergyMonitor): the energy the interface creates.
 //! * [`session`]: the fixed-rate loop around it, with the link and an in-process peer.
+//! * [`config`] / [`setup`]: `configs/emulate/*.toml` and the emulator and rigs built from it.
 
+pub mod config;
 pub mod emulator;
 pub mod energy;
 pub mod lifecycle;
@@ -23,6 +25,7 @@ pub mod predictor;
 pub mod record;
 pub mod replay;
 pub mod session;
+pub mod setup;
 pub mod speed;
 pub mod supervisor;
 

@@ -163,3 +163,41 @@ impl CycleRecord {
             && self.rig_energy_j.to_bits() == other.rig_energy_j.to_bits()
     }
 }
+
+/// JSON Schema (draft 2020-12) of a [`CycleRecord`] as recorded (message encoding `json`),
+/// for Foxglove and other readers.
+pub const CYCLE_RECORD_SCHEMA: &str = r#"{
+  "$schema": "https://json-schema.org/draft/2020-12/schema",
+  "title": "catenary.emulator.CycleRecord",
+  "description": "One emulator cycle of one rig channel: inputs, outputs, state, timing. SI units.",
+  "type": "object",
+  "properties": {
+    "cycle": {"type": "integer"},
+    "now_ns": {"type": "integer"},
+    "pantograph": {"type": "integer"},
+    "control": {"type": "string", "enum": ["none", "arm", "start", "stop"]},
+    "state": {"type": "string", "enum": ["configured", "armed", "running", "safe", "fault", "stopped"]},
+    "reason": {"type": "string"},
+    "poll": {"type": "string", "enum": ["closed", "empty", "ready"]},
+    "silent_cycles": {"type": "integer"},
+    "stale": {"type": "boolean"},
+    "seq_class": {"type": "integer"},
+    "seq_lost": {"type": "integer"},
+    "measurement": {"type": "object", "description": "RigMeasurement: seq, timestamp_ns, status, pantograph, head_displacement_m, head_velocity_mps, contact_force_n, actuator_position_m, actuator_acceleration_mps2"},
+    "link": {"type": "object", "description": "LinkStats counters after the poll"},
+    "applied_input": {"type": "number"},
+    "held": {"type": "boolean"},
+    "x_m": {"type": "number"},
+    "speed_mps": {"type": "number"},
+    "model_output": {"type": "number"},
+    "model_output_rate": {"type": "number"},
+    "command": {"type": "object", "description": "RigCommand: seq, timestamp_ns, status, pantograph, mode, cw_height_m, cw_velocity_mps, contact_force_n"},
+    "clipped": {"type": "integer"},
+    "model_energy_j": {"type": "number"},
+    "rig_energy_j": {"type": "number"},
+    "iterations": {"type": "integer"},
+    "deviation_ns": {"type": "integer"},
+    "compute_ns": {"type": "integer"}
+  },
+  "required": ["cycle", "now_ns", "pantograph", "state", "command"]
+}"#;

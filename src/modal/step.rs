@@ -550,6 +550,58 @@ impl<'a> ModalStepper<'a> {
         self.model.static_cw_height_m(x) + self.cw_displacement_m(x)
     }
 
+    /// The part of [`ModalStepper::cw_height_at_pantograph_m`] carried by the kept modes [m]
+    /// (static shape plus modal displacement, without the residual flexibility's quasi-static
+    /// response to the interface forces).
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes).
+    pub fn cw_modal_height_at_pantograph_m(&self, i: usize) -> f64 {
+        let x = self.pantograph_x_m(i);
+        let (e, w) = self.model.contact_weights(x);
+        self.model.static_cw_height_m(x)
+            + w[0] * dot(self.model.cw_w_row(e), &self.q)
+            + w[1] * dot(self.model.cw_rot_row(e), &self.q)
+            + w[2] * dot(self.model.cw_w_row(e + 1), &self.q)
+            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.q)
+    }
+
+    /// Static CW height where pantograph `i`'s contact point will be `ahead_s` seconds from
+    /// now at the present speed [m] (the geometry the pantograph is about to meet: exact).
+    ///
+    /// # Real-time
+    /// Real-time safe.
+    pub fn static_cw_height_ahead_m(&self, i: usize, ahead_s: f64) -> f64 {
+        let x = (self.pantograph_x_m(i) + self.settings.speed_mps * ahead_s)
+            .clamp(0.0, self.model.length_m());
+        self.model.static_cw_height_m(x)
+    }
+
+    /// Predicted modal CW displacement at pantograph `i`'s contact point `ahead_s` seconds
+    /// from now [m]: the modal displacement where the contact point will be, extrapolated to
+    /// first order in time (q + q̇·t). The residual flexibility's part is left out (it answers
+    /// the future force, unknown here), as is the static shape
+    /// ([`ModalStepper::static_cw_height_ahead_m`]).
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes).
+    pub fn cw_modal_prediction_m(&self, i: usize, ahead_s: f64) -> f64 {
+        let x = (self.pantograph_x_m(i) + self.settings.speed_mps * ahead_s)
+            .clamp(0.0, self.model.length_m());
+        let (e, w) = self.model.contact_weights(x);
+        let rows = [
+            (w[0], self.model.cw_w_row(e)),
+            (w[1], self.model.cw_rot_row(e)),
+            (w[2], self.model.cw_w_row(e + 1)),
+            (w[3], self.model.cw_rot_row(e + 1)),
+        ];
+        let mut y = 0.0;
+        for (wk, r) in rows {
+            y += wk * (dot(r, &self.q) + ahead_s * dot(r, &self.v));
+        }
+        y
+    }
+
     /// Vertical velocity of the contact wire at `x_m` [m/s]: the modal part (the residual
     /// flexibility is quasi-static and adds no velocity of its own here).
     ///

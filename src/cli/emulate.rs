@@ -1,0 +1,258 @@
+//! `catenary emulate [CONFIG]` (and the program with no arguments): the reduced catenary model
+//! in a fixed-rate loop against the simulated rig over the loopback link; prints the timing
+//! report next to a bare sleep loop's, and the contact-force statistics next to the offline
+//! simulation's of the same pantograph and line. `--record FILE` writes every cycle to MCAP.
+
+use super::emulate_model::model_for;
+use super::emulate_report::{EmulateReport, print_report};
+use anyhow::{Context, Result, bail};
+use catenary::emulator::config::{EmulateSpec, Emulation};
+use catenary::emulator::record::CYCLE_RECORD_SCHEMA;
+use catenary::emulator::session::{SessionOptions, run_session};
+use catenary::emulator::{Causality, CycleRecord, setup};
+use catenary_bridges::Link;
+use catenary_bridges::loopback::{self, FaultConfig};
+use catenary_realtime::recording::{McapWriter, Stamp, record_channel_to_mcap};
+use catenary_realtime::{
+    Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_sleep_loop,
+    telemetry,
+};
+use clap::Args;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Topic of the cycle records in a recording.
+pub const CYCLE_TOPIC: &str = "/emulator/cycle";
+/// Name of the metadata record carrying the resolved emulation spec (JSON).
+pub const SPEC_METADATA: &str = "emulation";
+
+/// Arguments of `catenary emulate`.
+#[derive(Args, Debug, Default)]
+pub struct EmulateArgs {
+    /// Emulation config (TOML); default the built-in EN 50318 case against the reference rig.
+    pub config: Option<PathBuf>,
+    /// Link to the rig: `loopback` (the simulated rig in this process).
+    #[arg(long, default_value = "loopback")]
+    pub link: String,
+    /// Loop rate override [Hz].
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
+    /// Running time override [s].
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Modal cut-off override [Hz].
+    #[arg(long)]
+    pub max_hz: Option<f64>,
+    /// Causality override: `force-in` or `displacement-in`.
+    #[arg(long)]
+    pub causality: Option<String>,
+    /// Switch the delay compensation off.
+    #[arg(long)]
+    pub no_compensation: bool,
+    /// Run on a simulated clock as fast as possible (no real-time timing).
+    #[arg(long)]
+    pub sim_clock: bool,
+    /// SCHED_FIFO priority for the loop thread (falls back with a warning when refused).
+    #[arg(long)]
+    pub fifo_priority: Option<i32>,
+    /// Lock memory (mlockall).
+    #[arg(long)]
+    pub lock_memory: bool,
+    /// Pin the loop to this CPU.
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// Record every cycle to this MCAP file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Skip the offline reference simulation.
+    #[arg(long)]
+    pub no_offline: bool,
+    /// Machine-readable JSON report on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Resolves the spec with the command-line overrides.
+pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
+    let (mut spec, file) = match &args.config {
+        Some(p) => (EmulateSpec::load(p)?, p.clone()),
+        None => (EmulateSpec::default(), PathBuf::from("<built-in>")),
+    };
+    if let Some(r) = args.rate_hz {
+        spec.rate_hz = r;
+    }
+    if let Some(d) = args.duration_s {
+        spec.duration_s = Some(d);
+    }
+    if let Some(m) = args.max_hz {
+        spec.max_hz = m;
+    }
+    if let Some(c) = &args.causality {
+        spec.causality = match c.as_str() {
+            "force-in" => Causality::ForceIn,
+            "displacement-in" => Causality::DisplacementIn,
+            other => bail!("--causality: expected force-in or displacement-in, found `{other}`"),
+        };
+    }
+    if args.no_compensation {
+        spec.compensation.enabled = false;
+    }
+    Ok(spec.resolve(&file)?)
+}
+
+/// Runs the command.
+pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
+    if args.link != "loopback" {
+        bail!(
+            "--link {}: only `loopback` is built in this version (iceoryx2, ros2, can and socketcand links are not implemented yet)",
+            args.link
+        );
+    }
+    let e = resolve(args)?;
+    let model = model_for(&e, !args.json)?;
+    let report = if args.sim_clock {
+        emulate(&e, &model, SimClock::new(), args)?
+    } else {
+        emulate(&e, &model, MonotonicClock, args)?
+    };
+    print_report(&report, args.json)?;
+    Ok(if report.final_reason_ok() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn emulate<C: Clock + Clone>(
+    e: &Emulation,
+    model: &catenary::modal::ReducedModel,
+    clock: C,
+    args: &EmulateArgs,
+) -> Result<EmulateReport> {
+    let mut emu = setup::emulator(e, model).map_err(anyhow::Error::msg)?;
+    let mut rigs = setup::rigs(e, &emu).map_err(anyhow::Error::msg)?;
+    let n = emu.channel_count();
+    let mut emu_ends = Vec::with_capacity(n);
+    let mut rig_ends = Vec::with_capacity(n);
+    for _ in 0..n {
+        let (mut a, mut b) = loopback::pair(16, FaultConfig::NONE)?;
+        a.open()?;
+        b.open()?;
+        emu_ends.push(a);
+        rig_ends.push(b);
+    }
+    let period_ns = e.period_ns();
+    let max_cycles = e.spec.arm_cycles + (e.duration_s() * e.spec.rate_hz).ceil() as u64 + 10;
+    let rt_setup = RtSetup {
+        fifo_priority: args.fifo_priority,
+        lock_memory: args.lock_memory,
+        cpu: args.cpu,
+        strict: false,
+    };
+    let rt_report = rt_setup
+        .apply()
+        .map_err(|err| anyhow::anyhow!("real-time set-up: {err}"))?;
+    let rt_warnings = rt_report.warnings();
+    // The bare sleep loop on the same clock, just before, for the same number of cycles.
+    let bare = if args.sim_clock {
+        None
+    } else {
+        Some(bare_sleep_loop(&clock, period_ns, max_cycles)?.report())
+    };
+    let (tx, rx) = telemetry::channel::<CycleRecord>(1 << 15)?;
+    let recorder = match &args.record {
+        Some(path) => {
+            let mut w = McapWriter::create(path)
+                .with_context(|| format!("creating {}", path.display()))?;
+            let spec_json = serde_json::to_string(&e.spec)?;
+            w.add_metadata(
+                SPEC_METADATA,
+                BTreeMap::from([
+                    ("spec".to_string(), spec_json),
+                    ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+                    (
+                        "line_hash".to_string(),
+                        catenary::modal::reduced::hash_hex(&model.line_hash),
+                    ),
+                    ("clock".to_string(), if args.sim_clock { "simulated" } else { "monotonic" }.to_string()),
+                ]),
+            )?;
+            let ch = w.add_channel::<CycleRecord>(
+                CYCLE_TOPIC,
+                "catenary.emulator.CycleRecord",
+                CYCLE_RECORD_SCHEMA,
+            )?;
+            Some(record_channel_to_mcap(
+                rx,
+                w,
+                Default::default(),
+                ch,
+                |r: &CycleRecord| Stamp {
+                    log_time_ns: r.now_ns,
+                    publish_time_ns: r.now_ns,
+                    sequence: r.cycle as u32,
+                },
+            )?)
+        }
+        None => None,
+    };
+    let mut history: Vec<(f64, f64)> = Vec::with_capacity(max_cycles as usize * n);
+    let mut rt = FixedRateLoop::new(clock, LoopConfig::with_period_ns(period_ns))?;
+    let options = SessionOptions {
+        arm_cycles: e.spec.arm_cycles,
+        safe_hold_cycles: (2.0 * e.spec.rate_hz) as u64,
+        max_cycles,
+    };
+    let record = args.record.is_some();
+    let outcome = run_session(
+        &mut rt,
+        &mut emu,
+        &mut emu_ends,
+        options,
+        |now| {
+            for (rig, end) in rigs.iter_mut().zip(rig_ends.iter_mut()) {
+                let cmd = end.poll_latest().message();
+                let mut m = rig.step(cmd.as_ref());
+                // The rig stamps on the loop's clock (same process).
+                m.timestamp_ns = now;
+                let _ = end.send(&m);
+            }
+        },
+        |records| {
+            for r in records {
+                if r.state == catenary::emulator::State::Running && history.len() < history.capacity() {
+                    history.push((r.x_m, r.applied_input));
+                }
+                if record {
+                    tx.try_send(*r);
+                }
+            }
+        },
+    );
+    let dropped = tx.dropped();
+    drop(tx);
+    let recording = match recorder {
+        Some(r) => Some(r.finish()?),
+        None => None,
+    };
+    let offline = if args.no_offline {
+        None
+    } else {
+        Some(super::emulate_report::offline_stats(e, model)?)
+    };
+    EmulateReport::build(e, model, &emu, outcome, bare, history, offline, dropped, recording, rt_warnings)
+}
+
+/// Loads the recording's spec (used by `catenary replay`).
+pub fn spec_of_recording(reader: &catenary_realtime::recording::McapReader, file: &Path) -> Result<Emulation> {
+    let meta = reader
+        .metadata_named(SPEC_METADATA)
+        .with_context(|| format!("{}: no `{SPEC_METADATA}` metadata record", file.display()))?;
+    let json = meta
+        .get("spec")
+        .with_context(|| format!("{}: `{SPEC_METADATA}` metadata has no `spec`", file.display()))?;
+    let spec: EmulateSpec = serde_json::from_str(json)
+        .with_context(|| format!("{}: the recorded spec does not parse", file.display()))?;
+    Ok(spec.resolve(file)?)
+}

@@ -1,0 +1,221 @@
+//! The report of `catenary emulate`: timing against the bare sleep loop, contact-force
+//! statistics against the offline simulation of the same pantograph and line.
+
+use anyhow::Result;
+use catenary::analysis::stats::{ForceStats, StatsConfig, contact_force_stats};
+use catenary::emulator::config::Emulation;
+use catenary::emulator::session::SessionOutcome;
+use catenary::emulator::{Emulator, Reason, State};
+use catenary::modal::ReducedModel;
+use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
+use catenary_bridges::LinkStats;
+use catenary_realtime::TimingReport;
+use catenary_realtime::recording::RecordingCounts;
+use serde::Serialize;
+
+/// Offline reference: the history of the run with the simulated pantograph on the same model.
+pub struct Offline {
+    /// (x, force) of pantograph 0.
+    pub history: Vec<(f64, f64)>,
+}
+
+/// Runs the offline modal simulation of `e`'s run (same model, same time step).
+pub fn offline_stats(e: &Emulation, model: &ReducedModel) -> Result<Offline> {
+    let out = simulate_modal(&e.run, model, ModalRunOptions::default(), &mut |_| {})?;
+    let p = &out.outcome.history.pantographs[0];
+    Ok(Offline {
+        history: p.x_m.iter().copied().zip(p.contact_force_n.iter().copied()).collect(),
+    })
+}
+
+/// Statistics over the part of `section` that `h` covers.
+fn stats_over(h: &[(f64, f64)], fs: f64, section: (f64, f64)) -> Option<ForceStats> {
+    let first = h.iter().position(|p| p.0 >= section.0)?;
+    let last = h.iter().rposition(|p| p.0 <= section.1)? + 1;
+    let f: Vec<f64> = h.iter().map(|p| p.1).collect();
+    contact_force_stats(&f, fs, first..last, &StatsConfig::default()).ok()
+}
+
+/// What `catenary emulate` reports.
+#[derive(Debug, Serialize)]
+pub struct EmulateReport {
+    /// Run name.
+    pub run: String,
+    /// Loop rate [Hz].
+    pub rate_hz: f64,
+    /// Modes of the model.
+    pub modes: usize,
+    /// Causality.
+    pub causality: String,
+    /// Delay compensation on.
+    pub compensation: bool,
+    /// Cycles executed.
+    pub cycles: u64,
+    /// Cycles running.
+    pub running_cycles: u64,
+    /// Final state and reason.
+    pub final_state: State,
+    /// Reason.
+    pub final_reason: Reason,
+    /// When and how the emulator left running.
+    pub left_running: Option<(u64, State, Reason)>,
+    /// Loop timing.
+    pub timing: TimingReport,
+    /// Bare sleep loop timing on the same clock, same rate and cycle count.
+    pub bare: Option<TimingReport>,
+    /// p99 deviation of our loop / p99 of the bare loop.
+    pub p99_ratio: Option<f64>,
+    /// Deadline misses (overruns) as a percentage of cycles.
+    pub misses_percent: f64,
+    /// Section of the statistics (the run's, as far as covered) [m].
+    pub section_m: (f64, f64),
+    /// Contact-force statistics of the emulation (the measured force applied to the model).
+    pub hil: Option<ForceStats>,
+    /// The same statistics of the offline simulation.
+    pub offline: Option<ForceStats>,
+    /// σ difference HIL vs offline [%].
+    pub std_difference_percent: Option<f64>,
+    /// Interface energy (rig − model) at the end, and the largest magnitude [J].
+    pub interface_energy_j: (f64, f64),
+    /// Link counters.
+    pub links: Vec<LinkStats>,
+    /// Telemetry samples dropped (recording).
+    pub telemetry_dropped: u64,
+    /// Recording counts.
+    pub recording: Option<RecordingCounts>,
+    /// Real-time set-up warnings.
+    pub rt_warnings: Vec<String>,
+}
+
+impl EmulateReport {
+    /// Assembles the report.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        e: &Emulation,
+        model: &ReducedModel,
+        emu: &Emulator<'_>,
+        outcome: SessionOutcome,
+        bare: Option<TimingReport>,
+        history: Vec<(f64, f64)>,
+        offline: Option<Offline>,
+        telemetry_dropped: u64,
+        recording: Option<RecordingCounts>,
+        rt_warnings: Vec<String>,
+    ) -> Result<Self> {
+        let fs = e.spec.rate_hz;
+        let covered = (
+            history.first().map_or(0.0, |p| p.0),
+            history.last().map_or(0.0, |p| p.0),
+        );
+        let section = (e.run.section_m.0.max(covered.0), e.run.section_m.1.min(covered.1));
+        let hil = stats_over(&history, fs, section);
+        let off = offline.and_then(|o| stats_over(&o.history, fs, section));
+        let std_difference_percent = match (hil, off) {
+            (Some(h), Some(o)) => Some(100.0 * (h.std_n - o.std_n) / o.std_n),
+            _ => None,
+        };
+        let p99 = |r: &TimingReport| r.deviation.p99_ns;
+        let p99_ratio = bare.as_ref().and_then(|b| match (p99(&outcome.timing), p99(b)) {
+            (Some(a), Some(b)) if b > 0 => Some(a as f64 / b as f64),
+            _ => None,
+        });
+        let en = emu.energy(0);
+        Ok(Self {
+            run: e.run.name.clone(),
+            rate_hz: e.spec.rate_hz,
+            modes: model.mode_count(),
+            causality: format!("{:?}", e.spec.causality),
+            compensation: e.spec.compensation.enabled,
+            cycles: outcome.cycles,
+            running_cycles: emu.run_cycles(),
+            final_state: outcome.state,
+            final_reason: outcome.reason,
+            left_running: outcome.left_running,
+            misses_percent: 100.0 * outcome.timing.overruns as f64 / outcome.cycles.max(1) as f64,
+            timing: outcome.timing,
+            bare,
+            p99_ratio,
+            section_m: section,
+            hil,
+            offline: off,
+            std_difference_percent,
+            interface_energy_j: (en.difference_j(), en.max_abs_difference_j),
+            links: outcome.links,
+            telemetry_dropped,
+            recording,
+            rt_warnings,
+        })
+    }
+
+    /// The run ended as planned (end of run), not in the safe or fault state.
+    pub fn final_reason_ok(&self) -> bool {
+        self.final_state == State::Stopped && self.final_reason == Reason::EndOfRun
+    }
+}
+
+fn row(name: &str, a: Option<f64>, b: Option<f64>) -> String {
+    let f = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:9.2}"));
+    let d = match (a, b) {
+        (Some(a), Some(b)) if b != 0.0 => format!("{:+7.2} %", 100.0 * (a - b) / b),
+        _ => String::new(),
+    };
+    format!("  {name:<14} {:>9} {:>9} {d}", f(a), f(b))
+}
+
+/// Prints the report (table or JSON).
+pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(r)?);
+        return Ok(());
+    }
+    for w in &r.rt_warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "{}: {} modes, {:.0} Hz, {}, compensation {}",
+        r.run,
+        r.modes,
+        r.rate_hz,
+        r.causality,
+        if r.compensation { "on" } else { "off" }
+    );
+    println!(
+        "{} cycles ({} running); final state {:?} ({:?})",
+        r.cycles, r.running_cycles, r.final_state, r.final_reason
+    );
+    if let Some((c, s, why)) = r.left_running {
+        println!("left running at cycle {c}: {s:?} ({why:?})");
+    }
+    println!("\nemulator loop:\n{}", r.timing);
+    if let Some(b) = &r.bare {
+        println!("bare sleep loop (same clock, rate and cycle count, just before):\n{b}");
+    }
+    if let Some(x) = r.p99_ratio {
+        println!("p99 deviation ratio (ours / bare): {x:.2}");
+    }
+    println!("deadline misses: {:.3} % of cycles", r.misses_percent);
+    println!(
+        "\ncontact force, section {:.0}–{:.0} m     HIL   offline",
+        r.section_m.0, r.section_m.1
+    );
+    let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
+    for (name, f) in [
+        ("F_m [N]", (|s: &ForceStats| s.mean_n) as fn(&ForceStats) -> f64),
+        ("σ [N]", |s| s.std_n),
+        ("σ 0–5 Hz [N]", |s| s.std_0_5hz_n),
+        ("σ 5–20 Hz [N]", |s| s.std_5_20hz_n),
+        ("F_max [N]", |s| s.max_n),
+        ("F_min [N]", |s| s.min_n),
+        ("loss [%]", |s| s.contact_loss_percent),
+    ] {
+        println!("{}", row(name, g(&r.hil, f), g(&r.offline, f)));
+    }
+    println!(
+        "interface energy (rig − model): {:+.4} J at the end, largest |·| {:.4} J",
+        r.interface_energy_j.0, r.interface_energy_j.1
+    );
+    if let Some(c) = &r.recording {
+        println!("recording: {c:?}");
+    }
+    Ok(())
+}

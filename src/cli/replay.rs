@@ -1,0 +1,44 @@
+//! `catenary replay FILE.mcap`: re-runs the emulator on the recorded inputs and checks that
+//! every recorded output is reproduced bit-exactly (exit 1 otherwise).
+
+use super::emulate::{CYCLE_TOPIC, spec_of_recording};
+use super::emulate_model::model_for;
+use anyhow::{Context, Result};
+use catenary::emulator::CycleRecord;
+use catenary::emulator::replay::replay;
+use catenary::emulator::setup;
+use catenary_realtime::recording::McapReader;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Runs the command.
+pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
+    let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
+    let e = spec_of_recording(&reader, file)?;
+    let model = model_for(&e, !json)?;
+    let records: Vec<CycleRecord> = reader
+        .read_all::<CycleRecord>(CYCLE_TOPIC)?
+        .into_iter()
+        .map(|m| m.value)
+        .collect();
+    let mut emu = setup::emulator(&e, &model).map_err(anyhow::Error::msg)?;
+    let s = replay(&mut emu, &records).with_context(|| format!("replaying {}", file.display()))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&s)?);
+    } else {
+        println!(
+            "{}: {} cycles, {} records replayed, {} differ{}",
+            file.display(),
+            s.cycles,
+            s.records,
+            s.mismatches,
+            s.first_mismatch_cycle
+                .map_or(String::new(), |c| format!(" (first at cycle {c})"))
+        );
+    }
+    Ok(if s.mismatches == 0 && s.records > 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,245 @@
+//! `configs/emulate/*.toml`: what to emulate (a run: line, pantograph, speed, start), against
+//! which rig, at which rate, with which causality, compensation, limits and supervisor. Same
+//! conventions as [`crate::spec`]: `deny_unknown_fields`, unit-suffixed keys, `schema_version`,
+//! errors that name the file and the key. Every key has a default: an empty config (or none)
+//! is the main job, the EN 50318 single-pantograph case at 320 km/h against the reference rig.
+
+use super::emulator::Causality;
+use super::limits::CommandLimits;
+use super::predictor::PredictorModel;
+use super::speed::SpeedPoint;
+use super::supervisor::SupervisorConfig;
+use crate::rig::{ActuatorDynamics, RigConfig};
+use crate::spec::{ConfigError, Run, RunSpec, check_schema, parse_toml};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Schema version of emulation configs.
+pub const EMULATE_SCHEMA_VERSION: u32 = 1;
+
+/// Delay compensation settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompensationSpec {
+    /// Compensate (true) or send the model's output as it is.
+    pub enabled: bool,
+    /// The actuator model to cancel; default: the rig's own (a perfectly known actuator).
+    pub actuator: Option<ActuatorDynamics>,
+    /// Delay of the link and the cycle to cancel on top of the actuator's [s]; default one
+    /// period (the measurement reaches the model one cycle late).
+    pub extra_delay_s: Option<f64>,
+}
+
+impl Default for CompensationSpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            actuator: None,
+            extra_delay_s: None,
+        }
+    }
+}
+
+/// An emulation config as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmulateSpec {
+    /// Must be [`EMULATE_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Run config (line, pantograph, speed, start, section), relative to this file; default the
+    /// built-in EN 50318 single-pantograph case at 320 km/h.
+    #[serde(default)]
+    pub run: Option<PathBuf>,
+    /// Rig config, relative to this file; default the reference rig.
+    #[serde(default)]
+    pub rig: Option<PathBuf>,
+    /// Loop rate [Hz].
+    #[serde(default = "default_rate_hz")]
+    pub rate_hz: f64,
+    /// Running time [s]; default the run's duration (its section plus run-out), at most 10 s.
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// Cut-off of the modal model [Hz].
+    #[serde(default = "default_max_hz")]
+    pub max_hz: f64,
+    /// Causality.
+    #[serde(default)]
+    pub causality: Causality,
+    /// Delay compensation.
+    #[serde(default)]
+    pub compensation: CompensationSpec,
+    /// Command limits; default from the rig (stroke, velocity, force) with 200 m/s² and
+    /// 200 kN/s.
+    #[serde(default)]
+    pub limits: Option<CommandLimits>,
+    /// Supervisor thresholds.
+    #[serde(default)]
+    pub supervisor: SupervisorConfig,
+    /// Cycles armed before running.
+    #[serde(default = "default_arm_cycles")]
+    pub arm_cycles: u64,
+    /// Speed profile; default the run's constant speed.
+    #[serde(default)]
+    pub speed_profile: Vec<SpeedPoint>,
+    /// Safe CW height [m]; default the static height where the train stands.
+    #[serde(default)]
+    pub safe_cw_height_m: Option<f64>,
+    /// Safe force (displacement-in causality) [N].
+    #[serde(default = "default_safe_force_n")]
+    pub safe_force_n: f64,
+}
+
+fn default_rate_hz() -> f64 {
+    2000.0
+}
+fn default_max_hz() -> f64 {
+    50.0
+}
+fn default_arm_cycles() -> u64 {
+    200
+}
+fn default_safe_force_n() -> f64 {
+    0.0
+}
+
+impl Default for EmulateSpec {
+    fn default() -> Self {
+        Self {
+            schema_version: EMULATE_SCHEMA_VERSION,
+            run: None,
+            rig: None,
+            rate_hz: default_rate_hz(),
+            duration_s: None,
+            max_hz: default_max_hz(),
+            causality: Causality::default(),
+            compensation: CompensationSpec::default(),
+            limits: None,
+            supervisor: SupervisorConfig::default(),
+            arm_cycles: default_arm_cycles(),
+            speed_profile: Vec::new(),
+            safe_cw_height_m: None,
+            safe_force_n: default_safe_force_n(),
+        }
+    }
+}
+
+/// A resolved emulation: the spec with its run and rig loaded.
+#[derive(Debug, Clone)]
+pub struct Emulation {
+    /// The spec, with `run` and `rig` made absolute (as recorded for replay).
+    pub spec: EmulateSpec,
+    /// The run.
+    pub run: Run,
+    /// The rig.
+    pub rig: RigConfig,
+}
+
+impl EmulateSpec {
+    /// Parses TOML text said to come from `path` (relative paths resolve against its folder).
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the file and key.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, ConfigError> {
+        let mut spec: Self = parse_toml(path, text)?;
+        check_schema(path, spec.schema_version, EMULATE_SCHEMA_VERSION)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let abs = |p: &PathBuf| {
+            let j = dir.join(p);
+            std::fs::canonicalize(&j).unwrap_or(j)
+        };
+        spec.run = spec.run.as_ref().map(abs);
+        spec.rig = spec.rig.as_ref().map(abs);
+        Ok(spec)
+    }
+
+    /// Loads `path`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the file and key.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))?;
+        Self::parse(path, &text)
+    }
+
+    /// Loads the run and the rig and checks every value; `file` names the source in errors.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the file and key.
+    pub fn resolve(&self, file: &Path) -> Result<Emulation, ConfigError> {
+        let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
+        if !(self.rate_hz.is_finite() && self.rate_hz >= 10.0 && self.rate_hz <= 100_000.0) {
+            return Err(bad("rate_hz", format!("expected 10–100000 Hz, found {}", self.rate_hz)));
+        }
+        if !(self.max_hz.is_finite() && self.max_hz > 0.0) {
+            return Err(bad("max_hz", format!("expected > 0, found {}", self.max_hz)));
+        }
+        if let Some(d) = self.duration_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(bad("duration_s", format!("expected > 0, found {d}")));
+        }
+        if let Some(l) = &self.limits {
+            l.validate().map_err(|m| bad("limits", m))?;
+        }
+        self.supervisor.validate().map_err(|m| bad("supervisor", m))?;
+        super::speed::SpeedProfile::from_points(&self.speed_profile)
+            .map(|_| ())
+            .or_else(|m| if self.speed_profile.is_empty() { Ok(()) } else { Err(m) })
+            .map_err(|m| bad("speed_profile", m))?;
+        let mut run = match &self.run {
+            Some(p) => RunSpec::load(p)?,
+            None => crate::reference::en50318::case("single_320")?,
+        };
+        run.time_step_s = 1.0 / self.rate_hz;
+        let rig = match &self.rig {
+            Some(p) => RigConfig::load(p)?,
+            None => RigConfig::default(),
+        };
+        Ok(Emulation {
+            spec: self.clone(),
+            run,
+            rig,
+        })
+    }
+}
+
+impl Emulation {
+    /// Loop period [ns].
+    pub fn period_ns(&self) -> u64 {
+        (1e9 / self.spec.rate_hz).round() as u64
+    }
+
+    /// Running time [s].
+    pub fn duration_s(&self) -> f64 {
+        self.spec
+            .duration_s
+            .unwrap_or_else(|| self.run.duration_s().min(10.0))
+    }
+
+    /// The command limits (the spec's, or the rig's).
+    pub fn limits(&self) -> CommandLimits {
+        self.spec.limits.unwrap_or(CommandLimits {
+            cw_height_min_m: self.rig.stroke_min_m,
+            cw_height_max_m: self.rig.stroke_max_m,
+            velocity_max_mps: self.rig.max_velocity_mps,
+            acceleration_max_mps2: 200.0,
+            force_max_n: self.rig.max_force_n,
+            force_rate_max_n_per_s: 2e5,
+        })
+    }
+
+    /// The predictor model, if compensation is on.
+    pub fn compensation(&self) -> Option<PredictorModel> {
+        let c = self.spec.compensation;
+        if !c.enabled {
+            return None;
+        }
+        let a = c.actuator.unwrap_or(self.rig.actuator);
+        Some(PredictorModel {
+            delay_s: a.delay_s + c.extra_delay_s.unwrap_or(1.0 / self.spec.rate_hz),
+            bandwidth_hz: a.bandwidth_hz,
+            damping_ratio: a.damping_ratio,
+        })
+    }
+}
