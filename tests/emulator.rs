@@ -9,18 +9,14 @@ use catenary::emulator::replay::replay;
 use catenary::emulator::session::{SessionOptions, SessionOutcome, run_session};
 use catenary::emulator::speed::SpeedProfile;
 use catenary::emulator::supervisor::SupervisorConfig;
-use catenary::emulator::{
-    Causality, CycleRecord, Emulator, EmulatorSettings, Reason, State,
-};
+use catenary::emulator::{Causality, CycleRecord, Emulator, EmulatorSettings, Reason, State};
 use catenary::modal::ReducedModel;
 use catenary::modal::line_modes::line_modes;
 use catenary::modal::step::{ModalSettings, ModalStepper};
 use catenary::reference::en50318;
 use catenary::statics::prepare;
 use catenary_bridges::loopback::{self, FaultConfig, FaultSpec, RigEnd};
-use catenary_bridges::{
-    CommandMode, Link, RigCommand, RigMeasurement, StatusFlags,
-};
+use catenary_bridges::{CommandMode, Link, RigCommand, RigMeasurement, StatusFlags};
 use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
 use std::sync::OnceLock;
 
@@ -52,7 +48,9 @@ fn limits() -> CommandLimits {
 fn emulator(causality: Causality, supervisor: SupervisorConfig) -> Emulator<'static> {
     let dt = PERIOD_NS as f64 * 1e-9;
     let speed = 20.0;
-    let panto = en50318::case("single_320").unwrap().pantographs[0].0.clone();
+    let panto = en50318::case("single_320").unwrap().pantographs[0]
+        .0
+        .clone();
     let settings = ModalSettings::for_run(speed, dt, 55.0, Newmark::average_acceleration(dt));
     let stepper = ModalStepper::with_couplings(
         model(),
@@ -146,7 +144,8 @@ fn run(
         force_offset_n: 0.0,
         y0: None,
     };
-    let mut rt = FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
+    let mut rt =
+        FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
     let mut records = Vec::with_capacity(cycles as usize + 10);
     let mut k = 0u64;
     let mut links = [e];
@@ -240,11 +239,21 @@ fn set(spec: FaultSpec) -> impl Fn(&mut EchoRig) {
 
 #[test]
 fn no_fault_runs_to_the_end_of_the_duration() {
-    let o = run(Causality::ForceIn, SupervisorConfig::default(), 20_000, u64::MAX, |_| {});
+    let o = run(
+        Causality::ForceIn,
+        SupervisorConfig::default(),
+        20_000,
+        u64::MAX,
+        |_| {},
+    );
     assert_eq!(o.session.state, State::Stopped);
     assert_eq!(o.session.reason, Reason::EndOfRun);
     // 5 s running at 2 kHz, plus the armed cycles and the final one.
-    let running = o.records.iter().filter(|r| r.state == State::Running).count();
+    let running = o
+        .records
+        .iter()
+        .filter(|r| r.state == State::Running)
+        .count();
     assert_eq!(running, 9999);
     assert_within_limits(&o.records);
     // The model moved the CW (the force varies) and the train advanced 20 m/s × 5 s.
@@ -399,17 +408,35 @@ fn displacement_in_causality_commands_forces_within_limits() {
         |_| {},
     );
     assert_within_limits(&o.records);
-    let running: Vec<_> = o.records.iter().filter(|r| r.state == State::Running).collect();
+    let running: Vec<_> = o
+        .records
+        .iter()
+        .filter(|r| r.state == State::Running)
+        .collect();
     assert!(running.len() > 5000);
-    assert!(running.iter().all(|r| r.command.mode == CommandMode::ContactForce));
-    let mean = running.iter().map(|r| r.command.contact_force_n).sum::<f64>() / running.len() as f64;
+    assert!(
+        running
+            .iter()
+            .all(|r| r.command.mode == CommandMode::ContactForce)
+    );
+    let mean = running
+        .iter()
+        .map(|r| r.command.contact_force_n)
+        .sum::<f64>()
+        / running.len() as f64;
     assert!((mean - 169.3).abs() < 30.0, "{mean}");
     // Then a drop: the force ramps to the safe force.
     let spec = FaultSpec {
         drop_probability: 1.0,
         ..FaultSpec::NONE
     };
-    let o = run(Causality::DisplacementIn, SupervisorConfig::default(), 4000, 400, set(spec));
+    let o = run(
+        Causality::DisplacementIn,
+        SupervisorConfig::default(),
+        4000,
+        400,
+        set(spec),
+    );
     assert_eq!(o.session.left_running.unwrap().2, Reason::Stale);
     assert_eq!(o.records.last().unwrap().command.contact_force_n, 50.0);
     assert_within_limits(&o.records);
@@ -422,14 +449,23 @@ fn replay_reproduces_every_output_bit_exactly() {
         duplicate_probability: 0.01,
         ..FaultSpec::NONE
     };
-    let o = run(Causality::ForceIn, SupervisorConfig::default(), 3000, 100, set(spec));
+    let o = run(
+        Causality::ForceIn,
+        SupervisorConfig::default(),
+        3000,
+        100,
+        set(spec),
+    );
     let mut fresh = emulator(Causality::ForceIn, SupervisorConfig::default());
     let s = replay(&mut fresh, &o.records).unwrap();
     assert_eq!(s.records, o.records.len() as u64);
     assert_eq!(s.mismatches, 0, "{s:?}");
     // A changed input is noticed.
     let mut changed = o.records.clone();
-    let k = changed.iter().position(|r| r.cycle > 500 && r.measurement.seq > 0).unwrap();
+    let k = changed
+        .iter()
+        .position(|r| r.cycle > 500 && r.measurement.seq > 0)
+        .unwrap();
     changed[k].measurement.contact_force_n += 1.0;
     let mut fresh = emulator(Causality::ForceIn, SupervisorConfig::default());
     let s = replay(&mut fresh, &changed).unwrap();

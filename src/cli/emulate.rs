@@ -12,18 +12,19 @@ use catenary::emulator::session::{SessionOptions, run_session};
 use catenary::emulator::{Causality, CycleRecord, setup};
 use catenary_bridges::Link;
 use catenary_bridges::loopback::{self, FaultConfig};
-use catenary_realtime::recording::{McapWriter, Stamp, record_channel_to_mcap};
+use catenary_realtime::recording::{McapWriter, record_to_mcap};
 use catenary_realtime::{
-    Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_sleep_loop,
-    telemetry,
+    Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_sleep_loop, telemetry,
 };
 use clap::Args;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Topic of the cycle records in a recording.
-pub const CYCLE_TOPIC: &str = "/emulator/cycle";
+/// Topic of pantograph `i`'s cycle records in a recording.
+pub fn cycle_topic(i: usize) -> String {
+    format!("/emulator/pantograph{i}/cycle")
+}
 /// Name of the metadata record carrying the resolved emulation spec (JSON).
 pub const SPEC_METADATA: &str = "emulation";
 
@@ -163,8 +164,8 @@ fn emulate<C: Clock + Clone>(
     let (tx, rx) = telemetry::channel::<CycleRecord>(1 << 15)?;
     let recorder = match &args.record {
         Some(path) => {
-            let mut w = McapWriter::create(path)
-                .with_context(|| format!("creating {}", path.display()))?;
+            let mut w =
+                McapWriter::create(path).with_context(|| format!("creating {}", path.display()))?;
             let spec_json = serde_json::to_string(&e.spec)?;
             w.add_metadata(
                 SPEC_METADATA,
@@ -175,23 +176,32 @@ fn emulate<C: Clock + Clone>(
                         "line_hash".to_string(),
                         catenary::modal::reduced::hash_hex(&model.line_hash),
                     ),
-                    ("clock".to_string(), if args.sim_clock { "simulated" } else { "monotonic" }.to_string()),
+                    (
+                        "clock".to_string(),
+                        if args.sim_clock {
+                            "simulated"
+                        } else {
+                            "monotonic"
+                        }
+                        .to_string(),
+                    ),
                 ]),
             )?;
-            let ch = w.add_channel::<CycleRecord>(
-                CYCLE_TOPIC,
-                "catenary.emulator.CycleRecord",
-                CYCLE_RECORD_SCHEMA,
-            )?;
-            Some(record_channel_to_mcap(
+            let mut channels = Vec::with_capacity(n);
+            for i in 0..n {
+                channels.push(w.add_channel::<CycleRecord>(
+                    &cycle_topic(i),
+                    "catenary.emulator.CycleRecord",
+                    CYCLE_RECORD_SCHEMA,
+                )?);
+            }
+            Some(record_to_mcap(
                 rx,
                 w,
                 Default::default(),
-                ch,
-                |r: &CycleRecord| Stamp {
-                    log_time_ns: r.now_ns,
-                    publish_time_ns: r.now_ns,
-                    sequence: r.cycle as u32,
+                move |w, r: &CycleRecord| {
+                    let ch = &channels[(r.pantograph as usize).min(channels.len() - 1)];
+                    w.write(ch, r.now_ns, r.now_ns, r.cycle as u32, r)
                 },
             )?)
         }
@@ -221,7 +231,10 @@ fn emulate<C: Clock + Clone>(
         },
         |records| {
             for r in records {
-                if r.state == catenary::emulator::State::Running && history.len() < history.capacity() {
+                if r.pantograph == 0
+                    && r.state == catenary::emulator::State::Running
+                    && history.len() < history.capacity()
+                {
                     history.push((r.x_m, r.applied_input));
                 }
                 if record {
@@ -241,17 +254,34 @@ fn emulate<C: Clock + Clone>(
     } else {
         Some(super::emulate_report::offline_stats(e, model)?)
     };
-    EmulateReport::build(e, model, &emu, outcome, bare, history, offline, dropped, recording, rt_warnings)
+    EmulateReport::build(
+        e,
+        model,
+        &emu,
+        outcome,
+        bare,
+        history,
+        offline,
+        dropped,
+        recording,
+        rt_warnings,
+    )
 }
 
 /// Loads the recording's spec (used by `catenary replay`).
-pub fn spec_of_recording(reader: &catenary_realtime::recording::McapReader, file: &Path) -> Result<Emulation> {
+pub fn spec_of_recording(
+    reader: &catenary_realtime::recording::McapReader,
+    file: &Path,
+) -> Result<Emulation> {
     let meta = reader
         .metadata_named(SPEC_METADATA)
         .with_context(|| format!("{}: no `{SPEC_METADATA}` metadata record", file.display()))?;
-    let json = meta
-        .get("spec")
-        .with_context(|| format!("{}: `{SPEC_METADATA}` metadata has no `spec`", file.display()))?;
+    let json = meta.get("spec").with_context(|| {
+        format!(
+            "{}: `{SPEC_METADATA}` metadata has no `spec`",
+            file.display()
+        )
+    })?;
     let spec: EmulateSpec = serde_json::from_str(json)
         .with_context(|| format!("{}: the recorded spec does not parse", file.display()))?;
     Ok(spec.resolve(file)?)

@@ -34,15 +34,23 @@ pub fn model_for(e: &Emulation, verbose: bool) -> Result<ReducedModel> {
         );
     }
     let t0 = Instant::now();
-    let m = catenary::modal::reduce(&e.run.line, e.spec.max_hz).context("computing the modal model")?;
+    let m =
+        catenary::modal::reduce(&e.run.line, e.spec.max_hz).context("computing the modal model")?;
     if verbose {
-        eprintln!("{} modes in {:.1} s", m.mode_count(), t0.elapsed().as_secs_f64());
+        eprintln!(
+            "{} modes in {:.1} s",
+            m.mode_count(),
+            t0.elapsed().as_secs_f64()
+        );
     }
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);
     }
     if let Err(err) = std::fs::write(&path, encode(&m)) {
-        eprintln!("warning: cannot cache the model in {}: {err}", path.display());
+        eprintln!(
+            "warning: cannot cache the model in {}: {err}",
+            path.display()
+        );
     }
     Ok(m)
 }

@@ -24,7 +24,12 @@ pub fn offline_stats(e: &Emulation, model: &ReducedModel) -> Result<Offline> {
     let out = simulate_modal(&e.run, model, ModalRunOptions::default(), &mut |_| {})?;
     let p = &out.outcome.history.pantographs[0];
     Ok(Offline {
-        history: p.x_m.iter().copied().zip(p.contact_force_n.iter().copied()).collect(),
+        history: p
+            .x_m
+            .iter()
+            .copied()
+            .zip(p.contact_force_n.iter().copied())
+            .collect(),
     })
 }
 
@@ -107,7 +112,10 @@ impl EmulateReport {
             history.first().map_or(0.0, |p| p.0),
             history.last().map_or(0.0, |p| p.0),
         );
-        let section = (e.run.section_m.0.max(covered.0), e.run.section_m.1.min(covered.1));
+        let section = (
+            e.run.section_m.0.max(covered.0),
+            e.run.section_m.1.min(covered.1),
+        );
         let hil = stats_over(&history, fs, section);
         let off = offline.and_then(|o| stats_over(&o.history, fs, section));
         let std_difference_percent = match (hil, off) {
@@ -115,10 +123,12 @@ impl EmulateReport {
             _ => None,
         };
         let p99 = |r: &TimingReport| r.deviation.p99_ns;
-        let p99_ratio = bare.as_ref().and_then(|b| match (p99(&outcome.timing), p99(b)) {
-            (Some(a), Some(b)) if b > 0 => Some(a as f64 / b as f64),
-            _ => None,
-        });
+        let p99_ratio = bare
+            .as_ref()
+            .and_then(|b| match (p99(&outcome.timing), p99(b)) {
+                (Some(a), Some(b)) if b > 0 => Some(a as f64 / b as f64),
+                _ => None,
+            });
         let en = emu.energy(0);
         Ok(Self {
             run: e.run.name.clone(),
@@ -200,7 +210,10 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
     );
     let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
     for (name, f) in [
-        ("F_m [N]", (|s: &ForceStats| s.mean_n) as fn(&ForceStats) -> f64),
+        (
+            "F_m [N]",
+            (|s: &ForceStats| s.mean_n) as fn(&ForceStats) -> f64,
+        ),
         ("σ [N]", |s| s.std_n),
         ("σ 0–5 Hz [N]", |s| s.std_0_5hz_n),
         ("σ 5–20 Hz [N]", |s| s.std_5_20hz_n),

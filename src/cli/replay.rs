@@ -1,7 +1,7 @@
 //! `catenary replay FILE.mcap`: re-runs the emulator on the recorded inputs and checks that
 //! every recorded output is reproduced bit-exactly (exit 1 otherwise).
 
-use super::emulate::{CYCLE_TOPIC, spec_of_recording};
+use super::emulate::{cycle_topic, spec_of_recording};
 use super::emulate_model::model_for;
 use anyhow::{Context, Result};
 use catenary::emulator::CycleRecord;
@@ -16,11 +16,16 @@ pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
     let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
     let e = spec_of_recording(&reader, file)?;
     let model = model_for(&e, !json)?;
-    let records: Vec<CycleRecord> = reader
-        .read_all::<CycleRecord>(CYCLE_TOPIC)?
-        .into_iter()
-        .map(|m| m.value)
-        .collect();
+    let mut records: Vec<CycleRecord> = Vec::new();
+    for i in 0..e.run.pantographs.len() {
+        records.extend(
+            reader
+                .read_all::<CycleRecord>(&cycle_topic(i))?
+                .into_iter()
+                .map(|m| m.value),
+        );
+    }
+    records.sort_by_key(|r| (r.cycle, r.pantograph));
     let mut emu = setup::emulator(&e, &model).map_err(anyhow::Error::msg)?;
     let s = replay(&mut emu, &records).with_context(|| format!("replaying {}", file.display()))?;
     if json {

@@ -169,10 +169,16 @@ impl EmulateSpec {
     pub fn resolve(&self, file: &Path) -> Result<Emulation, ConfigError> {
         let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
         if !(self.rate_hz.is_finite() && self.rate_hz >= 10.0 && self.rate_hz <= 100_000.0) {
-            return Err(bad("rate_hz", format!("expected 10–100000 Hz, found {}", self.rate_hz)));
+            return Err(bad(
+                "rate_hz",
+                format!("expected 10–100000 Hz, found {}", self.rate_hz),
+            ));
         }
         if !(self.max_hz.is_finite() && self.max_hz > 0.0) {
-            return Err(bad("max_hz", format!("expected > 0, found {}", self.max_hz)));
+            return Err(bad(
+                "max_hz",
+                format!("expected > 0, found {}", self.max_hz),
+            ));
         }
         if let Some(d) = self.duration_s
             && !(d.is_finite() && d > 0.0)
@@ -182,10 +188,18 @@ impl EmulateSpec {
         if let Some(l) = &self.limits {
             l.validate().map_err(|m| bad("limits", m))?;
         }
-        self.supervisor.validate().map_err(|m| bad("supervisor", m))?;
+        self.supervisor
+            .validate()
+            .map_err(|m| bad("supervisor", m))?;
         super::speed::SpeedProfile::from_points(&self.speed_profile)
             .map(|_| ())
-            .or_else(|m| if self.speed_profile.is_empty() { Ok(()) } else { Err(m) })
+            .or_else(|m| {
+                if self.speed_profile.is_empty() {
+                    Ok(())
+                } else {
+                    Err(m)
+                }
+            })
             .map_err(|m| bad("speed_profile", m))?;
         let mut run = match &self.run {
             Some(p) => RunSpec::load(p)?,

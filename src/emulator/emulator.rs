@@ -5,13 +5,13 @@
 //! per channel, the link's poll result and counters): nothing reads a clock or a socket here,
 //! so a recording of the inputs re-runs bit-exactly ([`super::replay`]).
 
+use super::energy::EnergyMonitor;
 use super::lifecycle::{Reason, State};
 use super::limits::{CommandLimiter, CommandLimits};
 use super::predictor::{Predictor, PredictorModel};
 use super::record::{ChannelInput, CycleRecord};
 use super::speed::SpeedProfile;
 use super::supervisor::{Supervisor, SupervisorConfig, Verdict};
-use super::energy::EnergyMonitor;
 use crate::dynamics::SimulationError;
 use crate::modal::step::{Coupling, ModalStepper};
 use catenary_bridges::{CommandMode, RigCommand, StatusFlags};
@@ -118,7 +118,10 @@ impl<'m> Emulator<'m> {
             return Err("period: expected > 0 ns".into());
         }
         if !(settings.duration_s.is_finite() && settings.duration_s > 0.0) {
-            return Err(format!("duration_s = {}: expected > 0", settings.duration_s));
+            return Err(format!(
+                "duration_s = {}: expected > 0",
+                settings.duration_s
+            ));
         }
         let coupling = settings.causality.coupling();
         for i in 0..stepper.pantograph_count() {
@@ -134,9 +137,10 @@ impl<'m> Emulator<'m> {
         let channels = (0..stepper.pantograph_count())
             .map(|i| {
                 let (input, output) = match settings.causality {
-                    Causality::ForceIn => {
-                        (stepper.static_force_n(i), stepper.cw_height_at_pantograph_m(i))
-                    }
+                    Causality::ForceIn => (
+                        stepper.static_force_n(i),
+                        stepper.cw_height_at_pantograph_m(i),
+                    ),
                     Causality::DisplacementIn => (0.0, stepper.contact_force_n(i)),
                 };
                 let mut limiter = CommandLimiter::new(settings.limits, dt_s);
@@ -253,9 +257,10 @@ impl<'m> Emulator<'m> {
         self.control(control, inputs);
         for i in 0..n {
             self.channels[i].held = false;
-            let verdict = self.channels[i]
-                .supervisor
-                .judge(now_ns, &inputs[i].poll, inputs[i].link);
+            let verdict =
+                self.channels[i]
+                    .supervisor
+                    .judge(now_ns, &inputs[i].poll, inputs[i].link);
             match verdict {
                 Verdict::Fresh(m) => {
                     self.channels[i].input = match self.settings.causality {
@@ -305,7 +310,9 @@ impl<'m> Emulator<'m> {
                         self.enter(State::Stopped, Reason::EndOfRun);
                     }
                 }
-                Err(SimulationError::OffLine { .. }) => self.enter(State::Stopped, Reason::EndOfRun),
+                Err(SimulationError::OffLine { .. }) => {
+                    self.enter(State::Stopped, Reason::EndOfRun)
+                }
                 Err(_) => self.enter(State::Fault, Reason::ModelDivergence),
             }
         }
@@ -361,7 +368,9 @@ impl<'m> Emulator<'m> {
                     }
                     let (target, ramp) = match s.causality {
                         Causality::ForceIn => (safe_height, s.supervisor.safe_ramp_mps),
-                        Causality::DisplacementIn => (s.safe_force_n, s.supervisor.safe_ramp_n_per_s),
+                        Causality::DisplacementIn => {
+                            (s.safe_force_n, s.supervisor.safe_ramp_n_per_s)
+                        }
                     };
                     let step = ramp * self.dt_s;
                     c.last_command + (target - c.last_command).clamp(-step, step)
@@ -433,7 +442,8 @@ impl<'m> Emulator<'m> {
             r.model_output = output;
             r.model_output_rate = rate;
             r.command = command;
-            r.clipped = clipped.range as u8 | (clipped.rate as u8) << 1 | (clipped.acceleration as u8) << 2;
+            r.clipped =
+                clipped.range as u8 | (clipped.rate as u8) << 1 | (clipped.acceleration as u8) << 2;
             r.model_energy_j = c.energy.model_energy_j;
             r.rig_energy_j = c.energy.rig_energy_j;
             r.iterations = iterations;

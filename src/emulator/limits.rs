@@ -114,7 +114,9 @@ impl CommandLimiter {
             y = self.last.map_or(l.cw_height_min_m, |(p, _)| p);
             c.range = true;
         }
-        let (y_prev, v_prev) = self.last.unwrap_or((y.clamp(l.cw_height_min_m, l.cw_height_max_m), 0.0));
+        let (y_prev, v_prev) = self
+            .last
+            .unwrap_or((y.clamp(l.cw_height_min_m, l.cw_height_max_m), 0.0));
         let dt = self.dt_s;
         let mut v = (y - y_prev) / dt;
         let dv_max = l.acceleration_max_mps2 * dt;

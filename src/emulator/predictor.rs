@@ -120,7 +120,10 @@ mod tests {
         let y: Vec<f64> = (0..n).map(|k| 0.01 * (w * k as f64 * dt).sin()).collect();
         let mut p = Predictor::new(m, dt);
         let u: Vec<f64> = (0..n)
-            .map(|k| p.compensate(y[k], Some(0.01 * w * (w * k as f64 * dt).cos())).0)
+            .map(|k| {
+                p.compensate(y[k], Some(0.01 * w * (w * k as f64 * dt).cos()))
+                    .0
+            })
             .collect();
         let plain = actuate(&y, dt, m);
         let comp = actuate(&u, dt, m);

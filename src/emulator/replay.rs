@@ -77,7 +77,13 @@ pub fn replay(
         }
         inputs.clear();
         inputs.extend(chunk.iter().map(CycleRecord::input));
-        emulator.cycle(chunk[0].now_ns, chunk[0].control, &inputs, &mut commands, &mut out);
+        emulator.cycle(
+            chunk[0].now_ns,
+            chunk[0].control,
+            &inputs,
+            &mut commands,
+            &mut out,
+        );
         for (a, b) in chunk.iter().zip(&out) {
             summary.records += 1;
             if !a.same_outputs(b) {

@@ -118,8 +118,14 @@ mod tests {
     #[test]
     fn interpolates_and_holds_the_ends() {
         let mut p = SpeedProfile::from_points(&[
-            SpeedPoint { time_s: 1.0, speed_kmh: 36.0 },
-            SpeedPoint { time_s: 3.0, speed_kmh: 108.0 },
+            SpeedPoint {
+                time_s: 1.0,
+                speed_kmh: 36.0,
+            },
+            SpeedPoint {
+                time_s: 3.0,
+                speed_kmh: 108.0,
+            },
         ])
         .unwrap();
         assert_eq!(p.speed_mps(0.0), 10.0);
@@ -133,13 +139,23 @@ mod tests {
     #[test]
     fn rejects_bad_points_naming_them() {
         let e = SpeedProfile::from_points(&[
-            SpeedPoint { time_s: 1.0, speed_kmh: 36.0 },
-            SpeedPoint { time_s: 1.0, speed_kmh: 50.0 },
+            SpeedPoint {
+                time_s: 1.0,
+                speed_kmh: 36.0,
+            },
+            SpeedPoint {
+                time_s: 1.0,
+                speed_kmh: 50.0,
+            },
         ])
         .unwrap_err();
         assert!(e.contains("speed_profile[1].time_s"), "{e}");
         assert!(SpeedProfile::from_points(&[]).is_err());
-        let e = SpeedProfile::from_points(&[SpeedPoint { time_s: 0.0, speed_kmh: -1.0 }]).unwrap_err();
+        let e = SpeedProfile::from_points(&[SpeedPoint {
+            time_s: 0.0,
+            speed_kmh: -1.0,
+        }])
+        .unwrap_err();
         assert!(e.contains("speed_profile[0]"), "{e}");
     }
 }

@@ -148,7 +148,8 @@ impl Supervisor {
     /// Real-time safe.
     pub fn judge(&mut self, now_ns: u64, poll: &Poll<RigMeasurement>, stats: LinkStats) -> Verdict {
         let c = self.config;
-        let non_finite = stats.rejected.non_finite - self.last.rejected.non_finite.min(stats.rejected.non_finite);
+        let non_finite = stats.rejected.non_finite
+            - self.last.rejected.non_finite.min(stats.rejected.non_finite);
         let anomalies = (stats.duplicates + stats.out_of_order + stats.gaps)
             .saturating_sub(self.last.duplicates + self.last.out_of_order + self.last.gaps);
         self.last = stats;
@@ -188,9 +189,9 @@ impl Supervisor {
         let Some(m) = m else {
             return Verdict::Hold;
         };
-        if m.status
-            .intersects(StatusFlags::ESTOP | StatusFlags::ACTUATOR_FAULT | StatusFlags::SENSOR_FAULT)
-        {
+        if m.status.intersects(
+            StatusFlags::ESTOP | StatusFlags::ACTUATOR_FAULT | StatusFlags::SENSOR_FAULT,
+        ) {
             return Verdict::Trip {
                 reason: Reason::RigFault,
                 fault: true,

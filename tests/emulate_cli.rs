@@ -1,0 +1,154 @@
+//! `catenary emulate` and `catenary replay` end to end on a small line: the simulated rig over
+//! loopback, the MCAP recording read back by the PyPI `mcap` package (the real peer), a
+//! bit-exact replay of the recording, and a short wall-clock run that reports its timing.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn catenary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_catenary"))
+}
+
+/// A small emulation: the 8-span run of the common helpers at 1 kHz for 2.5 s, 30 Hz modes.
+fn config(dir: &Path) -> PathBuf {
+    common::small_run(dir);
+    let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
+    let text = format!(
+        "schema_version = 1\nrun = \"run.toml\"\nrig = \"{}\"\nrate_hz = 1000.0\nduration_s = 2.5\nmax_hz = 30.0\narm_cycles = 50\n",
+        rig.display()
+    );
+    let path = dir.join("emulate.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn python_peer() -> Option<std::ffi::OsString> {
+    match std::env::var_os("CATENARY_PYTHON") {
+        Some(p) => Some(p),
+        None if std::env::var_os("CI").is_some() => {
+            panic!("CATENARY_PYTHON is unset under CI: run the suite through tools/test.sh")
+        }
+        None => {
+            eprintln!("skipped the Python check: CATENARY_PYTHON is unset (tools/test.sh sets it)");
+            None
+        }
+    }
+}
+
+#[test]
+fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
+    let dir = common::scratch("emulate-cli");
+    let cfg = config(&dir);
+    let mcap = dir.join("run.mcap");
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--json",
+            "--record",
+        ])
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report["final_state"], "stopped");
+    assert_eq!(report["final_reason"], "end_of_run");
+    assert_eq!(report["running_cycles"], 2500);
+    let cycles = report["cycles"].as_u64().unwrap();
+    // Two pantographs: one record each per cycle.
+    assert_eq!(report["recording"]["written"].as_u64(), Some(2 * cycles));
+    assert_eq!(report["recording"]["dropped"].as_u64(), Some(0));
+    let hil = report["hil"]["std_n"].as_f64().expect("HIL statistics");
+    let offline = report["offline"]["std_n"]
+        .as_f64()
+        .expect("offline statistics");
+    assert!(hil > 1.0 && offline > 1.0, "{hil} {offline}");
+
+    if let Some(python) = python_peer() {
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_mcap.py");
+        let p = Command::new(python)
+            .arg(script)
+            .arg(&mcap)
+            .arg("/emulator/pantograph1/cycle")
+            .arg(cycles.to_string())
+            .output()
+            .unwrap();
+        println!("{}", String::from_utf8_lossy(&p.stdout));
+        assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+    }
+
+    let r = catenary()
+        .current_dir(&dir)
+        .args(["replay", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&r.stdout);
+    println!("{text}");
+    assert!(
+        r.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(text.contains(" 0 differ"), "{text}");
+}
+
+#[test]
+fn short_wall_clock_run_reports_its_timing() {
+    let dir = common::scratch("emulate-wall");
+    let cfg = config(&dir);
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--duration-s",
+            "0.5",
+            "--no-offline",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}");
+    // Timing is reported, never asserted (shared machine): only that the report is there.
+    assert!(stdout.contains("emulator loop:"), "{stdout}");
+    assert!(stdout.contains("bare sleep loop"), "{stdout}");
+    assert!(stdout.contains("deviation"), "{stdout}");
+}
+
+#[test]
+fn bad_configs_and_links_are_refused_with_clear_errors() {
+    let dir = common::scratch("emulate-bad");
+    let cfg = dir.join("bad.toml");
+    std::fs::write(&cfg, "schema_version = 1\nrate_hz = 2\n").unwrap();
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("bad.toml") && err.contains("rate_hz"), "{err}");
+    std::fs::write(&cfg, "schema_version = 1\nrate_hzz = 2000\n").unwrap();
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("rate_hzz"), "{err}");
+    let out = catenary()
+        .args(["emulate", "--link", "can:vcan0"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("can:vcan0"), "{err}");
+}
