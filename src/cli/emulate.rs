@@ -235,7 +235,12 @@ fn emulate<C: Clock + Clone>(
                     && r.state == catenary::emulator::State::Running
                     && history.len() < history.capacity()
                 {
-                    history.push((r.x_m, r.applied_input));
+                    // The contact force: measured and applied (force in), or the model's (displacement in).
+                    let f = match e.spec.causality {
+                        Causality::ForceIn => r.applied_input,
+                        Causality::DisplacementIn => r.model_output,
+                    };
+                    history.push((r.x_m, f));
                 }
                 if record {
                     tx.try_send(*r);

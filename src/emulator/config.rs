@@ -4,7 +4,7 @@
 //! errors that name the file and the key. Every key has a default: an empty config (or none)
 //! is the main job, the EN 50318 single-pantograph case at 320 km/h against the reference rig.
 
-use super::emulator::Causality;
+use super::cycle::Causality;
 use super::limits::CommandLimits;
 use super::predictor::PredictorModel;
 use super::speed::SpeedPoint;

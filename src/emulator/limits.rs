@@ -217,8 +217,8 @@ mod tests {
     fn commands_inside_the_limits_pass_unchanged() {
         let mut lim = CommandLimiter::new(limits(), 5e-4);
         lim.reset(5.3);
-        for k in 1..1000 {
-            let w = 5.3 + 0.01 * (k as f64 * 5e-4 * 2.0 * std::f64::consts::PI).sin();
+        for k in 0..1000 {
+            let w = 5.29 + 0.01 * (k as f64 * 5e-4 * 2.0 * std::f64::consts::PI).cos();
             let (y, _, c) = lim.position(w);
             assert!(!c.any());
             assert!((y - w).abs() < 1e-12);

@@ -17,7 +17,7 @@
 //! * [`config`] / [`setup`]: `configs/emulate/*.toml` and the emulator and rigs built from it.
 
 pub mod config;
-pub mod emulator;
+pub mod cycle;
 pub mod energy;
 pub mod lifecycle;
 pub mod limits;
@@ -29,6 +29,6 @@ pub mod setup;
 pub mod speed;
 pub mod supervisor;
 
-pub use emulator::{Causality, Control, Emulator, EmulatorSettings};
+pub use cycle::{Causality, Control, Emulator, EmulatorSettings};
 pub use lifecycle::{Reason, State};
 pub use record::{ChannelInput, CycleRecord};

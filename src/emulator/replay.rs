@@ -1,7 +1,7 @@
 //! Replay: re-runs an emulator on recorded inputs and checks that every output is
 //! bit-identical to the recording.
 
-use super::emulator::Emulator;
+use super::cycle::Emulator;
 use super::record::{ChannelInput, CycleRecord};
 use catenary_bridges::RigCommand;
 

@@ -5,7 +5,7 @@
 //! The lifecycle is driven by cycle counts: arm at cycle 0, start after `arm_cycles`, stop
 //! after `safe_hold_cycles` in the safe or fault state, or at `max_cycles`.
 
-use super::emulator::{Control, Emulator};
+use super::cycle::{Control, Emulator};
 use super::lifecycle::{Reason, State};
 use super::record::{ChannelInput, CycleRecord};
 use catenary_bridges::{EmulatorLink, LinkStats, RigCommand};
@@ -31,7 +31,7 @@ pub struct SessionOutcome {
     pub state: State,
     /// The reason of the last transition out of running.
     pub reason: Reason,
-    /// State and reason when the emulator left `Running` (safe state, fault or end).
+    /// Cycle, state and reason of the first entry into the safe, fault or stopped state.
     pub left_running: Option<(u64, State, Reason)>,
     /// Timing of the loop.
     pub timing: TimingReport,
@@ -89,7 +89,8 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
         let before = emulator.state();
         emulator.cycle(now, control, &inputs, &mut commands, &mut records);
         let after = emulator.state();
-        if before == State::Running && after != State::Running {
+        let ended = after.is_safe_or_fault() || after == State::Stopped;
+        if left_running.is_none() && ended && before != after {
             left_running = Some((cycles, after, emulator.reason()));
         }
         for (link, c) in links.iter_mut().zip(&commands) {

@@ -2,7 +2,7 @@
 //! offline reference run of the same pantograph and line.
 
 use super::config::Emulation;
-use super::emulator::{Causality, Emulator, EmulatorSettings};
+use super::cycle::{Causality, Emulator, EmulatorSettings};
 use super::speed::SpeedProfile;
 use crate::dynamics::Newmark;
 use crate::modal::ReducedModel;

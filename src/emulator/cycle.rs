@@ -302,7 +302,7 @@ impl<'m> Emulator<'m> {
                                 .stepper
                                 .model()
                                 .static_cw_height_m(self.stepper.pantograph_x_m(i));
-                        !(d.abs() <= limit)
+                        d.is_nan() || d.abs() > limit
                     });
                     if diverged {
                         self.enter(State::Fault, Reason::ModelDivergence);
