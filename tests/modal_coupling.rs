@@ -134,3 +134,35 @@ fn speed_changes_move_the_contact_point_by_the_travelled_distance() {
     assert!((sim.pantograph_x_m(0) - expected).abs() < 1e-9);
     assert!((sim.distance_m() - (expected - 30.0)).abs() < 1e-9);
 }
+
+#[test]
+fn forecast_propagates_the_modes_exactly_with_the_force_held() {
+    let (_, m) = model(5);
+    let panto = en50318::case("single_320").unwrap().pantographs[0]
+        .0
+        .clone();
+    let mut s = settings();
+    s.speed_mps = 0.0;
+    let mut sim =
+        ModalStepper::with_couplings(&m, &[(panto, 80.0, Coupling::Force)], &[], s).unwrap();
+    let dt = s.dt_s;
+    let steps = 10;
+    sim.set_prediction_horizon_s(steps as f64 * dt);
+    // A force step: after the first step the modal force is constant.
+    sim.set_force_input(0, 250.0);
+    sim.step().unwrap();
+    let forecast = sim.cw_modal_forecast_m(0);
+    let now = sim.cw_modal_prediction_m(0, 0.0);
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let then = sim.cw_modal_prediction_m(0, 0.0);
+    assert!(
+        (then - now).abs() > 1e-4,
+        "the CW must move: {now} → {then}"
+    );
+    assert!(
+        (forecast - then).abs() < 1e-9 * (then - now).abs().max(1e-3),
+        "forecast {forecast} vs stepped {then}"
+    );
+}

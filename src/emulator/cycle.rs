@@ -134,6 +134,10 @@ impl<'m> Emulator<'m> {
             }
         }
         let dt_s = settings.period_ns as f64 * 1e-9;
+        let mut stepper = stepper;
+        if let (Some(m), Causality::ForceIn) = (settings.compensation, settings.causality) {
+            stepper.set_prediction_horizon_s(m.delay_s);
+        }
         let channels = (0..stepper.pantograph_count())
             .map(|i| {
                 let (input, output) = match settings.causality {
@@ -344,7 +348,7 @@ impl<'m> Emulator<'m> {
                     // Delay compensation: the command is the CW height predicted τ ahead
                     // (τ = the actuator's delay plus the cycle the measurement takes), in three
                     // parts: the static geometry where the contact point will be (exact); the
-                    // modal part extrapolated to first order in time; the residual
+                    // modes propagated exactly over τ with their present force; the residual
                     // flexibility's part, the quasi-static answer to the measured force
                     // itself, as it is. The actuator's second-order lag is not compensated
                     // here: inverting it (u = y + 2ζ/ω·ẏ + ÿ/ω²), or predicting over its group
@@ -355,7 +359,7 @@ impl<'m> Emulator<'m> {
                         let modal = st.cw_modal_height_at_pantograph_m(i);
                         let tau = p.model().delay_s;
                         st.static_cw_height_ahead_m(i, tau)
-                            + st.cw_modal_prediction_m(i, tau)
+                            + st.cw_modal_forecast_m(i)
                             + (output - modal)
                     }
                     (Some(p), Causality::DisplacementIn) => p.compensate(output, Some(rate)).0,

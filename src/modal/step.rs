@@ -168,6 +168,12 @@ pub struct ModalStepper<'a> {
     time_s: f64,
     /// Distance travelled by the train since the start [m].
     distance_m: f64,
+    /// Exact free-response coefficients of each mode over the prediction horizon (empty until
+    /// [`ModalStepper::set_prediction_horizon_s`]): q(t+τ) = a₁₁q + a₁₂q̇ + b·p.
+    pred_a11: Vec<f64>,
+    pred_a12: Vec<f64>,
+    pred_b: Vec<f64>,
+    pred_horizon_s: f64,
     counters: ModalCounters,
 }
 
@@ -297,6 +303,10 @@ impl<'a> ModalStepper<'a> {
             forces: forces.to_vec(),
             time_s: 0.0,
             distance_m: 0.0,
+            pred_a11: Vec::new(),
+            pred_a12: Vec::new(),
+            pred_b: Vec::new(),
+            pred_horizon_s: 0.0,
             counters: ModalCounters::default(),
         };
         s.static_start()?;
@@ -598,6 +608,63 @@ impl<'a> ModalStepper<'a> {
         let mut y = 0.0;
         for (wk, r) in rows {
             y += wk * (dot(r, &self.q) + ahead_s * dot(r, &self.v));
+        }
+        y
+    }
+
+    /// Sets the horizon τ of [`ModalStepper::cw_modal_forecast_m`] and computes each mode's
+    /// exact response over it (set-up time: allocates).
+    pub fn set_prediction_horizon_s(&mut self, horizon_s: f64) {
+        let m = self.model.mode_count();
+        self.pred_a11 = Vec::with_capacity(m);
+        self.pred_a12 = Vec::with_capacity(m);
+        self.pred_b = Vec::with_capacity(m);
+        for k in 0..m {
+            let c = mode_step(
+                self.model.omega2[k],
+                self.model.damping_per_s[k],
+                horizon_s.max(1e-12),
+                ModalScheme::Exact,
+            );
+            self.pred_a11.push(c.a[0][0]);
+            self.pred_a12.push(c.a[0][1]);
+            self.pred_b.push(c.b0[0] + c.b1[0]);
+        }
+        self.pred_horizon_s = horizon_s;
+    }
+
+    /// Forecast of the modal CW displacement at pantograph `i`'s contact point one horizon τ
+    /// ahead ([`ModalStepper::set_prediction_horizon_s`]) [m]: each mode propagated exactly over
+    /// τ with its present modal force held (no amplification of the high modes, unlike a
+    /// Taylor extrapolation), read where the contact point will be. Without a horizon set, the
+    /// first-order extrapolation [`ModalStepper::cw_modal_prediction_m`] over 0 s.
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes).
+    pub fn cw_modal_forecast_m(&self, i: usize) -> f64 {
+        if self.pred_a11.is_empty() {
+            return self.cw_modal_prediction_m(i, 0.0);
+        }
+        let tau = self.pred_horizon_s;
+        let x = (self.pantograph_x_m(i) + self.settings.speed_mps * tau)
+            .clamp(0.0, self.model.length_m());
+        let (e, w) = self.model.contact_weights(x);
+        let rows = [
+            (w[0], self.model.cw_w_row(e)),
+            (w[1], self.model.cw_rot_row(e)),
+            (w[2], self.model.cw_w_row(e + 1)),
+            (w[3], self.model.cw_rot_row(e + 1)),
+        ];
+        let mut y = 0.0;
+        for (wk, r) in rows {
+            let mut acc = 0.0;
+            for k in 0..r.len() {
+                acc += r[k]
+                    * (self.pred_a11[k] * self.q[k]
+                        + self.pred_a12[k] * self.v[k]
+                        + self.pred_b[k] * self.p_prev[k]);
+            }
+            y += wk * acc;
         }
         y
     }
