@@ -3,7 +3,8 @@
 //!
 //! Checks, per cycle and in this order: the link closed or silent for `stale_after_cycles`
 //! (→ safe, `Stale`); the freshest measurement older than `max_input_age_cycles` periods on the
-//! shared clock (→ safe, `Late`); sequence anomalies (duplicates, reordered, gaps) above the
+//! shared clock, counted from the previous cycle so that our own overruns do not count (→ safe,
+//! `Late`); sequence anomalies (duplicates, reordered, gaps) above the
 //! budget of a leaky bucket of `anomaly_window_cycles` (→ safe, `LinkDegraded`); any frame
 //! rejected for a non-finite value (→ fault); a measured force or head displacement outside
 //! its plausible range (→ fault); rig status ESTOP / ACTUATOR_FAULT / SENSOR_FAULT (→ fault).
@@ -107,6 +108,7 @@ pub struct Supervisor {
     last: LinkStats,
     bucket: f64,
     silent_cycles: u64,
+    last_now_ns: Option<u64>,
 }
 
 impl Supervisor {
@@ -118,6 +120,7 @@ impl Supervisor {
             last: LinkStats::default(),
             bucket: 0.0,
             silent_cycles: 0,
+            last_now_ns: None,
         }
     }
 
@@ -148,6 +151,9 @@ impl Supervisor {
     /// Real-time safe.
     pub fn judge(&mut self, now_ns: u64, poll: &Poll<RigMeasurement>, stats: LinkStats) -> Verdict {
         let c = self.config;
+        // The age of a measurement is taken at the previous cycle, which the rig answered: our
+        // own overruns (skipped periods) are not the link's delay.
+        let reference_ns = self.last_now_ns.replace(now_ns).unwrap_or(now_ns);
         let non_finite = stats.rejected.non_finite
             - self.last.rejected.non_finite.min(stats.rejected.non_finite);
         let anomalies = (stats.duplicates + stats.out_of_order + stats.gaps)
@@ -212,7 +218,7 @@ impl Supervisor {
             };
         }
         if c.max_input_age_cycles > 0
-            && now_ns.saturating_sub(m.timestamp_ns) > c.max_input_age_cycles * self.period_ns
+            && reference_ns.saturating_sub(m.timestamp_ns) > c.max_input_age_cycles * self.period_ns
         {
             // Fresh by sequence, but old: a delayed link.
             return Verdict::Trip {
