@@ -9,48 +9,13 @@ use catenary::modal::reduce;
 use catenary_bridges::Link;
 use catenary_bridges::loopback::{self, FaultConfig};
 use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::Path;
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator; only adds a counter.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+#[path = "common/counting.rs"]
+mod counting;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting::Counting = counting::Counting;
 
 /// Runs a session of `cycles` cycles; returns (allocations during the session, cycles run,
 /// cycles running, final position).
@@ -82,32 +47,30 @@ fn session_allocations(cycles: u64) -> (u64, u64, u64, f64) {
         FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(e.period_ns())).unwrap();
     let mut last = CycleRecord::default();
     let mut running = 0u64;
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
-    let outcome = run_session(
-        &mut rt,
-        &mut emu,
-        &mut links,
-        SessionOptions {
-            arm_cycles: 100,
-            safe_hold_cycles: 1000,
-            max_cycles: cycles,
-        },
-        |now| {
-            let cmd = b.poll_latest().message();
-            let mut m = rigs[0].step(cmd.as_ref());
-            m.timestamp_ns = now;
-            let _ = b.send(&m);
-        },
-        |records| {
-            last = records[0];
-            if records[0].state == catenary::emulator::State::Running {
-                running += 1;
-            }
-        },
-    );
-    COUNTING.with(|c| c.set(false));
-    let allocations = ALLOCATIONS.with(Cell::get) - before;
+    let (allocations, outcome) = counting::allocations_in(|| {
+        run_session(
+            &mut rt,
+            &mut emu,
+            &mut links,
+            SessionOptions {
+                arm_cycles: 100,
+                safe_hold_cycles: 1000,
+                max_cycles: cycles,
+            },
+            |now| {
+                let cmd = b.poll_latest().message();
+                let mut m = rigs[0].step(cmd.as_ref());
+                m.timestamp_ns = now;
+                let _ = b.send(&m);
+            },
+            |records| {
+                last = records[0];
+                if records[0].state == catenary::emulator::State::Running {
+                    running += 1;
+                }
+            },
+        )
+    });
     println!(
         "{} cycles ({running} running), final {:?}/{:?}, {allocations} allocations",
         outcome.cycles, outcome.state, outcome.reason

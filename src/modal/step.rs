@@ -568,12 +568,12 @@ impl<'a> ModalStepper<'a> {
     /// Real-time safe: O(modes).
     pub fn cw_modal_height_at_pantograph_m(&self, i: usize) -> f64 {
         let x = self.pantograph_x_m(i);
-        let (e, w) = self.model.contact_weights(x);
-        self.model.static_cw_height_m(x)
-            + w[0] * dot(self.model.cw_w_row(e), &self.q)
-            + w[1] * dot(self.model.cw_rot_row(e), &self.q)
-            + w[2] * dot(self.model.cw_w_row(e + 1), &self.q)
-            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.q)
+        let modal: f64 = self
+            .contact_rows(x)
+            .iter()
+            .map(|(w, r)| w * dot(r, &self.q))
+            .sum();
+        self.model.static_cw_height_m(x) + modal
     }
 
     /// Static CW height where pantograph `i`'s contact point will be `ahead_s` seconds from
@@ -598,18 +598,10 @@ impl<'a> ModalStepper<'a> {
     pub fn cw_modal_prediction_m(&self, i: usize, ahead_s: f64) -> f64 {
         let x = (self.pantograph_x_m(i) + self.settings.speed_mps * ahead_s)
             .clamp(0.0, self.model.length_m());
-        let (e, w) = self.model.contact_weights(x);
-        let rows = [
-            (w[0], self.model.cw_w_row(e)),
-            (w[1], self.model.cw_rot_row(e)),
-            (w[2], self.model.cw_w_row(e + 1)),
-            (w[3], self.model.cw_rot_row(e + 1)),
-        ];
-        let mut y = 0.0;
-        for (wk, r) in rows {
-            y += wk * (dot(r, &self.q) + ahead_s * dot(r, &self.v));
-        }
-        y
+        self.contact_rows(x)
+            .iter()
+            .map(|(w, r)| w * (dot(r, &self.q) + ahead_s * dot(r, &self.v)))
+            .sum()
     }
 
     /// Sets the horizon τ of [`ModalStepper::cw_modal_forecast_m`] and computes each mode's
@@ -648,15 +640,8 @@ impl<'a> ModalStepper<'a> {
         let tau = self.pred_horizon_s;
         let x = (self.pantograph_x_m(i) + self.settings.speed_mps * tau)
             .clamp(0.0, self.model.length_m());
-        let (e, w) = self.model.contact_weights(x);
-        let rows = [
-            (w[0], self.model.cw_w_row(e)),
-            (w[1], self.model.cw_rot_row(e)),
-            (w[2], self.model.cw_w_row(e + 1)),
-            (w[3], self.model.cw_rot_row(e + 1)),
-        ];
         let mut y = 0.0;
-        for (wk, r) in rows {
+        for (wk, r) in self.contact_rows(x) {
             let mut acc = 0.0;
             for k in 0..r.len() {
                 acc += r[k]
@@ -675,11 +660,10 @@ impl<'a> ModalStepper<'a> {
     /// # Real-time
     /// Real-time safe: O(modes).
     pub fn cw_velocity_mps(&self, x_m: f64) -> f64 {
-        let (e, w) = self.model.contact_weights(x_m);
-        w[0] * dot(self.model.cw_w_row(e), &self.v)
-            + w[1] * dot(self.model.cw_rot_row(e), &self.v)
-            + w[2] * dot(self.model.cw_w_row(e + 1), &self.v)
-            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.v)
+        self.contact_rows(x_m)
+            .iter()
+            .map(|(w, r)| w * dot(r, &self.v))
+            .sum()
     }
 
     /// Static height of pantograph `i`'s head at the start [m] (absolute).
@@ -708,6 +692,18 @@ impl<'a> ModalStepper<'a> {
         }
     }
 
+    /// The four Hermite-weighted CW mode rows at `x_m`: (w, θ at the element's first station,
+    /// w, θ at its second), each with its shape-function weight.
+    fn contact_rows(&self, x_m: f64) -> [(f64, &[f64]); 4] {
+        let (e, w) = self.model.contact_weights(x_m);
+        [
+            (w[0], self.model.cw_w_row(e)),
+            (w[1], self.model.cw_rot_row(e)),
+            (w[2], self.model.cw_w_row(e + 1)),
+            (w[3], self.model.cw_rot_row(e + 1)),
+        ]
+    }
+
     /// Quasi-static displacement R·f of the current interface forces along `v` [m].
     fn residual_at(&self, v: &InterfaceVector) -> f64 {
         let res = &self.model.residual;
@@ -725,12 +721,12 @@ impl<'a> ModalStepper<'a> {
 
     /// Contact-wire displacement at `x_m` [m] (allocation-free).
     pub fn cw_displacement_m(&self, x_m: f64) -> f64 {
-        let (e, w) = self.model.contact_weights(x_m);
-        w[0] * dot(self.model.cw_w_row(e), &self.q)
-            + w[1] * dot(self.model.cw_rot_row(e), &self.q)
-            + w[2] * dot(self.model.cw_w_row(e + 1), &self.q)
-            + w[3] * dot(self.model.cw_rot_row(e + 1), &self.q)
-            + self.residual_at(&self.model.contact_vector(x_m))
+        let modal: f64 = self
+            .contact_rows(x_m)
+            .iter()
+            .map(|(w, r)| w * dot(r, &self.q))
+            .sum();
+        modal + self.residual_at(&self.model.contact_vector(x_m))
     }
 
     /// Dropper forces now (0 when slack) [N]. O(droppers × modes): not for the cycle.
