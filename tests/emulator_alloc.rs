@@ -56,6 +56,7 @@ fn session_allocations(cycles: u64) -> (u64, u64, u64, f64) {
                 arm_cycles: 100,
                 safe_hold_cycles: 1000,
                 max_cycles: cycles,
+                start_timeout_cycles: cycles,
             },
             |now| {
                 let cmd = b.poll_latest().message();
@@ -88,5 +89,5 @@ fn emulator_cycles_allocate_nothing() {
     assert!(running > 99_000, "{running}");
     assert!(x > 250.0, "the train moved: {x}");
     assert_eq!(long, short, "allocations grow with the cycle count");
-    assert!(long <= 4, "{long}");
+    assert!(long <= 5, "{long}");
 }

@@ -14,6 +14,7 @@
 //!   reject, classify, staleness) for transports to reuse.
 //! - [`loopback`]: an in-process pair with deterministic fault injection.
 //! - [`conformance`]: the suite every transport runs in its tests.
+//! - [`LinkSpec`]: which transport, parsed from a `--link` text.
 //!
 //! ```
 //! use catenary_bridges::loopback::{self, FaultConfig};
@@ -76,6 +77,7 @@ pub mod loopback;
 mod measurement;
 mod receiver;
 mod sequence;
+pub mod spec;
 mod stats;
 mod status;
 pub mod wire;
@@ -86,6 +88,7 @@ pub use link::{EmulatorLink, Link, LinkError, Message, Poll, Received, RigLink, 
 pub use measurement::RigMeasurement;
 pub use receiver::{DEFAULT_STALE_AFTER_CYCLES, FrameReceiver};
 pub use sequence::{SEQ_WINDOW, SeqClass, SeqCounters, SequenceTracker};
+pub use spec::{LinkSpec, LinkSpecError};
 pub use stats::{LinkStats, RejectCounts};
 pub use status::StatusFlags;
 pub use wire::{DecodeError, Wire};

@@ -205,3 +205,38 @@ impl<L: Link<Tx = RigCommand, Rx = RigMeasurement>> EmulatorLink for L {}
 /// Blanket-implemented for every such [`Link`].
 pub trait RigLink: Link<Tx = RigMeasurement, Rx = RigCommand> {}
 impl<L: Link<Tx = RigMeasurement, Rx = RigCommand>> RigLink for L {}
+
+/// A boxed link is a link (so a program can choose the transport at run time, e.g.
+/// `Box<dyn Link<Tx = RigCommand, Rx = RigMeasurement> + Send>`).
+impl<L: Link + ?Sized> Link for Box<L> {
+    type Tx = L::Tx;
+    type Rx = L::Rx;
+
+    fn open(&mut self) -> Result<(), LinkError> {
+        (**self).open()
+    }
+
+    fn close(&mut self) -> Result<(), LinkError> {
+        (**self).close()
+    }
+
+    fn is_open(&self) -> bool {
+        (**self).is_open()
+    }
+
+    fn send(&mut self, msg: &Self::Tx) -> Result<(), SendError> {
+        (**self).send(msg)
+    }
+
+    fn poll(&mut self) -> Poll<Self::Rx> {
+        (**self).poll()
+    }
+
+    fn poll_latest(&mut self) -> Poll<Self::Rx> {
+        (**self).poll_latest()
+    }
+
+    fn stats(&self) -> LinkStats {
+        (**self).stats()
+    }
+}

@@ -47,3 +47,15 @@ fn suite_catches_a_lossy_link() {
         "{report}"
     );
 }
+
+#[test]
+fn boxed_dyn_links_pass_conformance() {
+    use catenary_bridges::{Link, RigCommand, RigMeasurement};
+    type DynEmu = Box<dyn Link<Tx = RigCommand, Rx = RigMeasurement> + Send>;
+    type DynRig = Box<dyn Link<Tx = RigMeasurement, Rx = RigCommand> + Send>;
+    let report = conformance::run_all(|| {
+        let (e, r) = loopback::pair(64, FaultConfig::NONE).unwrap();
+        (Box::new(e) as DynEmu, Box::new(r) as DynRig)
+    });
+    report.assert_passed();
+}

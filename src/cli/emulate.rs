@@ -1,17 +1,19 @@
 //! `catenary emulate [CONFIG]` (and the program with no arguments): the reduced catenary model
-//! in a fixed-rate loop against the simulated rig over the loopback link; prints the timing
+//! in a fixed-rate loop against the simulated rig over the loopback link, or against a remote
+//! rig over `--link SPEC` (another process: `catenary rig`, a Python peer, a real rig); prints the timing
 //! report next to a bare sleep loop's, and the contact-force statistics next to the offline
 //! simulation's of the same pantograph and line. `--record FILE` writes every cycle to MCAP.
 
 use super::emulate_model::model_for;
 use super::emulate_report::{EmulateReport, print_report};
+use super::links::{DynEmulatorLink, DynRigLink, emulator_links};
 use anyhow::{Context, Result, bail};
 use catenary::emulator::config::{EmulateSpec, Emulation};
 use catenary::emulator::record::CYCLE_RECORD_SCHEMA;
 use catenary::emulator::session::{SessionOptions, run_session};
 use catenary::emulator::{Causality, CycleRecord, setup};
-use catenary_bridges::Link;
 use catenary_bridges::loopback::{self, FaultConfig};
+use catenary_bridges::{Link, LinkSpec};
 use catenary_realtime::recording::{McapWriter, record_to_mcap};
 use catenary_realtime::{
     Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_sleep_loop, telemetry,
@@ -28,14 +30,21 @@ pub fn cycle_topic(i: usize) -> String {
 /// Name of the metadata record carrying the resolved emulation spec (JSON).
 pub const SPEC_METADATA: &str = "emulation";
 
+/// Default of `--connect-timeout-s` [s].
+pub const DEFAULT_CONNECT_TIMEOUT_S: f64 = 30.0;
+
 /// Arguments of `catenary emulate`.
 #[derive(Args, Debug, Default)]
 pub struct EmulateArgs {
     /// Emulation config (TOML); default the built-in EN 50318 case against the reference rig.
     pub config: Option<PathBuf>,
-    /// Link to the rig: `loopback` (the simulated rig in this process).
+    /// Link to the rig: `loopback` (the simulated rig in this process), `iceoryx2[:PREFIX]`,
+    /// `ros2[:NAMESPACE]`, `can:IFACE[,fd]` or `socketcand:HOST:PORT` (a rig in another process).
     #[arg(long, default_value = "loopback")]
     pub link: String,
+    /// How long to wait for every remote rig's first measurement before giving up [s].
+    #[arg(long, default_value_t = DEFAULT_CONNECT_TIMEOUT_S)]
+    pub connect_timeout_s: f64,
     /// Loop rate override [Hz].
     #[arg(long)]
     pub rate_hz: Option<f64>,
@@ -104,20 +113,39 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
 
 /// Runs the command.
 pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
-    if args.link != "loopback" {
+    let link = super::links::parse(&args.link)?;
+    if !(args.connect_timeout_s.is_finite() && args.connect_timeout_s > 0.0) {
         bail!(
-            "--link {}: only `loopback` is built in this version (iceoryx2, ros2, can and socketcand links are not implemented yet)",
-            args.link
+            "--connect-timeout-s: expected a number of seconds > 0, found {}",
+            args.connect_timeout_s
         );
     }
     let e = resolve(args)?;
     let model = model_for(&e, !args.json)?;
     let report = if args.sim_clock {
-        emulate(&e, &model, SimClock::new(), args)?
+        if !link.is_in_process() {
+            bail!("--sim-clock: only with --link loopback (a remote rig runs on real time)");
+        }
+        emulate(&e, &model, SimClock::new(), args, &link)?
     } else {
-        emulate(&e, &model, MonotonicClock, args)?
+        emulate(&e, &model, MonotonicClock, args, &link)?
     };
     print_report(&report, args.json)?;
+    if report.started_at_cycle.is_none() {
+        let silent: Vec<String> = report
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.received == 0)
+            .map(|(i, _)| i.to_string())
+            .collect();
+        bail!(
+            "--link {link}: no measurement from the rig on channel(s) {} within {} s; is the rig \
+             running (e.g. `catenary rig --link {link}`)?",
+            silent.join(", "),
+            args.connect_timeout_s
+        );
+    }
     Ok(if report.final_reason_ok() {
         ExitCode::SUCCESS
     } else {
@@ -130,21 +158,33 @@ fn emulate<C: Clock + Clone>(
     model: &catenary::modal::ReducedModel,
     clock: C,
     args: &EmulateArgs,
+    link: &LinkSpec,
 ) -> Result<EmulateReport> {
     let mut emu = setup::emulator(e, model).map_err(anyhow::Error::msg)?;
-    let mut rigs = setup::rigs(e, &emu).map_err(anyhow::Error::msg)?;
     let n = emu.channel_count();
-    let mut emu_ends = Vec::with_capacity(n);
-    let mut rig_ends = Vec::with_capacity(n);
-    for _ in 0..n {
-        let (mut a, mut b) = loopback::pair(16, FaultConfig::NONE)?;
-        a.open()?;
-        b.open()?;
-        emu_ends.push(a);
-        rig_ends.push(b);
-    }
+    // The simulated rigs run in this process only over loopback; otherwise the rig is remote.
+    let (mut rigs, mut emu_ends, mut rig_ends) = if link.is_in_process() {
+        let rigs = setup::rigs(e, &emu).map_err(anyhow::Error::msg)?;
+        let mut emu_ends: Vec<DynEmulatorLink> = Vec::with_capacity(n);
+        let mut rig_ends: Vec<DynRigLink> = Vec::with_capacity(n);
+        for _ in 0..n {
+            let (mut a, mut b) = loopback::pair(16, FaultConfig::NONE)?;
+            a.open()?;
+            b.open()?;
+            emu_ends.push(Box::new(a));
+            rig_ends.push(Box::new(b));
+        }
+        (rigs, emu_ends, rig_ends)
+    } else {
+        (Vec::new(), emulator_links(link, n)?, Vec::new())
+    };
     let period_ns = e.period_ns();
-    let max_cycles = e.spec.arm_cycles + (e.duration_s() * e.spec.rate_hz).ceil() as u64 + 10;
+    let start_timeout_cycles = if link.is_in_process() {
+        e.spec.arm_cycles + 10
+    } else {
+        e.spec.arm_cycles + (args.connect_timeout_s * e.spec.rate_hz).ceil() as u64
+    };
+    let max_cycles = start_timeout_cycles + (e.duration_s() * e.spec.rate_hz).ceil() as u64 + 10;
     let rt_setup = RtSetup {
         fifo_priority: args.fifo_priority,
         lock_memory: args.lock_memory,
@@ -213,6 +253,7 @@ fn emulate<C: Clock + Clone>(
         arm_cycles: e.spec.arm_cycles,
         safe_hold_cycles: (2.0 * e.spec.rate_hz) as u64,
         max_cycles,
+        start_timeout_cycles,
     };
     let record = args.record.is_some();
     let outcome = run_session(
@@ -248,6 +289,9 @@ fn emulate<C: Clock + Clone>(
             }
         },
     );
+    for l in emu_ends.iter_mut() {
+        let _ = l.close();
+    }
     let dropped = tx.dropped();
     drop(tx);
     let recording = match recorder {

@@ -84,6 +84,9 @@ pub struct EmulateReport {
     pub interface_energy_j: (f64, f64),
     /// Link counters.
     pub links: Vec<LinkStats>,
+    /// The cycle at which running was requested (every rig had answered); `None` when a rig
+    /// never answered.
+    pub started_at_cycle: Option<u64>,
     /// Telemetry samples dropped (recording).
     pub telemetry_dropped: u64,
     /// Recording counts.
@@ -150,6 +153,7 @@ impl EmulateReport {
             offline: off,
             std_difference_percent,
             interface_energy_j: (en.difference_j(), en.max_abs_difference_j),
+            started_at_cycle: outcome.started_at,
             links: outcome.links,
             telemetry_dropped,
             recording,

@@ -5,11 +5,13 @@ mod emulate;
 mod emulate_model;
 mod emulate_report;
 mod intervals;
+mod links;
 mod modes;
 mod output;
 mod progress;
 mod reduce;
 mod replay;
+mod rig;
 mod rt_check;
 mod simulate;
 mod static_cmd;
@@ -85,6 +87,9 @@ enum Command {
     /// HIL emulation: the modal catenary in a fixed-rate loop against a rig (default: the
     /// simulated rig over loopback, EN 50318 line, 2 kHz); the main job.
     Emulate(emulate::EmulateArgs),
+    /// The simulated rig(s) of an emulation config as their own process, the peer of
+    /// `catenary emulate --link …` in another process.
+    Rig(rig::RigArgs),
     /// Re-runs the emulator on a recording's inputs; checks the outputs are bit-identical.
     Replay {
         /// MCAP file written by `catenary emulate --record`.
@@ -147,9 +152,11 @@ pub fn main() -> ExitCode {
         }) => validate::run(static_only, json),
         Some(Command::RtCheck { json }) => rt_check::run(json),
         Some(Command::Emulate(args)) => emulate::run(&args),
+        Some(Command::Rig(args)) => rig::run(&args),
         Some(Command::Replay { file, json }) => replay::run(&file, json),
         None => emulate::run(&emulate::EmulateArgs {
             link: "loopback".into(),
+            connect_timeout_s: emulate::DEFAULT_CONNECT_TIMEOUT_S,
             ..Default::default()
         }),
     };

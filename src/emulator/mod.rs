@@ -14,6 +14,7 @@
 //! * [`Predictor`](predictor::Predictor): cancels a delay + second-order actuator model.
 //! * [`EnergyMonitor`](energy::EnergyMonitor): the energy the interface creates.
 //! * [`session`]: the fixed-rate loop around it, with the link and an in-process peer.
+//! * [`rig_session`]: simulated rigs in a fixed-rate loop of their own, as a remote peer.
 //! * [`config`] / [`setup`]: `configs/emulate/*.toml` and the emulator and rigs built from it.
 
 pub mod config;
@@ -24,6 +25,7 @@ pub mod limits;
 pub mod predictor;
 pub mod record;
 pub mod replay;
+pub mod rig_session;
 pub mod session;
 pub mod setup;
 pub mod speed;

@@ -2,8 +2,16 @@
 //! send each command, let an in-process peer (the simulated rig) take its turn, hand the
 //! records to a sink (the telemetry queue). Nothing here allocates per cycle.
 //!
-//! The lifecycle is driven by cycle counts: arm at cycle 0, start after `arm_cycles`, stop
-//! after `safe_hold_cycles` in the safe or fault state, or at `max_cycles`.
+//! The lifecycle is driven by cycle counts: arm at cycle 0, start after `arm_cycles` once every
+//! rig has answered (a remote rig may come up later than the emulator), stop after
+//! `safe_hold_cycles` in the safe or fault state, at `max_cycles`, or when no rig answered
+//! within `start_timeout_cycles`.
+//!
+//! Each cycle takes the newest fresh measurement of each link ([`Link::poll_latest`]): a rig
+//! on its own clock may deliver two in one of our periods and none in the next; the older one
+//! is counted as superseded, never queued behind.
+//!
+//! [`Link::poll_latest`]: catenary_bridges::Link::poll_latest
 
 use super::cycle::{Control, Emulator};
 use super::lifecycle::{Reason, State};
@@ -20,6 +28,8 @@ pub struct SessionOptions {
     pub safe_hold_cycles: u64,
     /// Hard cycle limit (a stop is requested there).
     pub max_cycles: u64,
+    /// Cycles to wait, armed, for every link's first measurement before giving up (a stop).
+    pub start_timeout_cycles: u64,
 }
 
 /// What a session did.
@@ -37,6 +47,8 @@ pub struct SessionOutcome {
     pub timing: TimingReport,
     /// Each link's counters at the end.
     pub links: Vec<LinkStats>,
+    /// The cycle at which running was requested; `None` when some rig never answered.
+    pub started_at: Option<u64>,
 }
 
 /// Runs the emulator in `rt` until it stops. `peer(now_ns)` runs after the commands were sent
@@ -70,16 +82,24 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
     let mut safe_since: Option<u64> = None;
     let mut left_running = None;
     let mut stop_requested = false;
+    let mut answered = vec![false; n];
+    let mut started_at = None;
     loop {
         let info = rt.next_cycle();
         let now = info.deadline_ns;
-        for (input, link) in inputs.iter_mut().zip(links.iter_mut()) {
-            input.poll = link.poll();
+        for ((input, link), seen) in inputs.iter_mut().zip(links.iter_mut()).zip(&mut answered) {
+            input.poll = link.poll_latest();
             input.link = link.stats();
+            *seen |= matches!(input.poll, catenary_bridges::Poll::Ready(_));
         }
         let control = if cycles == 0 {
             Control::Arm
-        } else if cycles == options.arm_cycles.max(1) {
+        } else if started_at.is_none()
+            && !stop_requested
+            && cycles >= options.arm_cycles.max(1)
+            && answered.iter().all(|&a| a)
+        {
+            started_at = Some(cycles);
             Control::Start
         } else if stop_requested {
             Control::Stop
@@ -110,7 +130,10 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
                 stop_requested = true;
             }
         }
-        if cycles >= options.max_cycles {
+        if cycles >= options.max_cycles
+            || (started_at.is_none()
+                && cycles >= options.start_timeout_cycles.max(options.arm_cycles))
+        {
             stop_requested = true;
         }
         let end = rt.clock().now_ns();
@@ -127,5 +150,6 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
         left_running,
         timing: rt.stats().report(),
         links: links.iter().map(|l| l.stats()).collect(),
+        started_at,
     }
 }

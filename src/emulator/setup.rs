@@ -64,26 +64,51 @@ pub fn emulator<'m>(e: &Emulation, model: &'m ReducedModel) -> Result<Emulator<'
 /// # Errors
 /// A message naming the rig and what is wrong.
 pub fn rigs(e: &Emulation, emulator: &Emulator<'_>) -> Result<Vec<SimulatedRig>, String> {
+    let s = emulator.stepper();
+    (0..e.run.pantographs.len())
+        .map(|i| rig(e, i, s.speed_mps(), s.cw_height_at_pantograph_m(i)))
+        .collect()
+}
+
+/// The simulated rig of pantograph `i` of the run at `speed_mps`, its actuator starting at
+/// `initial_cw_height_m` (a rig in its own process takes it from the emulator's first
+/// command, which holds the static CW height).
+///
+/// # Errors
+/// A message naming the rig and what is wrong.
+pub fn rig(
+    e: &Emulation,
+    i: usize,
+    speed_mps: f64,
+    initial_cw_height_m: f64,
+) -> Result<SimulatedRig, String> {
     let causality = match e.spec.causality {
         Causality::ForceIn => rig::Causality::ForceInDisplacementOut,
         Causality::DisplacementIn => rig::Causality::DisplacementInForceOut,
     };
-    let s = emulator.stepper();
-    e.run
-        .pantographs
-        .iter()
-        .enumerate()
-        .map(|(i, (p, _))| {
-            SimulatedRig::new(
-                p,
-                s.speed_mps(),
-                e.run.time_step_s,
-                &e.rig,
-                causality,
-                s.cw_height_at_pantograph_m(i),
-            )
-            .map(|r| r.with_pantograph_index(i as u32))
-            .map_err(|err| format!("rig {i}: {err}"))
-        })
-        .collect()
+    let (p, _) = e.run.pantographs.get(i).ok_or_else(|| {
+        format!(
+            "rig {i}: the run has {} pantographs",
+            e.run.pantographs.len()
+        )
+    })?;
+    SimulatedRig::new(
+        p,
+        speed_mps,
+        e.run.time_step_s,
+        &e.rig,
+        causality,
+        initial_cw_height_m,
+    )
+    .map(|r| r.with_pantograph_index(i as u32))
+    .map_err(|err| format!("rig {i}: {err}"))
+}
+
+/// The train's initial speed of `e` (its speed profile's first point, or the run's speed).
+pub fn initial_speed_mps(e: &Emulation) -> Result<f64, String> {
+    Ok(if e.spec.speed_profile.is_empty() {
+        e.run.speed_mps
+    } else {
+        SpeedProfile::from_points(&e.spec.speed_profile)?.initial_mps()
+    })
 }

@@ -1,0 +1,306 @@
+//! [`LinkSpec`]: which transport a link uses, parsed from the command line's `--link`.
+//!
+//! | text | transport |
+//! |---|---|
+//! | `loopback` | in-process pair (the simulated rig in the same process) |
+//! | `iceoryx2` or `iceoryx2:PREFIX` | iceoryx2 shared memory, services under `PREFIX` (default `catenary`) |
+//! | `ros2` or `ros2:NAMESPACE` | ROS 2 node in `NAMESPACE` (default `/catenary`) |
+//! | `can:IFACE` or `can:IFACE,fd` | SocketCAN interface, classic CAN or CAN FD |
+//! | `socketcand:HOST:PORT` | socketcand protocol over TCP |
+//!
+//! Parsing is set-up time and allocates; it knows nothing of which transports this build
+//! contains (the code that opens the link says so).
+
+use core::fmt;
+use core::str::FromStr;
+
+/// Default iceoryx2 service prefix.
+pub const DEFAULT_ICEORYX2_PREFIX: &str = "catenary";
+/// Default ROS 2 namespace.
+pub const DEFAULT_ROS2_NAMESPACE: &str = "/catenary";
+
+/// A transport and its address, as given to `--link`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum LinkSpec {
+    /// In-process loopback pair.
+    Loopback,
+    /// iceoryx2 shared memory.
+    Iceoryx2 {
+        /// Service-name prefix (no leading or trailing `/`).
+        prefix: String,
+    },
+    /// ROS 2 (DDS on loopback only).
+    Ros2 {
+        /// Node namespace, starting with `/`.
+        namespace: String,
+    },
+    /// SocketCAN.
+    Can {
+        /// Interface name, e.g. `vcan0`.
+        iface: String,
+        /// CAN FD frames instead of classic CAN.
+        fd: bool,
+    },
+    /// socketcand protocol over TCP.
+    Socketcand {
+        /// Host name or address.
+        host: String,
+        /// TCP port.
+        port: u16,
+    },
+}
+
+/// Why a `--link` text does not parse; the message names the text and what was expected.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("--link `{text}`: expected {expected}")]
+pub struct LinkSpecError {
+    /// The text given.
+    pub text: String,
+    /// What was expected instead.
+    pub expected: &'static str,
+}
+
+impl LinkSpec {
+    /// Short transport name (`loopback`, `iceoryx2`, `ros2`, `can`, `socketcand`).
+    pub const fn transport(&self) -> &'static str {
+        match self {
+            Self::Loopback => "loopback",
+            Self::Iceoryx2 { .. } => "iceoryx2",
+            Self::Ros2 { .. } => "ros2",
+            Self::Can { .. } => "can",
+            Self::Socketcand { .. } => "socketcand",
+        }
+    }
+
+    /// Whether the peer lives in this process (only the loopback link).
+    pub const fn is_in_process(&self) -> bool {
+        matches!(self, Self::Loopback)
+    }
+}
+
+fn err(text: &str, expected: &'static str) -> LinkSpecError {
+    LinkSpecError {
+        text: text.to_string(),
+        expected,
+    }
+}
+
+/// A name of letters, digits, `_`, `-` and inner `/` separators (no empty segment).
+fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.split('/').all(|seg| {
+            !seg.is_empty()
+                && seg
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        })
+}
+
+impl FromStr for LinkSpec {
+    type Err = LinkSpecError;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let (kind, rest) = match text.split_once(':') {
+            Some((k, r)) => (k, Some(r)),
+            None => (text, None),
+        };
+        match (kind, rest) {
+            ("loopback", None) => Ok(Self::Loopback),
+            ("loopback", Some(_)) => Err(err(text, "`loopback` without an address")),
+            ("iceoryx2", None) => Ok(Self::Iceoryx2 {
+                prefix: DEFAULT_ICEORYX2_PREFIX.to_string(),
+            }),
+            ("iceoryx2", Some(p)) if valid_name(p) => Ok(Self::Iceoryx2 {
+                prefix: p.to_string(),
+            }),
+            ("iceoryx2", Some(_)) => Err(err(
+                text,
+                "iceoryx2:PREFIX with a prefix of letters, digits, `_`, `-` and inner `/`",
+            )),
+            ("ros2", None) => Ok(Self::Ros2 {
+                namespace: DEFAULT_ROS2_NAMESPACE.to_string(),
+            }),
+            ("ros2", Some(ns)) => {
+                let bare = ns.strip_prefix('/').unwrap_or(ns);
+                if valid_name(bare) && !bare.contains('-') {
+                    Ok(Self::Ros2 {
+                        namespace: format!("/{bare}"),
+                    })
+                } else {
+                    Err(err(
+                        text,
+                        "ros2:NAMESPACE with a namespace of letters, digits, `_` and inner `/`",
+                    ))
+                }
+            }
+            ("can", Some(r)) => {
+                let (iface, fd) = match r.split_once(',') {
+                    Some((i, "fd")) => (i, true),
+                    Some(_) => return Err(err(text, "can:IFACE or can:IFACE,fd")),
+                    None => (r, false),
+                };
+                // Linux interface names: at most 15 bytes, no '/', ':' or whitespace.
+                if iface.is_empty()
+                    || iface.len() > 15
+                    || iface
+                        .chars()
+                        .any(|c| c == '/' || c == ':' || c.is_whitespace())
+                {
+                    return Err(err(text, "can:IFACE with an interface name of 1-15 bytes"));
+                }
+                Ok(Self::Can {
+                    iface: iface.to_string(),
+                    fd,
+                })
+            }
+            ("can", None) => Err(err(text, "can:IFACE (e.g. can:vcan0)")),
+            ("socketcand", Some(r)) => {
+                let (host, port) = r.rsplit_once(':').ok_or_else(|| {
+                    err(
+                        text,
+                        "socketcand:HOST:PORT (e.g. socketcand:127.0.0.1:29536)",
+                    )
+                })?;
+                let host = host
+                    .strip_prefix('[')
+                    .and_then(|h| h.strip_suffix(']'))
+                    .unwrap_or(host);
+                let port: u16 = port
+                    .parse()
+                    .map_err(|_| err(text, "socketcand:HOST:PORT with a port 1-65535"))?;
+                if host.is_empty() || port == 0 {
+                    return Err(err(
+                        text,
+                        "socketcand:HOST:PORT with a host and a port 1-65535",
+                    ));
+                }
+                Ok(Self::Socketcand {
+                    host: host.to_string(),
+                    port,
+                })
+            }
+            ("socketcand", None) => Err(err(text, "socketcand:HOST:PORT")),
+            _ => Err(err(
+                text,
+                "one of loopback, iceoryx2[:PREFIX], ros2[:NAMESPACE], can:IFACE[,fd], socketcand:HOST:PORT",
+            )),
+        }
+    }
+}
+
+impl fmt::Display for LinkSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Loopback => f.write_str("loopback"),
+            Self::Iceoryx2 { prefix } => write!(f, "iceoryx2:{prefix}"),
+            Self::Ros2 { namespace } => write!(f, "ros2:{namespace}"),
+            Self::Can { iface, fd: false } => write!(f, "can:{iface}"),
+            Self::Can { iface, fd: true } => write!(f, "can:{iface},fd"),
+            Self::Socketcand { host, port } if host.contains(':') => {
+                write!(f, "socketcand:[{host}]:{port}")
+            }
+            Self::Socketcand { host, port } => write!(f, "socketcand:{host}:{port}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_every_form_and_prints_it_back() {
+        for (text, spec) in [
+            ("loopback", LinkSpec::Loopback),
+            (
+                "iceoryx2",
+                LinkSpec::Iceoryx2 {
+                    prefix: "catenary".into(),
+                },
+            ),
+            (
+                "iceoryx2:bench/a-1",
+                LinkSpec::Iceoryx2 {
+                    prefix: "bench/a-1".into(),
+                },
+            ),
+            (
+                "ros2",
+                LinkSpec::Ros2 {
+                    namespace: "/catenary".into(),
+                },
+            ),
+            (
+                "ros2:/rig_1",
+                LinkSpec::Ros2 {
+                    namespace: "/rig_1".into(),
+                },
+            ),
+            (
+                "can:vcan0",
+                LinkSpec::Can {
+                    iface: "vcan0".into(),
+                    fd: false,
+                },
+            ),
+            (
+                "can:can1,fd",
+                LinkSpec::Can {
+                    iface: "can1".into(),
+                    fd: true,
+                },
+            ),
+            (
+                "socketcand:127.0.0.1:29536",
+                LinkSpec::Socketcand {
+                    host: "127.0.0.1".into(),
+                    port: 29536,
+                },
+            ),
+            (
+                "socketcand:[::1]:29536",
+                LinkSpec::Socketcand {
+                    host: "::1".into(),
+                    port: 29536,
+                },
+            ),
+        ] {
+            let parsed: LinkSpec = text.parse().unwrap();
+            assert_eq!(parsed, spec, "{text}");
+            let again: LinkSpec = parsed.to_string().parse().unwrap();
+            assert_eq!(again, spec, "round trip of {text}");
+        }
+        assert_eq!(
+            "ros2:rig".parse::<LinkSpec>().unwrap().to_string(),
+            "ros2:/rig"
+        );
+    }
+
+    #[test]
+    fn bad_texts_are_refused_with_the_text_and_what_was_expected() {
+        for text in [
+            "",
+            "udp",
+            "loopback:x",
+            "iceoryx2:",
+            "iceoryx2:a//b",
+            "iceoryx2:a b",
+            "ros2:/a-b",
+            "can",
+            "can:",
+            "can:vcan0,xl",
+            "can:averyveryverylongname",
+            "socketcand",
+            "socketcand:localhost",
+            "socketcand:localhost:0",
+            "socketcand:localhost:99999",
+            "socketcand::29536",
+        ] {
+            let e = text.parse::<LinkSpec>().unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.contains(&format!("`{text}`")), "{msg}");
+            assert!(!e.expected.is_empty());
+        }
+    }
+}

@@ -1,0 +1,181 @@
+//! `catenary rig [CONFIG] --link SPEC`: the simulated rig(s) of an emulation config as their own
+//! process, the peer of `catenary emulate --link SPEC` in another process (or on another
+//! machine). Runs on CLOCK_MONOTONIC at the config's rate and stamps every measurement with it.
+
+use super::emulate::{EmulateArgs, resolve};
+use super::links::{parse, rig_links};
+use anyhow::{Result, bail};
+use catenary::emulator::rig_session::{RigSessionEnd, RigSessionOptions, run_rig_session};
+use catenary::emulator::{Causality, setup};
+use catenary_bridges::LinkStats;
+use catenary_realtime::{FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, TimingReport};
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `catenary rig`.
+#[derive(Args, Debug)]
+pub struct RigArgs {
+    /// Emulation config (TOML) whose rig, pantographs and rate to run; the emulator's.
+    pub config: Option<PathBuf>,
+    /// Link to the emulator: `iceoryx2[:PREFIX]`, `ros2[:NAMESPACE]`, `can:IFACE[,fd]` or
+    /// `socketcand:HOST:PORT`.
+    #[arg(long)]
+    pub link: String,
+    /// Loop rate override [Hz] (use the emulator's).
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
+    /// Causality override: `force-in` or `displacement-in` (use the emulator's).
+    #[arg(long)]
+    pub causality: Option<String>,
+    /// How long to wait for the emulator's first command [s].
+    #[arg(long, default_value_t = 30.0)]
+    pub connect_timeout_s: f64,
+    /// End when no command arrived for this long after commands were heard [s].
+    #[arg(long, default_value_t = 1.0)]
+    pub idle_stop_s: f64,
+    /// Longest running time [s] (default: the run's duration plus a minute).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// SCHED_FIFO priority for the loop thread (falls back with a warning when refused).
+    #[arg(long)]
+    pub fifo_priority: Option<i32>,
+    /// Pin the loop to this CPU.
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// Machine-readable JSON report on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `catenary rig` reports.
+#[derive(Debug, Serialize)]
+struct RigReport {
+    link: String,
+    rate_hz: f64,
+    causality: String,
+    cycles: u64,
+    end: RigSessionEnd,
+    stepped_cycles: Vec<u64>,
+    send_failures: Vec<u64>,
+    rejected_commands: Vec<u64>,
+    timing: TimingReport,
+    links: Vec<LinkStats>,
+    rt_warnings: Vec<String>,
+}
+
+fn positive(name: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        bail!("--{name}: expected a number of seconds > 0, found {v}");
+    }
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(args: &RigArgs) -> Result<ExitCode> {
+    let link = parse(&args.link)?;
+    positive("connect-timeout-s", args.connect_timeout_s)?;
+    positive("idle-stop-s", args.idle_stop_s)?;
+    if let Some(d) = args.duration_s {
+        positive("duration-s", d)?;
+    }
+    let e = resolve(&EmulateArgs {
+        config: args.config.clone(),
+        rate_hz: args.rate_hz,
+        causality: args.causality.clone(),
+        ..EmulateArgs::default()
+    })?;
+    let n = e.run.pantographs.len();
+    let mut links = rig_links(&link, n)?;
+    let rate = e.spec.rate_hz;
+    let cycles_of = |s: f64| (s * rate).ceil() as u64;
+    let options = RigSessionOptions {
+        connect_timeout_cycles: cycles_of(args.connect_timeout_s),
+        idle_stop_cycles: cycles_of(args.idle_stop_s),
+        max_cycles: cycles_of(args.connect_timeout_s)
+            + cycles_of(args.duration_s.unwrap_or(e.duration_s() + 60.0)),
+    };
+    let rt_report = RtSetup {
+        fifo_priority: args.fifo_priority,
+        lock_memory: false,
+        cpu: args.cpu,
+        strict: false,
+    }
+    .apply()
+    .map_err(|err| anyhow::anyhow!("real-time set-up: {err}"))?;
+    let speed = setup::initial_speed_mps(&e).map_err(anyhow::Error::msg)?;
+    let nominal_cw_height_m = e.run.line.contact_wire_height_m;
+    let causality = e.spec.causality;
+    let mut rt = FixedRateLoop::new(MonotonicClock, LoopConfig::with_period_ns(e.period_ns()))?;
+    if !args.json {
+        eprintln!(
+            "rig: {n} channel(s) on {link} at {rate} Hz, waiting up to {} s for the emulator…",
+            args.connect_timeout_s
+        );
+    }
+    let outcome = run_rig_session(&mut rt, &mut links, options, |i, first| {
+        // Force in: the first command is the static CW height the actuator starts at.
+        let height = match causality {
+            Causality::ForceIn if first.cw_height_m.is_finite() => first.cw_height_m,
+            _ => nominal_cw_height_m,
+        };
+        setup::rig(&e, i, speed, height)
+    })
+    .map_err(anyhow::Error::msg)?;
+    for l in links.iter_mut() {
+        let _ = l.close();
+    }
+    let report = RigReport {
+        link: link.to_string(),
+        rate_hz: rate,
+        causality: format!("{causality:?}"),
+        cycles: outcome.cycles,
+        end: outcome.end,
+        stepped_cycles: outcome.stepped_cycles,
+        send_failures: outcome.send_failures,
+        rejected_commands: outcome.rejected_commands,
+        timing: outcome.timing,
+        links: outcome.links,
+        rt_warnings: rt_report.warnings(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_text(&report);
+    }
+    if report.end == RigSessionEnd::NeverConnected {
+        bail!(
+            "--link {link}: no command from the emulator within {} s on some channel",
+            args.connect_timeout_s
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_text(r: &RigReport) {
+    println!(
+        "rig on {} at {} Hz ({}): {} cycles, ended: {:?}",
+        r.link, r.rate_hz, r.causality, r.cycles, r.end
+    );
+    for (i, l) in r.links.iter().enumerate() {
+        println!(
+            "  channel {i}: stepped {} cycles, {} commands received, {} measurements sent, \
+             {} refused by the link, {} commands refused by the rig, {} rejected frames",
+            r.stepped_cycles[i],
+            l.received,
+            l.sent,
+            r.send_failures[i],
+            r.rejected_commands[i],
+            l.rejected.total()
+        );
+    }
+    let t = &r.timing;
+    println!(
+        "  timing: p50/p99 deviation {:?}/{:?} ns, overruns {}",
+        t.deviation.p50_ns, t.deviation.p99_ns, t.overruns
+    );
+    for w in &r.rt_warnings {
+        println!("  warning: {w}");
+    }
+}
