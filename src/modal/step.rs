@@ -640,18 +640,29 @@ impl<'a> ModalStepper<'a> {
         let tau = self.pred_horizon_s;
         let x = (self.pantograph_x_m(i) + self.settings.speed_mps * tau)
             .clamp(0.0, self.model.length_m());
-        let mut y = 0.0;
-        for (wk, r) in self.contact_rows(x) {
-            let mut acc = 0.0;
-            for k in 0..r.len() {
-                acc += r[k]
-                    * (self.pred_a11[k] * self.q[k]
-                        + self.pred_a12[k] * self.v[k]
-                        + self.pred_b[k] * self.p_prev[k]);
+        // The forecast modal displacement in chunks on the stack, each chunk read by the four
+        // rows with the vectorised dot (no allocation, one pass over the modes).
+        const CHUNK: usize = 64;
+        let rows = self.contact_rows(x);
+        let m = self.q.len();
+        let (a11, a12, b) = (&self.pred_a11[..m], &self.pred_a12[..m], &self.pred_b[..m]);
+        let (q, v, p) = (&self.q[..m], &self.v[..m], &self.p_prev[..m]);
+        let mut acc = [0.0f64; 4];
+        let mut f = [0.0f64; CHUNK];
+        let mut start = 0;
+        while start < m {
+            let end = (start + CHUNK).min(m);
+            let f = &mut f[..end - start];
+            for (j, fk) in f.iter_mut().enumerate() {
+                let k = start + j;
+                *fk = a11[k] * q[k] + a12[k] * v[k] + b[k] * p[k];
             }
-            y += wk * acc;
+            for (a, (_, r)) in acc.iter_mut().zip(&rows) {
+                *a += dot(&r[start..end], f);
+            }
+            start = end;
         }
-        y
+        rows.iter().zip(&acc).map(|((w, _), a)| w * a).sum()
     }
 
     /// Vertical velocity of the contact wire at `x_m` [m/s]: the modal part (the residual
@@ -809,13 +820,32 @@ impl<'a> ModalStepper<'a> {
                 self.p_ext[k] += f.force_n * self.row_tmp[k];
             }
         }
-        // Free response of the modes.
-        for k in 0..m {
-            let (q, v, p0, p1) = (self.q[k], self.v[k], self.p_prev[k], self.p_ext[k]);
-            self.q_pred[k] =
-                self.a11[k] * q + self.a12[k] * v + self.b0q[k] * p0 + self.b1q[k] * p1;
-            self.v_pred[k] =
-                self.a21[k] * q + self.a22[k] * v + self.b0v[k] * p0 + self.b1v[k] * p1;
+        // Free response of the modes (every slice cut to m, so the loop has no bounds checks).
+        {
+            let (q, v, p0, p1) = (
+                &self.q[..m],
+                &self.v[..m],
+                &self.p_prev[..m],
+                &self.p_ext[..m],
+            );
+            let (a11, a12, a21, a22) = (
+                &self.a11[..m],
+                &self.a12[..m],
+                &self.a21[..m],
+                &self.a22[..m],
+            );
+            let (b0q, b1q, b0v, b1v) = (
+                &self.b0q[..m],
+                &self.b1q[..m],
+                &self.b0v[..m],
+                &self.b1v[..m],
+            );
+            let (q_pred, v_pred) = (&mut self.q_pred[..m], &mut self.v_pred[..m]);
+            for k in 0..m {
+                let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
+                q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
+                v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
+            }
         }
         // Pantograph predictions and contact rows at the new position.
         let nm = self.settings.chain_newmark;
@@ -912,9 +942,10 @@ impl<'a> ModalStepper<'a> {
                 };
                 let yq = &mut self.yq[j * m..(j + 1) * m];
                 let yv = &mut self.yv[j * m..(j + 1) * m];
+                let (r, b1q, b1v) = (&r[..m], &self.b1q[..m], &self.b1v[..m]);
                 for k in 0..m {
-                    yq[k] = self.b1q[k] * r[k];
-                    yv[k] = self.b1v[k] * r[k];
+                    yq[k] = b1q[k] * r[k];
+                    yv[k] = b1v[k] * r[k];
                 }
             }
             for i in 0..na {
@@ -972,13 +1003,18 @@ impl<'a> ModalStepper<'a> {
                 } else {
                     self.model.dropper_row(a - np)
                 };
-                for k in 0..m {
-                    self.g[k] += f * r[k];
+                for (g, r) in self.g[..m].iter_mut().zip(&r[..m]) {
+                    *g += f * r;
                 }
             }
-            for k in 0..m {
-                self.q[k] = self.q_pred[k] + self.b1q[k] * self.g[k];
-                self.v[k] = self.v_pred[k] + self.b1v[k] * self.g[k];
+            {
+                let (q_pred, v_pred, g) = (&self.q_pred[..m], &self.v_pred[..m], &self.g[..m]);
+                let (b1q, b1v) = (&self.b1q[..m], &self.b1v[..m]);
+                let (q, v) = (&mut self.q[..m], &mut self.v[..m]);
+                for k in 0..m {
+                    q[k] = q_pred[k] + b1q[k] * g[k];
+                    v[k] = v_pred[k] + b1v[k] * g[k];
+                }
             }
             for (j, &a) in self.active.iter().enumerate() {
                 if a < np {
@@ -1019,8 +1055,8 @@ impl<'a> ModalStepper<'a> {
                 }
             }
             if let Some(ratio) = self.dropper_ratio_s {
-                for k in 0..m {
-                    self.z[k] = self.q[k] + ratio * self.v[k];
+                for ((z, q), v) in self.z[..m].iter_mut().zip(&self.q[..m]).zip(&self.v[..m]) {
+                    *z = q + ratio * v;
                 }
             }
             for &d in &self.checked {
@@ -1060,8 +1096,12 @@ impl<'a> ModalStepper<'a> {
             }
         }
         // The modal force at n+1 starts the next step.
-        for k in 0..m {
-            self.p_prev[k] = self.p_ext[k] + self.g[k];
+        for ((p, e), g) in self.p_prev[..m]
+            .iter_mut()
+            .zip(&self.p_ext[..m])
+            .zip(&self.g[..m])
+        {
+            *p = e + g;
         }
         let mut lost = false;
         for s in self.slots.iter_mut() {
