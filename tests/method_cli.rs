@@ -250,3 +250,67 @@ fn intervals_calculator_prints_the_three_formulas() {
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains("no wave speed"));
 }
+
+#[test]
+fn study_all_plans_every_study_and_runs_a_chosen_one() {
+    // The plan: every study of docs/studies.md with the documented commands.
+    let plan = ok(&["study", "all", "--dry-run", "--out", "docs/studies"]);
+    for (study, command) in [
+        (
+            "wave",
+            "catenary wave configs/lines/beijing-tianjin.toml --speed-kmh 350",
+        ),
+        (
+            "intervals",
+            "catenary intervals configs/lines/beijing-tianjin.toml",
+        ),
+        (
+            "modes",
+            "catenary modes configs/lines/beijing-tianjin.toml --max-hz 60",
+        ),
+        (
+            "sweep",
+            "--spacing-m 95:320:5 --out docs/studies/sweep-bt350",
+        ),
+        (
+            "damper",
+            "catenary damper-study configs/runs/beijing-tianjin-double-350.toml",
+        ),
+        (
+            "european",
+            "sweep configs/runs/en50318-22span-double-320.toml --spacing-m 130:250:5",
+        ),
+        ("speed", "--speed-kmh 300,320,340,360,380"),
+    ] {
+        assert!(
+            plan.lines()
+                .any(|l| l.starts_with(&format!("[{study}]")) && l.contains(command)),
+            "{study}: `{command}` not in the plan:\n{plan}"
+        );
+    }
+    assert_eq!(
+        plan.lines()
+            .filter(|l| l.starts_with("[speed] catenary wave"))
+            .count(),
+        5
+    );
+    // A chosen study runs and is summarised.
+    let dir = scratch("study");
+    let out = dir.join("studies");
+    let table = ok(&["study", "intervals", "--out", out.to_str().expect("utf-8")]);
+    assert!(table.contains("| intervals |"), "{table}");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("intervals-bt350.json")).expect("intervals file"),
+    )
+    .expect("the intervals study writes JSON");
+    assert!(json["inputs"]["speed_mps"].as_f64().expect("speed") > 97.0);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("study-summary.json")).expect("summary"),
+    )
+    .expect("summary JSON");
+    assert_eq!(summary[0]["exit_code"], 0);
+    // An unknown study is refused with the list.
+    let bad = catenary(&["study", "wave", "sweeps", "--dry-run"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(text(&bad.stderr).contains("study `sweeps`: expected `all` or one of"));
+}
