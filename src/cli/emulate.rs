@@ -195,11 +195,13 @@ fn emulate<C: Clock + Clone>(
         .apply()
         .map_err(|err| anyhow::anyhow!("real-time set-up: {err}"))?;
     let rt_warnings = rt_report.warnings();
-    // The bare sleep loop on the same clock, just before, for the same number of cycles.
+    // The bare sleep loop on the same clock, just before, for as many cycles as the run (not
+    // the time allowed for a remote rig to answer).
     let bare = if args.sim_clock {
         None
     } else {
-        Some(bare_sleep_loop(&clock, period_ns, max_cycles)?.report())
+        let run_cycles = e.spec.arm_cycles + (e.duration_s() * e.spec.rate_hz).ceil() as u64 + 10;
+        Some(bare_sleep_loop(&clock, period_ns, run_cycles)?.report())
     };
     let (tx, rx) = telemetry::channel::<CycleRecord>(1 << 15)?;
     let recorder = match &args.record {
