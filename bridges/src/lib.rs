@@ -69,6 +69,8 @@
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "can")]
+pub mod can;
 mod command;
 pub mod conformance;
 mod crc;

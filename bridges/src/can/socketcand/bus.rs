@@ -1,0 +1,542 @@
+//! [`SocketcandBus`]: one TCP connection carrying the frames of every
+//! channel, served by a set-up-time I/O thread; the cycle talks to it only
+//! through lock-free queues.
+
+use std::io::{ErrorKind, Read, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::os::fd::AsRawFd;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crossbeam_queue::ArrayQueue;
+
+use super::line::{self, Element, MAX_LINE_LEN};
+use super::wake::{Wake, wait};
+use crate::can::backend::{BusCounters, CanBackend, TxFull, monotonic_ns};
+use crate::can::frame::CanFrame;
+use crate::can::layout::{self, MAX_CHANNELS};
+use crate::link::LinkError;
+
+/// Which end of the link a bus serves (decides the identifiers it receives
+/// and the protocol role: the emulator end listens, the rig end connects).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// Receives measurements and rig heartbeats; listens (socketcand server).
+    Emulator,
+    /// Receives commands and emulator heartbeats; connects (client).
+    Rig,
+}
+
+impl End {
+    fn receives(self, base: u32) -> bool {
+        match self {
+            Self::Emulator => [
+                layout::ID_MEASUREMENT_A,
+                layout::ID_MEASUREMENT_B,
+                layout::ID_MEASUREMENT_FD,
+                layout::ID_HEARTBEAT_RIG,
+            ]
+            .contains(&base),
+            Self::Rig => [
+                layout::ID_COMMAND,
+                layout::ID_COMMAND_FD,
+                layout::ID_HEARTBEAT_EMULATOR,
+            ]
+            .contains(&base),
+        }
+    }
+}
+
+/// Frames each channel's queues hold (each direction).
+pub const QUEUE_FRAMES: usize = 1024;
+
+/// Output bytes buffered before the I/O thread stops taking frames from
+/// the transmit queues (then `send` sees back-pressure).
+const MAX_PENDING_OUTPUT: usize = 32 * 1024;
+
+/// How long `open` waits for frames in flight before discarding them.
+pub const SETTLE: Duration = Duration::from_millis(20);
+
+/// Timeout of the handshake steps.
+const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
+
+#[derive(Debug)]
+struct Chan {
+    tx: ArrayQueue<CanFrame>,
+    rx: ArrayQueue<(CanFrame, u64)>,
+    receiving: AtomicBool,
+}
+
+#[derive(Debug, Default)]
+struct Counters {
+    malformed_lines: AtomicU64,
+    unknown_ids: AtomicU64,
+    rx_overruns: AtomicU64,
+    tx_unconnected: AtomicU64,
+    connections: AtomicU64,
+}
+
+#[derive(Debug)]
+struct Shared {
+    end: End,
+    chans: Vec<Chan>,
+    counters: Counters,
+    stop: AtomicBool,
+    connected: AtomicBool,
+    wake: Wake,
+}
+
+impl Shared {
+    fn bump(c: &AtomicU64) {
+        c.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn route(&self, frame: CanFrame) {
+        let now = monotonic_ns();
+        let ch = (frame.id % MAX_CHANNELS) as usize;
+        let base = frame.id - ch as u32;
+        match self.chans.get(ch) {
+            Some(c) if !frame.extended && self.end.receives(base) => {
+                if c.receiving.load(Ordering::Acquire) && c.rx.push((frame, now)).is_err() {
+                    Self::bump(&self.counters.rx_overruns);
+                }
+            }
+            _ => Self::bump(&self.counters.unknown_ids),
+        }
+    }
+
+    /// Takes everything from the transmit queues (nobody to send to).
+    fn discard_tx(&self) {
+        for c in &self.chans {
+            while c.tx.pop().is_some() {
+                Self::bump(&self.counters.tx_unconnected);
+            }
+        }
+    }
+}
+
+/// Stops and joins the I/O thread when the bus and all its ports are gone.
+#[derive(Debug)]
+struct Guard {
+    shared: Arc<Shared>,
+    thread: Mutex<Option<JoinHandle<()>>>,
+}
+
+impl Drop for Guard {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Release);
+        self.shared.wake.notify();
+        if let Ok(mut t) = self.thread.lock() {
+            if let Some(t) = t.take() {
+                let _ = t.join();
+            }
+        }
+    }
+}
+
+/// A socketcand connection shared by the channels of one end. The emulator
+/// end listens ([`SocketcandBus::listen`]), the rig end connects
+/// ([`SocketcandBus::connect`]); take one [`SocketcandPort`] per channel.
+#[derive(Debug, Clone)]
+pub struct SocketcandBus {
+    guard: Arc<Guard>,
+    local: SocketAddr,
+}
+
+fn new_shared(end: End, channels: u32) -> Result<Arc<Shared>, LinkError> {
+    if channels == 0 || channels > MAX_CHANNELS {
+        return Err(LinkError::InvalidConfig(format!(
+            "socketcand: {channels} channels requested, 1 to {MAX_CHANNELS} supported"
+        )));
+    }
+    let chans = (0..channels)
+        .map(|_| Chan {
+            tx: ArrayQueue::new(QUEUE_FRAMES),
+            rx: ArrayQueue::new(QUEUE_FRAMES),
+            receiving: AtomicBool::new(false),
+        })
+        .collect();
+    Ok(Arc::new(Shared {
+        end,
+        chans,
+        counters: Counters::default(),
+        stop: AtomicBool::new(false),
+        connected: AtomicBool::new(false),
+        wake: Wake::new()?,
+    }))
+}
+
+fn transport(message: String) -> LinkError {
+    LinkError::Transport {
+        transport: "socketcand",
+        message,
+    }
+}
+
+impl SocketcandBus {
+    /// Listens on `addr` as a socketcand server for the emulator end with
+    /// `channels` pantographs; serves one client at a time (python-can's
+    /// `socketcand` interface, or [`SocketcandBus::connect`]), accepting a
+    /// new one when it leaves.
+    ///
+    /// # Errors
+    ///
+    /// The address cannot be bound, or `channels` is out of range.
+    pub fn listen(addr: &str, channels: u32) -> Result<Self, LinkError> {
+        let shared = new_shared(End::Emulator, channels)?;
+        let listener = TcpListener::bind(addr)
+            .map_err(|e| transport(format!("cannot listen on {addr}: {e}")))?;
+        listener.set_nonblocking(true)?;
+        let local = listener.local_addr()?;
+        let s = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("socketcand-server".into())
+            .spawn(move || serve_listener(&s, &listener))?;
+        Ok(Self {
+            guard: Arc::new(Guard {
+                shared,
+                thread: Mutex::new(Some(thread)),
+            }),
+            local,
+        })
+    }
+
+    /// Connects to a socketcand server at `addr` as the rig end, retrying
+    /// for up to `timeout`, and completes the handshake (`open`, `rawmode`).
+    ///
+    /// # Errors
+    ///
+    /// No server answered in time, or the handshake failed.
+    pub fn connect(addr: &str, channels: u32, timeout: Duration) -> Result<Self, LinkError> {
+        let shared = new_shared(End::Rig, channels)?;
+        let start = Instant::now();
+        let stream = loop {
+            match TcpStream::connect(addr) {
+                Ok(s) => break s,
+                Err(e) if start.elapsed() >= timeout => {
+                    return Err(transport(format!("cannot connect to {addr}: {e}")));
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(20)),
+            }
+        };
+        let local = stream.local_addr()?;
+        client_handshake(&stream).map_err(|e| transport(format!("handshake with {addr}: {e}")))?;
+        shared.connected.store(true, Ordering::Release);
+        Shared::bump(&shared.counters.connections);
+        let s = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("socketcand-client".into())
+            .spawn(move || {
+                serve(&s, stream);
+                s.connected.store(false, Ordering::Release);
+            })?;
+        Ok(Self {
+            guard: Arc::new(Guard {
+                shared,
+                thread: Mutex::new(Some(thread)),
+            }),
+            local,
+        })
+    }
+
+    /// The local address (the listening one for a server: useful with port 0).
+    pub const fn local_addr(&self) -> SocketAddr {
+        self.local
+    }
+
+    /// Whether a peer is connected and past the handshake.
+    pub fn is_connected(&self) -> bool {
+        self.guard.shared.connected.load(Ordering::Acquire)
+    }
+
+    /// Waits until a peer is connected (set-up time).
+    ///
+    /// # Errors
+    ///
+    /// None connected within `timeout`.
+    pub fn wait_connected(&self, timeout: Duration) -> Result<(), LinkError> {
+        let start = Instant::now();
+        while !self.is_connected() {
+            if start.elapsed() > timeout {
+                return Err(transport(format!(
+                    "no socketcand peer connected to {} within {timeout:?}",
+                    self.local
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Ok(())
+    }
+
+    /// The port of `channel`.
+    ///
+    /// # Errors
+    ///
+    /// `channel` is not below the bus's channel count.
+    pub fn port(&self, channel: u32) -> Result<SocketcandPort, LinkError> {
+        if channel as usize >= self.guard.shared.chans.len() {
+            return Err(LinkError::InvalidConfig(format!(
+                "socketcand: channel {channel} not on a bus of {} channels",
+                self.guard.shared.chans.len()
+            )));
+        }
+        Ok(SocketcandPort {
+            guard: Arc::clone(&self.guard),
+            ch: channel as usize,
+        })
+    }
+
+    /// Bus counters.
+    pub fn counters(&self) -> BusCounters {
+        counters(&self.guard.shared)
+    }
+}
+
+fn counters(s: &Shared) -> BusCounters {
+    let c = &s.counters;
+    let r = |a: &AtomicU64| a.load(Ordering::Relaxed);
+    BusCounters {
+        malformed_lines: r(&c.malformed_lines),
+        unknown_ids: r(&c.unknown_ids),
+        rx_overruns: r(&c.rx_overruns),
+        tx_unconnected: r(&c.tx_unconnected),
+        connections: r(&c.connections),
+    }
+}
+
+/// One channel of a [`SocketcandBus`], a [`CanBackend`].
+#[derive(Debug)]
+pub struct SocketcandPort {
+    guard: Arc<Guard>,
+    ch: usize,
+}
+
+impl SocketcandPort {
+    fn chan(&self) -> &Chan {
+        &self.guard.shared.chans[self.ch]
+    }
+}
+
+impl CanBackend for SocketcandPort {
+    fn try_send(&mut self, frame: &CanFrame) -> Result<(), TxFull> {
+        self.chan().tx.push(*frame).map_err(|_| TxFull)?;
+        self.guard.shared.wake.notify();
+        Ok(())
+    }
+
+    fn try_recv(&mut self) -> Option<(CanFrame, u64)> {
+        self.chan().rx.pop()
+    }
+
+    fn tx_free(&self) -> Option<usize> {
+        let tx = &self.chan().tx;
+        Some(tx.capacity() - tx.len())
+    }
+
+    fn set_receiving(&mut self, on: bool) {
+        let c = self.chan();
+        c.receiving.store(false, Ordering::Release);
+        if on {
+            std::thread::sleep(SETTLE);
+        }
+        while c.rx.pop().is_some() {}
+        c.receiving.store(on, Ordering::Release);
+    }
+
+    fn counters(&self) -> BusCounters {
+        counters(&self.guard.shared)
+    }
+}
+
+/// Reads one `< … >` element, blocking (handshake only).
+fn read_element(mut s: &TcpStream) -> std::io::Result<Element> {
+    let mut buf = Vec::with_capacity(64);
+    let mut byte = [0u8; 1];
+    loop {
+        if s.read(&mut byte)? == 0 {
+            return Err(ErrorKind::UnexpectedEof.into());
+        }
+        if buf.is_empty() && byte[0] != b'<' {
+            continue;
+        }
+        buf.push(byte[0]);
+        if byte[0] == b'>' {
+            return line::parse(&buf).map_err(|e| std::io::Error::new(ErrorKind::InvalidData, e));
+        }
+        if buf.len() > MAX_LINE_LEN {
+            return Err(std::io::Error::new(ErrorKind::InvalidData, "element too long"));
+        }
+    }
+}
+
+fn expect(s: &TcpStream, want: Element, what: &str) -> std::io::Result<()> {
+    let got = read_element(s)?;
+    if got == want {
+        Ok(())
+    } else {
+        Err(std::io::Error::new(
+            ErrorKind::InvalidData,
+            format!("expected {what}, got {got:?}"),
+        ))
+    }
+}
+
+fn client_handshake(stream: &TcpStream) -> std::io::Result<()> {
+    stream.set_read_timeout(Some(HANDSHAKE_TIMEOUT))?;
+    let mut w = stream;
+    expect(stream, Element::Hi, "< hi >")?;
+    w.write_all(b"< open can0 >")?;
+    expect(stream, Element::Ok, "< ok >")?;
+    w.write_all(b"< rawmode >")?;
+    expect(stream, Element::Ok, "< ok >")?;
+    stream.set_read_timeout(None)
+}
+
+fn server_handshake(stream: &TcpStream) -> std::io::Result<()> {
+    stream.set_nonblocking(false)?;
+    stream.set_read_timeout(Some(HANDSHAKE_TIMEOUT))?;
+    let mut w = stream;
+    w.write_all(b"< hi >")?;
+    expect(stream, Element::Open, "< open BUS >")?;
+    w.write_all(b"< ok >")?;
+    expect(stream, Element::Rawmode, "< rawmode >")?;
+    w.write_all(b"< ok >")?;
+    stream.set_read_timeout(None)?;
+    // python-can reads each handshake answer with one recv(): let the last
+    // "< ok >" travel alone before frames follow it.
+    std::thread::sleep(SETTLE);
+    Ok(())
+}
+
+fn serve_listener(shared: &Shared, listener: &TcpListener) {
+    while !shared.stop.load(Ordering::Acquire) {
+        match listener.accept() {
+            Ok((stream, _)) => {
+                if server_handshake(&stream).is_err() {
+                    Shared::bump(&shared.counters.malformed_lines);
+                    continue;
+                }
+                shared.discard_tx();
+                shared.connected.store(true, Ordering::Release);
+                Shared::bump(&shared.counters.connections);
+                serve(shared, stream);
+                shared.connected.store(false, Ordering::Release);
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                shared.discard_tx();
+                wait(listener.as_raw_fd(), false, &shared.wake, 10);
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(10)),
+        }
+    }
+}
+
+/// Moves frames between the queues and the connection until it closes or
+/// the bus stops.
+fn serve(shared: &Shared, mut stream: TcpStream) {
+    if stream.set_nonblocking(true).is_err() {
+        return;
+    }
+    let _ = stream.set_nodelay(true);
+    let fd = stream.as_raw_fd();
+    let mut out: Vec<u8> = Vec::with_capacity(2 * MAX_PENDING_OUTPUT);
+    let mut inp: Vec<u8> = Vec::with_capacity(4 * MAX_LINE_LEN);
+    let mut chunk = [0u8; 8192];
+    let server = shared.end == End::Emulator;
+    while !shared.stop.load(Ordering::Acquire) {
+        let mut busy = false;
+        for c in &shared.chans {
+            while out.len() < MAX_PENDING_OUTPUT {
+                let Some(f) = c.tx.pop() else { break };
+                if server {
+                    line::format_frame(&mut out, &f, unix_us());
+                } else {
+                    line::format_send(&mut out, &f);
+                }
+            }
+        }
+        if !out.is_empty() {
+            match stream.write(&out) {
+                Ok(n) => {
+                    out.drain(..n);
+                    busy |= n > 0;
+                }
+                Err(e) if e.kind() == ErrorKind::WouldBlock => {}
+                Err(_) => return,
+            }
+        }
+        match stream.read(&mut chunk) {
+            Ok(0) => return,
+            Ok(n) => {
+                inp.extend_from_slice(&chunk[..n]);
+                process(shared, &mut inp);
+                busy = true;
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {}
+            Err(_) => return,
+        }
+        if !busy {
+            wait(fd, !out.is_empty(), &shared.wake, 10);
+        }
+    }
+}
+
+fn unix_us() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros() as u64)
+}
+
+/// Parses and routes every complete element in `inp`, keeping a partial
+/// one; garbage and bad elements are counted.
+fn process(shared: &Shared, inp: &mut Vec<u8>) {
+    let server = shared.end == End::Emulator;
+    let mut pos = 0;
+    loop {
+        let rest = &inp[pos..];
+        let Some(start) = rest.iter().position(|&c| c == b'<') else {
+            if rest.iter().any(|c| !c.is_ascii_whitespace()) {
+                Shared::bump(&shared.counters.malformed_lines);
+            }
+            pos = inp.len();
+            break;
+        };
+        if rest[..start].iter().any(|c| !c.is_ascii_whitespace()) {
+            Shared::bump(&shared.counters.malformed_lines);
+        }
+        let rest = &rest[start..];
+        let Some(end) = rest.iter().position(|&c| c == b'>') else {
+            if rest.len() > MAX_LINE_LEN {
+                Shared::bump(&shared.counters.malformed_lines);
+                pos = inp.len();
+            } else {
+                pos += start;
+            }
+            break;
+        };
+        match line::parse(&rest[..=end]) {
+            Ok(Element::Send(f)) if server => shared.route(f),
+            Ok(Element::Frame(f)) if !server => shared.route(f),
+            Ok(Element::Ok) => {}
+            _ => Shared::bump(&shared.counters.malformed_lines),
+        }
+        pos += start + end + 1;
+    }
+    inp.drain(..pos);
+}
+
+/// Splits `inp` into elements like the I/O thread does and parses them:
+/// returns (frames parsed, elements rejected). For tests and fuzzing.
+pub fn parse_stream(inp: &[u8], server: bool) -> (u64, u64) {
+    let shared = match new_shared(if server { End::Emulator } else { End::Rig }, 1) {
+        Ok(s) => s,
+        Err(_) => return (0, 0),
+    };
+    shared.chans[0].receiving.store(true, Ordering::Release);
+    let mut buf = inp.to_vec();
+    process(&shared, &mut buf);
+    let c = counters(&shared);
+    (shared.chans[0].rx.len() as u64 + c.unknown_ids + c.rx_overruns, c.malformed_lines)
+}
