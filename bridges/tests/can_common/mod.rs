@@ -139,3 +139,5 @@ impl<M: CanMessage, const FD: bool> CanMessage for Q<M, FD> {
         self.0.add_status(flags);
     }
 }
+pub mod dbc;
+pub mod python;
