@@ -470,6 +470,7 @@ fn serve(shared: &Shared, mut stream: TcpStream) {
         match stream.read(&mut chunk) {
             Ok(0) => return,
             Ok(n) => {
+                quick_ack(fd);
                 inp.extend_from_slice(&chunk[..n]);
                 process(shared, &mut inp);
                 busy = true;
@@ -481,6 +482,24 @@ fn serve(shared: &Shared, mut stream: TcpStream) {
             wait(fd, !out.is_empty(), &shared.wake, 10);
         }
     }
+}
+
+/// Acknowledges at once (Linux resets the flag, so after every read): a
+/// peer without TCP_NODELAY that writes the two halves of a message as two
+/// segments would otherwise wait for our delayed ACK (40 ms) before it
+/// sends the second (Nagle).
+fn quick_ack(fd: std::os::fd::RawFd) {
+    let one: libc::c_int = 1;
+    // SAFETY: valid socket descriptor and option value of the right size.
+    unsafe {
+        libc::setsockopt(
+            fd,
+            libc::IPPROTO_TCP,
+            libc::TCP_QUICKACK,
+            (&raw const one).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
 }
 
 fn unix_us() -> u64 {
