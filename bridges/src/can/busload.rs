@@ -6,12 +6,12 @@
 //!   case one stuff bit per 4 after the first: `⌊(34 + 8n − 1)/4⌋`, plus a
 //!   3-bit interframe space (ISO 11898-1; Davis et al. 2007 give
 //!   `55 + 10n` bits for 8 bytes: 135 bits);
-//! * CAN FD: the arbitration phase (SOF, 11-bit ID, RRS, IDE, FDF, res,
-//!   BRS = 17 bits, worst-case stuffing +4 bits) and the end (CRC
-//!   delimiter, ACK, ACK delimiter, EOF 7, IFS 3 = 13 bits) at the nominal
-//!   rate; the data phase (ESI, DLC 4, data, stuff count 4, CRC 17 or 21
-//!   with its fixed stuff bits, worst-case dynamic stuffing +1 in 4 of the
-//!   data field and DLC) at the data rate.
+//! * CAN FD (BRS set): at the nominal rate SOF, ID 11, RRS, IDE, FDF, res,
+//!   BRS (17 bits, worst-case stuffing +4) and CRC delimiter, ACK, ACK
+//!   delimiter, EOF 7, IFS 3 (13 bits): 34 bits; at the data rate ESI,
+//!   DLC 4 and the data (`5 + 8·n` bits, worst-case dynamic stuffing
+//!   `⌊(5 + 8n)/4⌋`), the stuff count 4, the CRC (17 bits up to 16 data
+//!   bytes, 21 above) and its fixed stuff bits `1 + ⌊(4 + CRC)/4⌋`.
 
 use super::layout::Profile;
 
@@ -27,17 +27,18 @@ pub const fn classic_frame_bits(n: usize) -> usize {
     44 + 8 * n + (stuffable - 1) / 4 + 3
 }
 
-/// Worst-case duration of one CAN FD frame of `n` data bytes (BRS set),
-/// seconds.
+/// Worst-case bits of one CAN FD frame of `n` data bytes: (at the nominal
+/// rate, at the data rate).
+pub const fn fd_frame_bits(n: usize) -> (usize, usize) {
+    let crc = if n > 16 { 21 } else { 17 };
+    let field = 5 + 8 * n;
+    (34, field + field / 4 + 4 + crc + 1 + (4 + crc) / 4)
+}
+
+/// Worst-case duration of one CAN FD frame of `n` data bytes, seconds.
 pub fn fd_frame_s(n: usize, nominal_bps: f64, data_bps: f64) -> f64 {
-    let arbitration = 17.0 + 4.0;
-    let tail = 13.0;
-    let crc = if n > 16 { 21.0 } else { 17.0 };
-    let fixed_stuff = (crc + 4.0) / 4.0; // one fixed stuff bit per 4 in CRC + stuff count
-    let payload = 1.0 + 4.0 + 8.0 * n as f64;
-    let dynamic_stuff = ((4.0 + 8.0 * n as f64) / 4.0).floor();
-    let data = payload + 4.0 + crc + fixed_stuff + dynamic_stuff;
-    (arbitration + tail) / nominal_bps + data / data_bps
+    let (nominal, data) = fd_frame_bits(n);
+    nominal as f64 / nominal_bps + data as f64 / data_bps
 }
 
 /// Bus configuration for the check.
