@@ -53,14 +53,27 @@ static GLOBAL: Counting = Counting;
 
 fn cycles(profile: Profile, n: u64) -> u64 {
     let server = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
-    let client = SocketcandBus::connect(&server.local_addr().to_string(), 1, Duration::from_secs(5)).expect("connect");
-    server.wait_connected(Duration::from_secs(5)).expect("connected");
+    let client =
+        SocketcandBus::connect(&server.local_addr().to_string(), 1, Duration::from_secs(5))
+            .expect("connect");
+    server
+        .wait_connected(Duration::from_secs(5))
+        .expect("connected");
     let mut emu = socketcand_emulator_end(&server, 0, profile).expect("emulator end");
     let mut rig = socketcand_rig_end(&client, 0, profile).expect("rig end");
     emu.open().unwrap();
     rig.open().unwrap();
-    let mut cmd = RigCommand { status: StatusFlags::VALID, mode: CommandMode::CwHeight, cw_height_m: 5.5, ..RigCommand::default() };
-    let mut meas = RigMeasurement { status: StatusFlags::VALID, contact_force_n: 100.0, ..RigMeasurement::default() };
+    let mut cmd = RigCommand {
+        status: StatusFlags::VALID,
+        mode: CommandMode::CwHeight,
+        cw_height_m: 5.5,
+        ..RigCommand::default()
+    };
+    let mut meas = RigMeasurement {
+        status: StatusFlags::VALID,
+        contact_force_n: 100.0,
+        ..RigMeasurement::default()
+    };
     let mut ok = 0;
     WATCHING.with(|w| w.set(true));
     let before = ALLOCATIONS.with(Cell::get);
@@ -72,13 +85,20 @@ fn cycles(profile: Profile, n: u64) -> u64 {
         while !matches!(rig.poll(), Poll::Ready(_)) && start.elapsed() < Duration::from_secs(1) {}
         let _ = rig.send(&meas);
         let _ = rig.send_heartbeat(false);
-        while !matches!(emu.poll_latest(), Poll::Ready(_)) && start.elapsed() < Duration::from_secs(1) {}
+        while !matches!(emu.poll_latest(), Poll::Ready(_))
+            && start.elapsed() < Duration::from_secs(1)
+        {}
         let _ = (emu.stats(), emu.can_stats(), rig.stats());
         ok += 1;
     }
     let allocations = ALLOCATIONS.with(Cell::get) - before;
     WATCHING.with(|w| w.set(false));
-    assert_eq!((emu.stats().received, rig.stats().received, ok), (n, n, n), "{:?}", emu.can_stats());
+    assert_eq!(
+        (emu.stats().received, rig.stats().received, ok),
+        (n, n, n),
+        "{:?}",
+        emu.can_stats()
+    );
     assert_eq!(emu.can_stats().heartbeats, n);
     allocations
 }

@@ -2,14 +2,24 @@
 #![cfg(feature = "can")]
 
 use catenary_bridges::can::Profile;
-use catenary_bridges::can::busload::{BusConfig, bus_load, check_bus_load, classic_frame_bits, fd_frame_bits};
+use catenary_bridges::can::busload::{
+    BusConfig, bus_load, check_bus_load, classic_frame_bits, fd_frame_bits,
+};
 
 fn classic(bps: f64) -> BusConfig {
-    BusConfig { profile: Profile::Classic, bitrate_bps: bps, data_bitrate_bps: 0.0 }
+    BusConfig {
+        profile: Profile::Classic,
+        bitrate_bps: bps,
+        data_bitrate_bps: 0.0,
+    }
 }
 
 fn fd(bps: f64, data: f64) -> BusConfig {
-    BusConfig { profile: Profile::Fd, bitrate_bps: bps, data_bitrate_bps: data }
+    BusConfig {
+        profile: Profile::Fd,
+        bitrate_bps: bps,
+        data_bitrate_bps: data,
+    }
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -45,9 +55,17 @@ fn loads_by_hand() {
 fn warns_above_half_and_refuses_above_80_percent() {
     assert_eq!(check_bus_load(&classic(1e6), 1, 1000.0), Ok(None));
     let err = check_bus_load(&classic(500e3), 1, 1000.0).unwrap_err();
-    assert!(err.contains("1000 Hz") && err.contains("500 kbit/s") && err.contains("81.0 %"), "{err}");
-    let warn = check_bus_load(&fd(1e6, 2e6), 1, 2000.0).unwrap().expect("a warning");
-    assert!(warn.contains("2000 Hz") && warn.contains("2000 kbit/s data") && warn.contains("60.7 %"), "{warn}");
+    assert!(
+        err.contains("1000 Hz") && err.contains("500 kbit/s") && err.contains("81.0 %"),
+        "{err}"
+    );
+    let warn = check_bus_load(&fd(1e6, 2e6), 1, 2000.0)
+        .unwrap()
+        .expect("a warning");
+    assert!(
+        warn.contains("2000 Hz") && warn.contains("2000 kbit/s data") && warn.contains("60.7 %"),
+        "{warn}"
+    );
     assert!(check_bus_load(&classic(0.0), 1, 1000.0).is_err());
     assert!(check_bus_load(&fd(1e6, f64::NAN), 1, 1000.0).is_err());
 }

@@ -30,7 +30,11 @@ fn cmd(k: f64, seq: u64) -> RigCommand {
     RigCommand {
         seq,
         status: StatusFlags::VALID,
-        mode: if k > 0.0 { CommandMode::CwHeight } else { CommandMode::ContactForce },
+        mode: if k > 0.0 {
+            CommandMode::CwHeight
+        } else {
+            CommandMode::ContactForce
+        },
         cw_height_m: 5.5 + 2.9 * k,
         cw_velocity_mps: 7.9 * k,
         contact_force_n: -640.0 * k,
@@ -92,7 +96,12 @@ fn ours<M: CanMessage>(
 }
 
 /// Physical values for cantools to encode, per layout of a message.
-fn to_encode(l: &FrameLayout, seq: u64, m: Option<&RigMeasurement>, c: Option<&RigCommand>) -> Value {
+fn to_encode(
+    l: &FrameLayout,
+    seq: u64,
+    m: Option<&RigMeasurement>,
+    c: Option<&RigCommand>,
+) -> Value {
     let mut v = serde_json::Map::new();
     v.insert(l.counter.name.into(), json!(seq % (1 << l.counter.len)));
     if let Some(s) = l.status {
@@ -109,8 +118,17 @@ fn to_encode(l: &FrameLayout, seq: u64, m: Option<&RigMeasurement>, c: Option<&R
 
 fn frame_of(e: &Value) -> CanFrame {
     let hex = e["data"].as_str().unwrap();
-    let data: Vec<u8> = (0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect();
-    CanFrame::new(e["id"].as_u64().unwrap() as u32, false, e["fd"].as_bool().unwrap(), &data).unwrap()
+    let data: Vec<u8> = (0..hex.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+        .collect();
+    CanFrame::new(
+        e["id"].as_u64().unwrap() as u32,
+        false,
+        e["fd"].as_bool().unwrap(),
+        &data,
+    )
+    .unwrap()
 }
 
 fn close(a: f64, b: f64, res: f64) -> bool {
@@ -119,7 +137,9 @@ fn close(a: f64, b: f64, res: f64) -> bool {
 
 #[test]
 fn cantools_agrees_with_our_codec_both_ways() {
-    let Some(python) = can_common::python::python_peer("the cantools check") else { return };
+    let Some(python) = can_common::python::python_peer("the cantools check") else {
+        return;
+    };
     let ks = [1.0, -1.0, 0.37, -0.0123, 0.0];
     let mut req_ours = Vec::new();
     let mut req_enc = Vec::new();
@@ -130,7 +150,15 @@ fn cantools_agrees_with_our_codec_both_ways() {
             let m = meas(k, seq);
             let c = cmd(k, seq);
             req_ours.extend(ours(&m, p, seq, m.status, None, Some(&m), None));
-            req_ours.extend(ours(&c, p, seq, c.status, Some(c.mode.to_raw()), None, Some(&c)));
+            req_ours.extend(ours(
+                &c,
+                p,
+                seq,
+                c.status,
+                Some(c.mode.to_raw()),
+                None,
+                Some(&c),
+            ));
             for l in RigMeasurement::layouts(p) {
                 req_enc.push(to_encode(l, seq, Some(&m), None));
             }
@@ -149,23 +177,68 @@ fn cantools_agrees_with_our_codec_both_ways() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("python");
-    child.stdin.take().unwrap().write_all(req.to_string().as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(req.to_string().as_bytes())
+        .unwrap();
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "cantools decoded our frames differently:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "cantools decoded our frames differently:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let ans: Value = serde_json::from_slice(&out.stdout).expect("JSON answer");
     let checked = ans["checked"].as_u64().unwrap();
-    println!("cantools checked {checked} signal values of {} frames we encoded", req_ours.len());
+    println!(
+        "cantools checked {checked} signal values of {} frames we encoded",
+        req_ours.len()
+    );
     assert_eq!(checked, 135, "signal values checked by cantools");
 
     // The DBC layout as cantools reads it is the Rust one.
-    let all = [layout::COMMAND, layout::COMMAND_FD, layout::MEASUREMENT_A, layout::MEASUREMENT_B, layout::MEASUREMENT_FD];
+    let all = [
+        layout::COMMAND,
+        layout::COMMAND_FD,
+        layout::MEASUREMENT_A,
+        layout::MEASUREMENT_B,
+        layout::MEASUREMENT_FD,
+    ];
     for l in &all {
-        let m = ans["layout"].as_array().unwrap().iter().find(|m| m["name"] == l.name).expect(l.name);
-        assert_eq!((m["id"].as_u64(), m["length"].as_u64(), m["fd"].as_bool()), (Some(u64::from(l.id_base)), Some(l.len as u64), Some(l.fd)), "{}", l.name);
+        let m = ans["layout"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == l.name)
+            .expect(l.name);
+        assert_eq!(
+            (m["id"].as_u64(), m["length"].as_u64(), m["fd"].as_bool()),
+            (Some(u64::from(l.id_base)), Some(l.len as u64), Some(l.fd)),
+            "{}",
+            l.name
+        );
         for s in l.signals {
-            let d = m["signals"].as_array().unwrap().iter().find(|d| d[0] == s.name).expect(s.name);
-            assert_eq!((d[1].as_u64(), d[2].as_u64(), d[3].as_bool()), (Some(s.start as u64), Some(s.len as u64), Some(s.signed)), "{}.{}", l.name, s.name);
-            assert!((d[4].as_f64().unwrap() - s.factor).abs() < 1e-15 && (d[5].as_f64().unwrap() - s.offset).abs() < 1e-15, "{}.{}", l.name, s.name);
+            let d = m["signals"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|d| d[0] == s.name)
+                .expect(s.name);
+            assert_eq!(
+                (d[1].as_u64(), d[2].as_u64(), d[3].as_bool()),
+                (Some(s.start as u64), Some(s.len as u64), Some(s.signed)),
+                "{}.{}",
+                l.name,
+                s.name
+            );
+            assert!(
+                (d[4].as_f64().unwrap() - s.factor).abs() < 1e-15
+                    && (d[5].as_f64().unwrap() - s.offset).abs() < 1e-15,
+                "{}.{}",
+                l.name,
+                s.name
+            );
         }
     }
 
@@ -182,18 +255,39 @@ fn cantools_agrees_with_our_codec_both_ways() {
             idx += 1;
         }
         let mut dc = Decoder::<RigCommand>::new(p, 0);
-        let Step::Message(gc) = dc.push(&frame_of(&enc[idx]), 1) else { panic!("command {p:?} {k}") };
+        let Step::Message(gc) = dc.push(&frame_of(&enc[idx]), 1) else {
+            panic!("command {p:?} {k}")
+        };
         idx += 1;
         let gm = got_m.unwrap_or_else(|| panic!("measurement {p:?} {k} not reassembled"));
         let (wm, wc) = (meas(k, seq), cmd(k, seq));
-        assert_eq!((gm.seq, gc.seq, gm.status, gc.mode), (seq, seq, StatusFlags::VALID, wc.mode));
+        assert_eq!(
+            (gm.seq, gc.seq, gm.status, gc.mode),
+            (seq, seq, StatusFlags::VALID, wc.mode)
+        );
         for l in RigMeasurement::layouts(p) {
             for s in l.signals {
-                assert!(close(field_value(s.field, Some(&gm), None), field_value(s.field, Some(&wm), None), s.factor), "{p:?} {}", s.name);
+                assert!(
+                    close(
+                        field_value(s.field, Some(&gm), None),
+                        field_value(s.field, Some(&wm), None),
+                        s.factor
+                    ),
+                    "{p:?} {}",
+                    s.name
+                );
             }
         }
         for s in RigCommand::layouts(p)[0].signals {
-            assert!(close(field_value(s.field, None, Some(&gc)), field_value(s.field, None, Some(&wc)), s.factor), "{p:?} {}", s.name);
+            assert!(
+                close(
+                    field_value(s.field, None, Some(&gc)),
+                    field_value(s.field, None, Some(&wc)),
+                    s.factor
+                ),
+                "{p:?} {}",
+                s.name
+            );
         }
     }
 }

@@ -4,9 +4,7 @@
 
 mod can_common;
 
-use catenary_bridges::can::{
-    CanDecodeError, CanFrame, CanMessage, Decoder, Profile, Step, layout,
-};
+use catenary_bridges::can::{CanDecodeError, CanFrame, CanMessage, Decoder, Profile, Step, layout};
 use catenary_bridges::{CommandMode, RigCommand, RigMeasurement, StatusFlags};
 
 fn meas() -> RigMeasurement {
@@ -41,22 +39,50 @@ fn dbc_file_matches_the_layouts() {
         std::fs::write(path, &want).expect("write DBC");
     }
     let have = std::fs::read_to_string(path).expect("configs/can/catenary.dbc");
-    assert_eq!(have, want, "{path} differs from the Rust layouts (CATENARY_WRITE_DBC=1 rewrites it)");
+    assert_eq!(
+        have, want,
+        "{path} differs from the Rust layouts (CATENARY_WRITE_DBC=1 rewrites it)"
+    );
 }
 
 #[test]
 fn measurement_round_trips_within_half_a_resolution() {
-    for (p, res) in [(Profile::Classic, [0.02, 2e-5, 2e-4, 2e-5, 5e-3]), (Profile::Fd, [1e-4, 1e-6, 1e-6, 1e-6, 1e-4])] {
+    for (p, res) in [
+        (Profile::Classic, [0.02, 2e-5, 2e-4, 2e-5, 5e-3]),
+        (Profile::Fd, [1e-4, 1e-6, 1e-6, 1e-6, 1e-4]),
+    ] {
         let m = meas();
         let fs = frames(&m, p, 3);
         let mut d = Decoder::<RigMeasurement>::new(p, 3);
         let steps = decode_all(&mut d, &fs);
-        let Some(Step::Message(r)) = steps.last().copied() else { panic!("{steps:?}") };
-        assert_eq!((r.seq, r.timestamp_ns, r.pantograph, r.status), (200, 77, 3, StatusFlags::VALID));
-        let got = [r.contact_force_n, r.head_displacement_m, r.head_velocity_mps, r.actuator_position_m, r.actuator_acceleration_mps2];
-        let want = [m.contact_force_n, m.head_displacement_m, m.head_velocity_mps, m.actuator_position_m, m.actuator_acceleration_mps2];
+        let Some(Step::Message(r)) = steps.last().copied() else {
+            panic!("{steps:?}")
+        };
+        assert_eq!(
+            (r.seq, r.timestamp_ns, r.pantograph, r.status),
+            (200, 77, 3, StatusFlags::VALID)
+        );
+        let got = [
+            r.contact_force_n,
+            r.head_displacement_m,
+            r.head_velocity_mps,
+            r.actuator_position_m,
+            r.actuator_acceleration_mps2,
+        ];
+        let want = [
+            m.contact_force_n,
+            m.head_displacement_m,
+            m.head_velocity_mps,
+            m.actuator_position_m,
+            m.actuator_acceleration_mps2,
+        ];
         for i in 0..5 {
-            assert!((got[i] - want[i]).abs() <= res[i] / 2.0 + 1e-12, "{p:?} field {i}: {} vs {}", got[i], want[i]);
+            assert!(
+                (got[i] - want[i]).abs() <= res[i] / 2.0 + 1e-12,
+                "{p:?} field {i}: {} vs {}",
+                got[i],
+                want[i]
+            );
         }
     }
 }
@@ -72,11 +98,16 @@ fn command_round_trips_and_ids_follow_the_channel() {
         contact_force_n: 140.01,
         ..RigCommand::default()
     };
-    for (p, id) in [(Profile::Classic, layout::ID_COMMAND + 7), (Profile::Fd, layout::ID_COMMAND_FD + 7)] {
+    for (p, id) in [
+        (Profile::Classic, layout::ID_COMMAND + 7),
+        (Profile::Fd, layout::ID_COMMAND_FD + 7),
+    ] {
         let fs = frames(&c, p, 7);
         assert_eq!((fs.len(), fs[0].id), (1, id));
         let mut d = Decoder::<RigCommand>::new(p, 7);
-        let Step::Message(r) = d.push(&fs[0], 1) else { panic!() };
+        let Step::Message(r) = d.push(&fs[0], 1) else {
+            panic!()
+        };
         assert_eq!((r.mode, r.status, r.seq), (c.mode, c.status, 5));
         assert!((r.cw_height_m - c.cw_height_m).abs() <= 0.5e-4 + 1e-12);
         assert!((r.cw_velocity_mps - c.cw_velocity_mps).abs() <= 0.5e-3 + 1e-12);
@@ -94,17 +125,32 @@ fn out_of_range_values_are_clipped_and_flagged_and_nan_is_rejected() {
     assert!(clipped);
     let mut d = Decoder::<RigMeasurement>::new(Profile::Classic, 0);
     let steps = decode_all(&mut d, &out);
-    let Some(Step::Message(r)) = steps.last().copied() else { panic!("{steps:?}") };
+    let Some(Step::Message(r)) = steps.last().copied() else {
+        panic!("{steps:?}")
+    };
     assert!(r.status.contains(StatusFlags::SATURATED));
-    assert!((r.contact_force_n - 655.34).abs() < 1e-9, "{}", r.contact_force_n);
+    assert!(
+        (r.contact_force_n - 655.34).abs() < 1e-9,
+        "{}",
+        r.contact_force_n
+    );
     assert!((r.actuator_acceleration_mps2 + 163.835).abs() < 1e-9);
 
     m = meas();
     m.head_velocity_mps = f64::NAN;
     let fs = frames(&m, Profile::Classic, 0);
     let steps = decode_all(&mut d, &fs);
-    assert_eq!(steps[0], Step::Rejected(CanDecodeError::NonFinite { signal: "HeadVelocity" }));
-    assert_eq!(steps[1], Step::Pending, "the other half waits, then is orphaned");
+    assert_eq!(
+        steps[0],
+        Step::Rejected(CanDecodeError::NonFinite {
+            signal: "HeadVelocity"
+        })
+    );
+    assert_eq!(
+        steps[1],
+        Step::Pending,
+        "the other half waits, then is orphaned"
+    );
 }
 
 #[test]
@@ -114,14 +160,21 @@ fn halves_pair_only_on_equal_counters_in_either_order() {
     a.seq = 10;
     let mut b = meas();
     b.seq = 11;
-    let (fa, fb) = (frames(&a, Profile::Classic, 0), frames(&b, Profile::Classic, 0));
+    let (fa, fb) = (
+        frames(&a, Profile::Classic, 0),
+        frames(&b, Profile::Classic, 0),
+    );
     assert_eq!(d.push(&fa[1], 0), Step::Pending); // B half of 10 first
     assert!(matches!(d.push(&fa[0], 0), Step::Message(m) if m.seq == 10));
     assert_eq!(d.push(&fb[0], 0), Step::Pending);
     let mut c = meas();
     c.seq = 12;
     let fc = frames(&c, Profile::Classic, 0);
-    assert_eq!(d.push(&fc[1], 0), Step::Orphaned, "11's A half is dropped, 12's B held");
+    assert_eq!(
+        d.push(&fc[1], 0),
+        Step::Orphaned,
+        "11's A half is dropped, 12's B held"
+    );
     assert!(matches!(d.push(&fc[0], 0), Step::Message(m) if m.seq == 12));
 }
 
@@ -130,7 +183,12 @@ fn counter_unwraps_past_the_8_bit_wrap() {
     let mut d = Decoder::<RigCommand>::new(Profile::Classic, 0);
     let mut seqs = Vec::new();
     for seq in 250u64..262 {
-        let c = RigCommand { seq, mode: CommandMode::CwHeight, cw_height_m: 5.0, ..RigCommand::default() };
+        let c = RigCommand {
+            seq,
+            mode: CommandMode::CwHeight,
+            cw_height_m: 5.0,
+            ..RigCommand::default()
+        };
         if let Step::Message(m) = d.push(&frames(&c, Profile::Classic, 0)[0], 0) {
             seqs.push(m.seq);
         }
@@ -141,20 +199,50 @@ fn counter_unwraps_past_the_8_bit_wrap() {
 #[test]
 fn bad_frames_are_rejected_with_a_reason() {
     let mut d = Decoder::<RigCommand>::new(Profile::Classic, 2);
-    let ok = frames(&RigCommand { mode: CommandMode::CwHeight, cw_height_m: 5.0, ..RigCommand::default() }, Profile::Classic, 2)[0];
+    let ok = frames(
+        &RigCommand {
+            mode: CommandMode::CwHeight,
+            cw_height_m: 5.0,
+            ..RigCommand::default()
+        },
+        Profile::Classic,
+        2,
+    )[0];
     let short = CanFrame::new(ok.id, false, false, &ok.data()[..7]).unwrap();
-    assert_eq!(d.push(&short, 0), Step::Rejected(CanDecodeError::WrongLength { id: ok.id, expected: 8, actual: 7 }));
+    assert_eq!(
+        d.push(&short, 0),
+        Step::Rejected(CanDecodeError::WrongLength {
+            id: ok.id,
+            expected: 8,
+            actual: 7
+        })
+    );
     let other = CanFrame::new(ok.id + 1, false, false, ok.data()).unwrap();
-    assert_eq!(d.push(&other, 0), Step::Rejected(CanDecodeError::UnknownId { id: ok.id + 1 }));
+    assert_eq!(
+        d.push(&other, 0),
+        Step::Rejected(CanDecodeError::UnknownId { id: ok.id + 1 })
+    );
     let ext = CanFrame::new(ok.id, true, false, ok.data()).unwrap();
-    assert_eq!(d.push(&ext, 0), Step::Rejected(CanDecodeError::UnknownId { id: ok.id }));
+    assert_eq!(
+        d.push(&ext, 0),
+        Step::Rejected(CanDecodeError::UnknownId { id: ok.id })
+    );
     let fd = CanFrame::new(ok.id, false, true, ok.data()).unwrap();
-    assert_eq!(d.push(&fd, 0), Step::Rejected(CanDecodeError::WrongFrameType { id: ok.id, fd: true }));
+    assert_eq!(
+        d.push(&fd, 0),
+        Step::Rejected(CanDecodeError::WrongFrameType {
+            id: ok.id,
+            fd: true
+        })
+    );
     let mut data = [0u8; 8];
     data.copy_from_slice(ok.data());
     data[2] &= !0b11; // mode 0
     let bad_mode = CanFrame::new(ok.id, false, false, &data).unwrap();
-    assert_eq!(d.push(&bad_mode, 0), Step::Rejected(CanDecodeError::UnknownMode { found: 0 }));
+    assert_eq!(
+        d.push(&bad_mode, 0),
+        Step::Rejected(CanDecodeError::UnknownMode { found: 0 })
+    );
     let hb = catenary_bridges::can::encode_heartbeat(true, 2, 9, true);
     assert_eq!(d.push(&hb, 0), Step::Heartbeat { estop: true });
 }

@@ -20,7 +20,9 @@ fn pair<const FD: bool>() -> (Emu<FD>, Rig<FD>) {
     let server = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
     let addr = server.local_addr().to_string();
     let client = SocketcandBus::connect(&addr, 1, Duration::from_secs(5)).expect("connect");
-    server.wait_connected(Duration::from_secs(5)).expect("server side");
+    server
+        .wait_connected(Duration::from_secs(5))
+        .expect("server side");
     let p = profile(FD);
     let s = DEFAULT_STALE_AFTER_CYCLES;
     (

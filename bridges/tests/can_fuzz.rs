@@ -8,9 +8,7 @@
 
 use catenary_bridges::can::socketcand::line::{self, Element};
 use catenary_bridges::can::socketcand::parse_stream;
-use catenary_bridges::can::{
-    CanFrame, CanMessage, Decoder, FD_LENGTHS, Profile, Step, layout,
-};
+use catenary_bridges::can::{CanFrame, CanMessage, Decoder, FD_LENGTHS, Profile, Step, layout};
 use catenary_bridges::{CommandMode, RigCommand, RigMeasurement, StatusFlags};
 use proptest::prelude::*;
 
@@ -47,7 +45,13 @@ fn id() -> impl Strategy<Value = u32> {
 }
 
 fn frame() -> impl Strategy<Value = CanFrame> {
-    (id(), any::<bool>(), any::<bool>(), prop::sample::select(FD_LENGTHS.to_vec()), prop::collection::vec(any::<u8>(), 64))
+    (
+        id(),
+        any::<bool>(),
+        any::<bool>(),
+        prop::sample::select(FD_LENGTHS.to_vec()),
+        prop::collection::vec(any::<u8>(), 64),
+    )
         .prop_map(|(id, ext, fd, len, data)| {
             let len = if fd { len } else { len.min(8) };
             CanFrame::new(id, ext, fd, &data[..len]).unwrap_or(CanFrame::EMPTY)
@@ -56,13 +60,22 @@ fn frame() -> impl Strategy<Value = CanFrame> {
 
 fn sane_measurement(m: &RigMeasurement, ch: u32) -> bool {
     m.pantograph == ch
-        && [m.contact_force_n, m.head_displacement_m, m.head_velocity_mps, m.actuator_position_m, m.actuator_acceleration_mps2]
-            .iter()
-            .all(|v| v.is_finite())
+        && [
+            m.contact_force_n,
+            m.head_displacement_m,
+            m.head_velocity_mps,
+            m.actuator_position_m,
+            m.actuator_acceleration_mps2,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
 }
 
 fn sane_command(c: &RigCommand, ch: u32) -> bool {
-    c.pantograph == ch && [c.cw_height_m, c.cw_velocity_mps, c.contact_force_n].iter().all(|v| v.is_finite())
+    c.pantograph == ch
+        && [c.cw_height_m, c.cw_velocity_mps, c.contact_force_n]
+            .iter()
+            .all(|v| v.is_finite())
 }
 
 fn feed(frames: &[CanFrame], profile: Profile) {

@@ -19,7 +19,13 @@ const DBC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/can/catenary.
 fn spawn_rig(python: std::ffi::OsString, port: u16, fd: bool, count: u64, bad: bool) -> Child {
     let mut c = Command::new(python);
     c.arg(script("can_socketcand_rig.py"))
-        .args(["127.0.0.1", &port.to_string(), DBC, "--count", &count.to_string()])
+        .args([
+            "127.0.0.1",
+            &port.to_string(),
+            DBC,
+            "--count",
+            &count.to_string(),
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
     if fd {
@@ -43,7 +49,8 @@ fn close_loop(fd: bool, cycles: u64, bad: bool) -> Option<Run> {
     let python = python_peer("the python-can socketcand loop")?;
     let bus = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
     let mut rig = spawn_rig(python, bus.local_addr().port(), fd, cycles, bad);
-    bus.wait_connected(Duration::from_secs(20)).expect("python-can connected");
+    bus.wait_connected(Duration::from_secs(20))
+        .expect("python-can connected");
     let profile = if fd { Profile::Fd } else { Profile::Classic };
     let mut link = socketcand_emulator_end(&bus, 0, profile).expect("link");
     link.open().expect("open");
@@ -84,9 +91,21 @@ fn close_loop(fd: bool, cycles: u64, bad: bool) -> Option<Run> {
         }
     }
     let out = rig.wait_with_output().unwrap();
-    assert!(out.status.success(), "python rig: {}", String::from_utf8_lossy(&out.stderr));
-    println!("python rig: {}", String::from_utf8_lossy(&out.stdout).trim());
-    Some(Run { rtt_us, forces, link, bus })
+    assert!(
+        out.status.success(),
+        "python rig: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    println!(
+        "python rig: {}",
+        String::from_utf8_lossy(&out.stdout).trim()
+    );
+    Some(Run {
+        rtt_us,
+        forces,
+        link,
+        bus,
+    })
 }
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -96,11 +115,19 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 
 fn check(fd: bool) {
     let cycles = 2000;
-    let Some(mut run) = close_loop(fd, cycles, false) else { return };
+    let Some(mut run) = close_loop(fd, cycles, false) else {
+        return;
+    };
     let s = run.link.stats();
     assert_eq!((s.sent, s.received), (cycles, cycles));
     assert_eq!(
-        (s.gaps, s.dropped, s.duplicates, s.out_of_order, s.rejected.total()),
+        (
+            s.gaps,
+            s.dropped,
+            s.duplicates,
+            s.out_of_order,
+            s.rejected.total()
+        ),
         (0, 0, 0, 0, 0),
         "{s:?} {:?}",
         run.link.can_stats()
@@ -111,7 +138,10 @@ fn check(fd: bool) {
     let tail = &run.forces[run.forces.len() / 2..];
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
     assert!((95.0..125.0).contains(&mean), "mean contact force {mean} N");
-    let (p50, p99) = (percentile(&mut run.rtt_us, 0.5), percentile(&mut run.rtt_us, 0.99));
+    let (p50, p99) = (
+        percentile(&mut run.rtt_us, 0.5),
+        percentile(&mut run.rtt_us, 0.99),
+    );
     println!(
         "socketcand {} round trip via python-can, {cycles} cycles: p50 {p50:.0} us, p99 {p99:.0} us; mean force {mean:.1} N",
         if fd { "FD" } else { "classic" }
@@ -131,12 +161,21 @@ fn python_can_rig_closes_the_loop_fd() {
 
 #[test]
 fn malformed_lines_and_bad_frames_from_the_peer_are_counted() {
-    let Some(run) = close_loop(false, 50, true) else { return };
+    let Some(run) = close_loop(false, 50, true) else {
+        return;
+    };
     let s = run.link.stats();
     let c = run.link.can_stats();
     println!("{s:?}\n{c:?}");
     assert_eq!(s.received, 50, "the loop still closes");
-    assert!(c.bus.malformed_lines >= 4, "bad ID, unknown command, short data, garbage: {c:?}");
+    assert!(
+        c.bus.malformed_lines >= 4,
+        "bad ID, unknown command, short data, garbage: {c:?}"
+    );
     assert_eq!(c.bus.unknown_ids, 1, "ID 0x7F0 belongs to no channel");
-    assert_eq!((c.wrong_length, s.rejected.wrong_length), (1, 1), "3-byte RigMeasurementA");
+    assert_eq!(
+        (c.wrong_length, s.rejected.wrong_length),
+        (1, 1),
+        "3-byte RigMeasurementA"
+    );
 }

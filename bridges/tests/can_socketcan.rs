@@ -20,7 +20,9 @@ const IFACE: &str = "vcan0";
 fn vcan_unavailable() -> Option<String> {
     let exists = std::path::Path::new("/sys/class/net").join(IFACE).exists();
     if !exists {
-        let add = Command::new("ip").args(["link", "add", "dev", IFACE, "type", "vcan"]).output();
+        let add = Command::new("ip")
+            .args(["link", "add", "dev", IFACE, "type", "vcan"])
+            .output();
         match add {
             Err(e) => return Some(format!("cannot run `ip`: {e}")),
             Ok(o) if !o.status.success() => {
@@ -32,11 +34,19 @@ fn vcan_unavailable() -> Option<String> {
             Ok(_) => {}
         }
         // FD frames need the larger MTU.
-        let _ = Command::new("ip").args(["link", "set", IFACE, "mtu", "72"]).output();
+        let _ = Command::new("ip")
+            .args(["link", "set", IFACE, "mtu", "72"])
+            .output();
     }
-    match Command::new("ip").args(["link", "set", "up", IFACE]).output() {
+    match Command::new("ip")
+        .args(["link", "set", "up", IFACE])
+        .output()
+    {
         Ok(o) if o.status.success() => None,
-        Ok(o) => Some(format!("`ip link set up {IFACE}` failed: {}", String::from_utf8_lossy(&o.stderr).trim())),
+        Ok(o) => Some(format!(
+            "`ip link set up {IFACE}` failed: {}",
+            String::from_utf8_lossy(&o.stderr).trim()
+        )),
         Err(e) => Some(format!("cannot run `ip`: {e}")),
     }
 }
@@ -59,13 +69,29 @@ fn pair<const FD: bool>() -> (Emu<FD>, Rig<FD>) {
     let emu = SocketCanBackend::open(
         IFACE,
         FD,
-        &ids(&[layout::ID_MEASUREMENT_A, layout::ID_MEASUREMENT_B, layout::ID_MEASUREMENT_FD, layout::ID_HEARTBEAT_RIG]),
+        &ids(&[
+            layout::ID_MEASUREMENT_A,
+            layout::ID_MEASUREMENT_B,
+            layout::ID_MEASUREMENT_FD,
+            layout::ID_HEARTBEAT_RIG,
+        ]),
     )
     .expect("open vcan0");
-    let rig = SocketCanBackend::open(IFACE, FD, &ids(&[layout::ID_COMMAND, layout::ID_COMMAND_FD, layout::ID_HEARTBEAT_EMULATOR]))
-        .expect("open vcan0");
+    let rig = SocketCanBackend::open(
+        IFACE,
+        FD,
+        &ids(&[
+            layout::ID_COMMAND,
+            layout::ID_COMMAND_FD,
+            layout::ID_HEARTBEAT_EMULATOR,
+        ]),
+    )
+    .expect("open vcan0");
     let s = DEFAULT_STALE_AFTER_CYCLES;
-    (CanLink::new(emu, p, 0, true, s), CanLink::new(rig, p, 0, false, s))
+    (
+        CanLink::new(emu, p, 0, true, s),
+        CanLink::new(rig, p, 0, false, s),
+    )
 }
 
 /// SocketCAN reports a full transmit queue (ENOBUFS) as back-pressure, but
@@ -73,7 +99,10 @@ fn pair<const FD: bool>() -> (Emu<FD>, Rig<FD>) {
 /// reader that does not read loses frames (its socket's receive buffer),
 /// so the back-pressure check does not apply; the others run as is.
 fn config() -> ConformanceConfig {
-    ConformanceConfig { expect_back_pressure: false, ..ConformanceConfig::default() }
+    ConformanceConfig {
+        expect_back_pressure: false,
+        ..ConformanceConfig::default()
+    }
 }
 
 #[test]

@@ -89,9 +89,15 @@ pub fn bus_load(cfg: &BusConfig, channels: u32, rate_hz: f64) -> BusLoad {
 ///
 /// A message naming the rate, the bitrate and the load when the load is at
 /// or above [`REFUSE_LOAD`] (or the configuration is not positive).
-pub fn check_bus_load(cfg: &BusConfig, channels: u32, rate_hz: f64) -> Result<Option<String>, String> {
-    if !(cfg.bitrate_bps > 0.0 && rate_hz > 0.0)
-        || (cfg.profile == Profile::Fd && !(cfg.data_bitrate_bps > 0.0))
+pub fn check_bus_load(
+    cfg: &BusConfig,
+    channels: u32,
+    rate_hz: f64,
+) -> Result<Option<String>, String> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(cfg.bitrate_bps)
+        || !positive(rate_hz)
+        || (cfg.profile == Profile::Fd && !positive(cfg.data_bitrate_bps))
     {
         return Err(format!(
             "CAN bus-load check: bitrate {} bit/s, data bitrate {} bit/s and loop rate {rate_hz} Hz must be positive",
@@ -112,9 +118,15 @@ pub fn check_bus_load(cfg: &BusConfig, channels: u32, rate_hz: f64) -> Result<Op
         l.load * 100.0
     );
     if l.load >= REFUSE_LOAD {
-        Err(format!("{text}, above the {:.0} % limit; lower the loop rate or raise the bitrate", REFUSE_LOAD * 100.0))
+        Err(format!(
+            "{text}, above the {:.0} % limit; lower the loop rate or raise the bitrate",
+            REFUSE_LOAD * 100.0
+        ))
     } else if l.load >= WARN_LOAD {
-        Ok(Some(format!("{text}, above {:.0} %: little margin for other traffic and retransmissions", WARN_LOAD * 100.0)))
+        Ok(Some(format!(
+            "{text}, above {:.0} %: little margin for other traffic and retransmissions",
+            WARN_LOAD * 100.0
+        )))
     } else {
         Ok(None)
     }

@@ -71,7 +71,11 @@ pub trait CanMessage: Wire + Copy + Default + Send + 'static {
     /// # Errors
     ///
     /// [`CanDecodeError`] for a reserved value or an unknown mode.
-    fn decode_part(profile: Profile, part: usize, data: &[u8]) -> Result<(u64, Self), CanDecodeError>;
+    fn decode_part(
+        profile: Profile,
+        part: usize,
+        data: &[u8],
+    ) -> Result<(u64, Self), CanDecodeError>;
 
     /// Combines the parts of a two-frame message (`first` from layout 0).
     fn merge(first: Self, second: Self) -> Self;
@@ -118,7 +122,9 @@ fn encode_frame(
 
 fn decode_value(l: &FrameLayout, data: &[u8], field: &str) -> Result<f64, CanDecodeError> {
     match l.signal(field) {
-        Some(s) => s.decode(data).ok_or(CanDecodeError::NonFinite { signal: s.name }),
+        Some(s) => s
+            .decode(data)
+            .ok_or(CanDecodeError::NonFinite { signal: s.name }),
         None => Ok(0.0),
     }
 }
@@ -165,7 +171,11 @@ impl CanMessage for RigMeasurement {
         (layouts.len(), clipped || c)
     }
 
-    fn decode_part(profile: Profile, part: usize, data: &[u8]) -> Result<(u64, Self), CanDecodeError> {
+    fn decode_part(
+        profile: Profile,
+        part: usize,
+        data: &[u8],
+    ) -> Result<(u64, Self), CanDecodeError> {
         let layouts = Self::layouts(profile);
         let l = &layouts[part.min(layouts.len() - 1)];
         let v = |f| decode_value(l, data, f);
@@ -222,7 +232,11 @@ impl CanMessage for RigCommand {
         (1, clipped)
     }
 
-    fn decode_part(profile: Profile, _part: usize, data: &[u8]) -> Result<(u64, Self), CanDecodeError> {
+    fn decode_part(
+        profile: Profile,
+        _part: usize,
+        data: &[u8],
+    ) -> Result<(u64, Self), CanDecodeError> {
         let l = &Self::layouts(profile)[0];
         let raw_mode = l.mode.map_or(0, |f| f.get(data)) as u32;
         let mode = CommandMode::from_raw(raw_mode)

@@ -43,7 +43,11 @@ impl CanFrame {
     /// range or the length is not valid for the frame type (classic: 0–8;
     /// FD: one of [`FD_LENGTHS`]).
     pub fn new(id: u32, extended: bool, fd: bool, data: &[u8]) -> Option<Self> {
-        let id_max = if extended { EXTENDED_ID_MAX } else { STANDARD_ID_MAX };
+        let id_max = if extended {
+            EXTENDED_ID_MAX
+        } else {
+            STANDARD_ID_MAX
+        };
         if id > id_max || !valid_len(fd, data.len()) {
             return None;
         }

@@ -98,7 +98,12 @@ impl<Tx: CanMessage, Rx: CanMessage, B: CanBackend> CanLink<Tx, Rx, B> {
         if !self.open {
             return Err(SendError::Closed);
         }
-        let f = encode_heartbeat(self.from_emulator, self.channel, self.heartbeat_counter, estop);
+        let f = encode_heartbeat(
+            self.from_emulator,
+            self.channel,
+            self.heartbeat_counter,
+            estop,
+        );
         self.backend
             .try_send(&f)
             .map_err(|_| SendError::BackPressure)?;

@@ -103,7 +103,13 @@ pub fn socketcand_emulator_end(
     profile: Profile,
 ) -> Result<CanEmulatorEnd<SocketcandPort>, LinkError> {
     check_channel(channel)?;
-    Ok(CanLink::new(bus.port(channel)?, profile, channel, true, DEFAULT_STALE_AFTER_CYCLES))
+    Ok(CanLink::new(
+        bus.port(channel)?,
+        profile,
+        channel,
+        true,
+        DEFAULT_STALE_AFTER_CYCLES,
+    ))
 }
 
 /// The rig end of pantograph `channel` on socketcand bus `bus` (made with
@@ -118,7 +124,13 @@ pub fn socketcand_rig_end(
     profile: Profile,
 ) -> Result<CanRigEnd<SocketcandPort>, LinkError> {
     check_channel(channel)?;
-    Ok(CanLink::new(bus.port(channel)?, profile, channel, false, DEFAULT_STALE_AFTER_CYCLES))
+    Ok(CanLink::new(
+        bus.port(channel)?,
+        profile,
+        channel,
+        false,
+        DEFAULT_STALE_AFTER_CYCLES,
+    ))
 }
 
 /// The emulator end of pantograph `channel` on SocketCAN interface `iface`
@@ -135,7 +147,13 @@ pub fn socketcan_emulator_end(
     check_channel(channel)?;
     let b = SocketCanBackend::open(iface, fd, &incoming_ids(true, channel))?;
     let profile = if fd { Profile::Fd } else { Profile::Classic };
-    Ok(CanLink::new(b, profile, channel, true, DEFAULT_STALE_AFTER_CYCLES))
+    Ok(CanLink::new(
+        b,
+        profile,
+        channel,
+        true,
+        DEFAULT_STALE_AFTER_CYCLES,
+    ))
 }
 
 /// The rig end of pantograph `channel` on SocketCAN interface `iface`.
@@ -151,5 +169,11 @@ pub fn socketcan_rig_end(
     check_channel(channel)?;
     let b = SocketCanBackend::open(iface, fd, &incoming_ids(false, channel))?;
     let profile = if fd { Profile::Fd } else { Profile::Classic };
-    Ok(CanLink::new(b, profile, channel, false, DEFAULT_STALE_AFTER_CYCLES))
+    Ok(CanLink::new(
+        b,
+        profile,
+        channel,
+        false,
+        DEFAULT_STALE_AFTER_CYCLES,
+    ))
 }

@@ -91,12 +91,15 @@ impl CanBackend for SocketCanBackend {
     fn try_send(&mut self, frame: &CanFrame) -> Result<(), TxFull> {
         let id = id_of(frame).ok_or(TxFull)?;
         let ok = match (&self.sock, frame.fd) {
-            (Sock::Fd(s), true) => CanFdFrame::new(id, frame.data())
-                .is_some_and(|f| s.write_frame(&f).is_ok()),
-            (Sock::Fd(s), false) => CanDataFrame::new(id, frame.data())
-                .is_some_and(|f| s.write_frame(&f).is_ok()),
-            (Sock::Classic(s), false) => CanDataFrame::new(id, frame.data())
-                .is_some_and(|f| s.write_frame(&f).is_ok()),
+            (Sock::Fd(s), true) => {
+                CanFdFrame::new(id, frame.data()).is_some_and(|f| s.write_frame(&f).is_ok())
+            }
+            (Sock::Fd(s), false) => {
+                CanDataFrame::new(id, frame.data()).is_some_and(|f| s.write_frame(&f).is_ok())
+            }
+            (Sock::Classic(s), false) => {
+                CanDataFrame::new(id, frame.data()).is_some_and(|f| s.write_frame(&f).is_ok())
+            }
             (Sock::Classic(_), true) => false,
         };
         if ok { Ok(()) } else { Err(TxFull) }

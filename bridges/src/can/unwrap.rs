@@ -18,7 +18,13 @@ impl CounterUnwrapper {
     /// An unwrapper for a `bits`-wide counter (1–63).
     pub const fn new(bits: u32) -> Self {
         Self {
-            bits: if bits == 0 { 1 } else if bits > 63 { 63 } else { bits },
+            bits: if bits == 0 {
+                1
+            } else if bits > 63 {
+                63
+            } else {
+                bits
+            },
             newest: None,
         }
     }

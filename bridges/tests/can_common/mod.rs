@@ -34,20 +34,36 @@ pub fn quantise<M: CanMessage>(m: &M, profile: Profile) -> M {
         .enumerate()
         .map(|(i, f)| M::decode_part(profile, i, f.data()).expect("valid probe").1)
         .collect();
-    let mut out = if n == 2 { M::merge(parts[0], parts[1]) } else { parts[0] };
+    let mut out = if n == 2 {
+        M::merge(parts[0], parts[1])
+    } else {
+        parts[0]
+    };
     out.set_receipt(m.seq(), m.timestamp_ns(), 0);
     out
 }
 
 impl<const FD: bool> PartialEq for Q<RigMeasurement, FD> {
     fn eq(&self, o: &Self) -> bool {
-        RigMeasurement { timestamp_ns: 0, ..self.0 } == RigMeasurement { timestamp_ns: 0, ..o.0 }
+        RigMeasurement {
+            timestamp_ns: 0,
+            ..self.0
+        } == RigMeasurement {
+            timestamp_ns: 0,
+            ..o.0
+        }
     }
 }
 
 impl<const FD: bool> PartialEq for Q<RigCommand, FD> {
     fn eq(&self, o: &Self) -> bool {
-        RigCommand { timestamp_ns: 0, ..self.0 } == RigCommand { timestamp_ns: 0, ..o.0 }
+        RigCommand {
+            timestamp_ns: 0,
+            ..self.0
+        } == RigCommand {
+            timestamp_ns: 0,
+            ..o.0
+        }
     }
 }
 
@@ -83,7 +99,11 @@ impl<const FD: bool> Probe for Q<RigCommand, FD> {
             timestamp_ns: 0,
             status: StatusFlags::VALID,
             pantograph: 0,
-            mode: if seq % 2 == 0 { CommandMode::CwHeight } else { CommandMode::ContactForce },
+            mode: if seq % 2 == 0 {
+                CommandMode::CwHeight
+            } else {
+                CommandMode::ContactForce
+            },
             cw_height_m: 5.5 + v(seq, 1, 0.5),
             cw_velocity_mps: v(seq, 2, 2.0),
             contact_force_n: 120.0 + v(seq, 3, 100.0),
@@ -126,7 +146,11 @@ impl<M: CanMessage, const FD: bool> CanMessage for Q<M, FD> {
     fn encode_can(&self, profile: Profile, channel: u32, out: &mut [CanFrame; 2]) -> (usize, bool) {
         self.0.encode_can(profile, channel, out)
     }
-    fn decode_part(profile: Profile, part: usize, data: &[u8]) -> Result<(u64, Self), CanDecodeError> {
+    fn decode_part(
+        profile: Profile,
+        part: usize,
+        data: &[u8],
+    ) -> Result<(u64, Self), CanDecodeError> {
         M::decode_part(profile, part, data).map(|(c, m)| (c, Self(m)))
     }
     fn merge(first: Self, second: Self) -> Self {

@@ -19,5 +19,7 @@ pub fn python_peer(what: &str) -> Option<std::ffi::OsString> {
 
 /// A script of `tests/python/` in the workspace root.
 pub fn script(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/python").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/python")
+        .join(name)
 }

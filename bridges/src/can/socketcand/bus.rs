@@ -366,7 +366,10 @@ fn read_element(mut s: &TcpStream) -> std::io::Result<Element> {
             return line::parse(&buf).map_err(|e| std::io::Error::new(ErrorKind::InvalidData, e));
         }
         if buf.len() > MAX_LINE_LEN {
-            return Err(std::io::Error::new(ErrorKind::InvalidData, "element too long"));
+            return Err(std::io::Error::new(
+                ErrorKind::InvalidData,
+                "element too long",
+            ));
         }
     }
 }
@@ -557,5 +560,8 @@ pub fn parse_stream(inp: &[u8], server: bool) -> (u64, u64) {
     let mut buf = inp.to_vec();
     process(&shared, &mut buf);
     let c = counters(&shared);
-    (shared.chans[0].rx.len() as u64 + c.unknown_ids + c.rx_overruns, c.malformed_lines)
+    (
+        shared.chans[0].rx.len() as u64 + c.unknown_ids + c.rx_overruns,
+        c.malformed_lines,
+    )
 }

@@ -236,16 +236,27 @@ mod tests {
     fn parses_what_python_can_and_socketcand_write() {
         let e = parse(b"< send 123 3 a 0 ff >").expect("valid");
         let Element::Send(f) = e else { panic!("{e:?}") };
-        assert_eq!((f.id, f.extended, f.data()), (0x123, false, &[10u8, 0, 255][..]));
+        assert_eq!(
+            (f.id, f.extended, f.data()),
+            (0x123, false, &[10u8, 0, 255][..])
+        );
         let e = parse(b"< frame 1FFFFFFF 1700000000.000123 0102 >").expect("valid");
-        let Element::Frame(f) = e else { panic!("{e:?}") };
-        assert_eq!((f.id, f.extended, f.data()), (0x1FFF_FFFF, true, &[1u8, 2][..]));
+        let Element::Frame(f) = e else {
+            panic!("{e:?}")
+        };
+        assert_eq!(
+            (f.id, f.extended, f.data()),
+            (0x1FFF_FFFF, true, &[1u8, 2][..])
+        );
         assert_eq!(parse(b"< hi >"), Ok(Element::Hi));
         assert_eq!(parse(b"< open vcan0 >"), Ok(Element::Open));
         assert_eq!(parse(b"< send 12 1 0 >"), Err(LineError::BadId));
         assert_eq!(parse(b"< send 800 1 0 >"), Err(LineError::BadId));
         assert_eq!(parse(b"< send 123 2 0 >"), Err(LineError::LengthMismatch));
-        assert_eq!(parse(b"< send 123 9 0 0 0 0 0 0 0 0 0 >"), Err(LineError::BadLength));
+        assert_eq!(
+            parse(b"< send 123 9 0 0 0 0 0 0 0 0 0 >"),
+            Err(LineError::BadLength)
+        );
         assert_eq!(parse(b"< send 123 1 0 0 >"), Err(LineError::Trailing));
         assert_eq!(parse(b"< frame 123 x 00 >"), Err(LineError::BadTimestamp));
         assert_eq!(parse(b"send 123 1 0"), Err(LineError::NotFramed));
