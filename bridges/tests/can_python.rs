@@ -86,7 +86,7 @@ fn close_loop(fd: bool, cycles: u64, bad: bool) -> Option<Run> {
                         String::from_utf8_lossy(&out.stderr)
                     );
                 }
-                _ => std::thread::yield_now(),
+                _ => std::thread::sleep(Duration::from_micros(10)),
             }
         }
     }
@@ -114,7 +114,11 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 }
 
 fn check(fd: bool) {
-    let cycles = 2000;
+    // CAN_RTT_CYCLES raises the count for the latency figures of the doc.
+    let cycles = std::env::var("CAN_RTT_CYCLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000);
     let Some(mut run) = close_loop(fd, cycles, false) else {
         return;
     };

@@ -177,3 +177,41 @@ pub fn socketcan_rig_end(
         DEFAULT_STALE_AFTER_CYCLES,
     ))
 }
+
+/// The emulator ends of pantographs `0..channels` on one socketcand server
+/// listening on `addr` (`HOST:PORT`): what `--link socketcand:HOST:PORT`
+/// gives the emulator. The links keep the server alive; frames sent before
+/// a peer connects are dropped (counted in [`BusCounters::tx_unconnected`]).
+///
+/// # Errors
+///
+/// `addr` cannot be bound, or `channels` is out of range.
+pub fn socketcand_emulator_links(
+    addr: &str,
+    channels: u32,
+    profile: Profile,
+) -> Result<Vec<CanEmulatorEnd<SocketcandPort>>, LinkError> {
+    let bus = SocketcandBus::listen(addr, channels)?;
+    (0..channels)
+        .map(|i| socketcand_emulator_end(&bus, i, profile))
+        .collect()
+}
+
+/// The rig ends of pantographs `0..channels`, connected to the socketcand
+/// server at `addr` (retrying for up to `timeout`).
+///
+/// # Errors
+///
+/// No server answered in time, the handshake failed, or `channels` is out
+/// of range.
+pub fn socketcand_rig_links(
+    addr: &str,
+    channels: u32,
+    profile: Profile,
+    timeout: std::time::Duration,
+) -> Result<Vec<CanRigEnd<SocketcandPort>>, LinkError> {
+    let bus = SocketcandBus::connect(addr, channels, timeout)?;
+    (0..channels)
+        .map(|i| socketcand_rig_end(&bus, i, profile))
+        .collect()
+}
