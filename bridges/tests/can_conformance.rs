@@ -54,3 +54,40 @@ fn socketcand_fd_passes_the_conformance_suite() {
     let report = conformance::run_all_with(&config(), pair::<true>);
     report.assert_passed();
 }
+
+#[test]
+fn estop_heartbeat_flags_later_messages_until_reopen() {
+    use catenary_bridges::can::{socketcand_emulator_end, socketcand_rig_end};
+    use catenary_bridges::{Link, Poll, StatusFlags};
+    let server = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
+    let client =
+        SocketcandBus::connect(&server.local_addr().to_string(), 1, Duration::from_secs(5))
+            .expect("connect");
+    server
+        .wait_connected(Duration::from_secs(5))
+        .expect("connected");
+    let p = profile(false);
+    let mut emu = socketcand_emulator_end(&server, 0, p).unwrap();
+    let mut rig = socketcand_rig_end(&client, 0, p).unwrap();
+    emu.open().unwrap();
+    rig.open().unwrap();
+    emu.send_heartbeat(true).unwrap();
+    let cmd = RigCommand {
+        seq: 1,
+        status: StatusFlags::VALID,
+        cw_height_m: 5.5,
+        ..RigCommand::default()
+    };
+    emu.send(&cmd).unwrap();
+    let start = std::time::Instant::now();
+    let got = loop {
+        if let Poll::Ready(r) = rig.poll() {
+            break r.msg;
+        }
+        assert!(start.elapsed() < Duration::from_secs(2), "nothing arrived");
+        std::thread::sleep(Duration::from_micros(50));
+    };
+    assert_eq!(got.status, StatusFlags::VALID | StatusFlags::ESTOP);
+    let c = rig.can_stats();
+    assert_eq!((c.heartbeats, c.estops), (1, 1));
+}

@@ -142,12 +142,13 @@ fn check(fd: bool) {
     let tail = &run.forces[run.forces.len() / 2..];
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
     assert!((95.0..125.0).contains(&mean), "mean contact force {mean} N");
-    let (p50, p99) = (
+    let (p50, p99, p999) = (
         percentile(&mut run.rtt_us, 0.5),
         percentile(&mut run.rtt_us, 0.99),
+        percentile(&mut run.rtt_us, 0.999),
     );
     println!(
-        "socketcand {} round trip via python-can, {cycles} cycles: p50 {p50:.0} us, p99 {p99:.0} us; mean force {mean:.1} N",
+        "socketcand {} round trip via python-can, {cycles} cycles: p50 {p50:.0} us, p99 {p99:.0} us, p99.9 {p999:.0} us; mean force {mean:.1} N",
         if fd { "FD" } else { "classic" }
     );
     drop(run.bus);
