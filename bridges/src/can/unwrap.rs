@@ -66,7 +66,8 @@ mod tests {
         assert_eq!(u.unwrap(254), 254);
         assert_eq!(u.unwrap(100), 356);
         assert_eq!(u.unwrap(100), 356);
-        assert_eq!(u.unwrap(101 + 127), 356 + 128 - 1);
+        assert_eq!(u.unwrap(100 + 128), 356 - 128, "128 ahead reads as behind");
+        assert_eq!(u.unwrap(100 + 127), 356 + 127, "127 ahead is the farthest forward");
         u.reset();
         assert_eq!(u.unwrap(7), 7);
     }
