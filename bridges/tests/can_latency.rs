@@ -102,3 +102,53 @@ fn socketcand_round_trip_between_our_ends() {
     round_trips(Profile::Classic, cycles);
     round_trips(Profile::Fd, cycles);
 }
+
+/// The per-channel constructors share one connection per address: two
+/// channels, each its own emulator/rig pair, over one TCP connection.
+#[test]
+fn per_channel_constructors_share_one_connection() {
+    use catenary_bridges::can::{socketcand_emulator_end_at, socketcand_rig_end_at};
+    let probe = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = probe.local_addr().unwrap().to_string();
+    drop(probe);
+    let mut emus: Vec<_> = (0..2)
+        .map(|i| socketcand_emulator_end_at(&addr, i, Profile::Classic).unwrap())
+        .collect();
+    let t = Duration::from_secs(5);
+    let mut rigs: Vec<_> = (0..2)
+        .map(|i| socketcand_rig_end_at(&addr, i, Profile::Classic, t).unwrap())
+        .collect();
+    std::thread::sleep(Duration::from_millis(100));
+    for l in &mut emus {
+        l.open().unwrap();
+    }
+    for l in &mut rigs {
+        l.open().unwrap();
+    }
+    for (i, e) in emus.iter_mut().enumerate() {
+        let c = RigCommand {
+            seq: 7 + i as u64,
+            mode: CommandMode::CwHeight,
+            cw_height_m: 5.0 + i as f64,
+            ..RigCommand::default()
+        };
+        e.send(&c).unwrap();
+    }
+    for (i, r) in rigs.iter_mut().enumerate() {
+        let start = Instant::now();
+        let got = loop {
+            if let Poll::Ready(x) = r.poll() {
+                break x.msg;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(2),
+                "channel {i}: nothing"
+            );
+            std::thread::sleep(Duration::from_micros(50));
+        };
+        assert_eq!((got.seq, got.pantograph), (7 + i as u64, i as u32));
+        assert!((got.cw_height_m - (5.0 + i as f64)).abs() < 1e-4);
+    }
+    assert_eq!(rigs[0].can_stats().bus.connections, 1);
+    assert_eq!(emus[1].can_stats().bus.connections, 1);
+}

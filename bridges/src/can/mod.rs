@@ -48,7 +48,7 @@ pub use layout::Profile;
 pub use link::{CanLink, MAX_FRAMES_PER_POLL};
 pub use signal::{Encoded, Field, Signal};
 pub use socketcan_backend::SocketCanBackend;
-pub use socketcand::{SocketcandBus, SocketcandPort};
+pub use socketcand::{End, SocketcandBus, SocketcandPort};
 pub use stats::CanStats;
 pub use unwrap::CounterUnwrapper;
 
@@ -214,4 +214,40 @@ pub fn socketcand_rig_links(
     (0..channels)
         .map(|i| socketcand_rig_end(&bus, i, profile))
         .collect()
+}
+
+/// The emulator end of pantograph `channel` on the socketcand server at
+/// `addr`, shared by every channel of this process
+/// ([`SocketcandBus::shared`]): the per-channel constructor for
+/// `--link socketcand:HOST:PORT`.
+///
+/// # Errors
+///
+/// `addr` cannot be bound, or `channel` is out of range.
+pub fn socketcand_emulator_end_at(
+    addr: &str,
+    channel: u32,
+    profile: Profile,
+) -> Result<CanEmulatorEnd<SocketcandPort>, LinkError> {
+    check_channel(channel)?;
+    let bus = SocketcandBus::shared(addr, End::Emulator, std::time::Duration::ZERO)?;
+    socketcand_emulator_end(&bus, channel, profile)
+}
+
+/// The rig end of pantograph `channel`, connected (within `timeout`, once
+/// per process and address) to the socketcand server at `addr`.
+///
+/// # Errors
+///
+/// No server answered in time, the handshake failed, or `channel` is out
+/// of range.
+pub fn socketcand_rig_end_at(
+    addr: &str,
+    channel: u32,
+    profile: Profile,
+    timeout: std::time::Duration,
+) -> Result<CanRigEnd<SocketcandPort>, LinkError> {
+    check_channel(channel)?;
+    let bus = SocketcandBus::shared(addr, End::Rig, timeout)?;
+    socketcand_rig_end(&bus, channel, profile)
 }

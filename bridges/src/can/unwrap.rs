@@ -67,7 +67,11 @@ mod tests {
         assert_eq!(u.unwrap(100), 356);
         assert_eq!(u.unwrap(100), 356);
         assert_eq!(u.unwrap(100 + 128), 356 - 128, "128 ahead reads as behind");
-        assert_eq!(u.unwrap(100 + 127), 356 + 127, "127 ahead is the farthest forward");
+        assert_eq!(
+            u.unwrap(100 + 127),
+            356 + 127,
+            "127 ahead is the farthest forward"
+        );
         u.reset();
         assert_eq!(u.unwrap(7), 7);
     }

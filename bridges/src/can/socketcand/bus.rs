@@ -6,7 +6,7 @@ use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::os::fd::AsRawFd;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, Weak};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -239,6 +239,37 @@ impl SocketcandBus {
             }),
             local,
         })
+    }
+
+    /// The live bus of this process for (`addr`, `end`), or a new one with
+    /// all [`MAX_CHANNELS`] channels (listening for [`End::Emulator`],
+    /// connecting within `timeout` for [`End::Rig`]). Lets per-channel
+    /// constructors share one connection: the bus lives while any of its
+    /// ports does.
+    ///
+    /// # Errors
+    ///
+    /// As [`SocketcandBus::listen`] and [`SocketcandBus::connect`].
+    pub fn shared(addr: &str, end: End, timeout: Duration) -> Result<Self, LinkError> {
+        static BUSES: Mutex<Vec<(String, End, Weak<Guard>, SocketAddr)>> = Mutex::new(Vec::new());
+        let mut buses = BUSES
+            .lock()
+            .map_err(|_| transport("bus registry poisoned".into()))?;
+        buses.retain(|(_, _, g, _)| g.strong_count() > 0);
+        if let Some((_, _, g, local)) = buses.iter().find(|(a, e, _, _)| a == addr && *e == end) {
+            if let Some(guard) = g.upgrade() {
+                return Ok(Self {
+                    guard,
+                    local: *local,
+                });
+            }
+        }
+        let bus = match end {
+            End::Emulator => Self::listen(addr, MAX_CHANNELS)?,
+            End::Rig => Self::connect(addr, MAX_CHANNELS, timeout)?,
+        };
+        buses.push((addr.to_owned(), end, Arc::downgrade(&bus.guard), bus.local));
+        Ok(bus)
     }
 
     /// The local address (the listening one for a server: useful with port 0).
