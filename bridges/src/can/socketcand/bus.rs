@@ -136,6 +136,10 @@ impl Drop for Guard {
     }
 }
 
+/// A live bus of this process: address asked for, end, the bus, its local
+/// address.
+type Registered = (String, End, Weak<Guard>, SocketAddr);
+
 /// A socketcand connection shared by the channels of one end. The emulator
 /// end listens ([`SocketcandBus::listen`]), the rig end connects
 /// ([`SocketcandBus::connect`]); take one [`SocketcandPort`] per channel.
@@ -251,7 +255,7 @@ impl SocketcandBus {
     ///
     /// As [`SocketcandBus::listen`] and [`SocketcandBus::connect`].
     pub fn shared(addr: &str, end: End, timeout: Duration) -> Result<Self, LinkError> {
-        static BUSES: Mutex<Vec<(String, End, Weak<Guard>, SocketAddr)>> = Mutex::new(Vec::new());
+        static BUSES: Mutex<Vec<Registered>> = Mutex::new(Vec::new());
         let mut buses = BUSES
             .lock()
             .map_err(|_| transport("bus registry poisoned".into()))?;
