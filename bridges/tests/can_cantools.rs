@@ -20,7 +20,7 @@ fn meas(k: f64, seq: u64) -> RigMeasurement {
         contact_force_n: 611.3 * k,
         head_displacement_m: -0.5123 * k,
         head_velocity_mps: 6.01 * k,
-        actuator_position_m: 0.333_33 * k,
+        actuator_position_m: 5.5 + 2.8 * k,
         actuator_acceleration_mps2: -150.0 * k,
         ..RigMeasurement::default()
     }
@@ -36,8 +36,8 @@ fn cmd(k: f64, seq: u64) -> RigCommand {
             CommandMode::ContactForce
         },
         cw_height_m: 5.5 + 2.9 * k,
-        cw_velocity_mps: 7.9 * k,
-        contact_force_n: -640.0 * k,
+        cw_velocity_mps: 3.9 * k,
+        contact_force_n: -400.0 * k,
         ..RigCommand::default()
     }
 }

@@ -48,7 +48,7 @@ fn dbc_file_matches_the_layouts() {
 #[test]
 fn measurement_round_trips_within_half_a_resolution() {
     for (p, res) in [
-        (Profile::Classic, [0.02, 2e-5, 2e-4, 2e-5, 5e-3]),
+        (Profile::Classic, [0.02, 2e-5, 2e-4, 1e-6, 5e-3]),
         (Profile::Fd, [1e-4, 1e-6, 1e-6, 1e-6, 1e-4]),
     ] {
         let m = meas();
@@ -109,9 +109,9 @@ fn command_round_trips_and_ids_follow_the_channel() {
             panic!()
         };
         assert_eq!((r.mode, r.status, r.seq), (c.mode, c.status, 5));
-        assert!((r.cw_height_m - c.cw_height_m).abs() <= 0.5e-4 + 1e-12);
-        assert!((r.cw_velocity_mps - c.cw_velocity_mps).abs() <= 0.5e-3 + 1e-12);
-        assert!((r.contact_force_n - c.contact_force_n).abs() <= 0.01 + 1e-12);
+        assert!((r.cw_height_m - c.cw_height_m).abs() <= 0.5e-5 + 1e-12);
+        assert!((r.cw_velocity_mps - c.cw_velocity_mps).abs() <= 1e-3 + 1e-12);
+        assert!((r.contact_force_n - c.contact_force_n).abs() <= 0.025 + 1e-12);
     }
 }
 

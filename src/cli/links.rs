@@ -1,8 +1,14 @@
 //! Opens the links of `--link SPEC`: one per pantograph channel, emulator end or rig end, as
 //! boxed trait objects so the transport is chosen at run time. Set-up time only.
 
+use std::time::Duration;
+
 use anyhow::{Result, bail};
+use catenary_bridges::can::{self, Profile};
 use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement};
+
+/// How long the rig end retries connecting to the emulator's socketcand server.
+const SOCKETCAND_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// The emulator's end of a link, whatever the transport.
 pub type DynEmulatorLink = Box<dyn Link<Tx = RigCommand, Rx = RigMeasurement> + Send>;
@@ -21,21 +27,55 @@ fn not_built(spec: &LinkSpec) -> anyhow::Error {
     )
 }
 
+/// `HOST:PORT` for a socket address (`[HOST]:PORT` for an IPv6 address).
+fn host_port(host: &str, port: u16) -> String {
+    if host.contains(':') {
+        format!("[{host}]:{port}")
+    } else {
+        format!("{host}:{port}")
+    }
+}
+
+fn link_error(spec: &LinkSpec, channel: u32, e: catenary_bridges::LinkError) -> anyhow::Error {
+    anyhow::anyhow!("--link {spec}: channel {channel}: {e}")
+}
+
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
 fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
-    let _ = channel;
+    let err = |e| link_error(spec, channel, e);
     match spec {
         LinkSpec::Loopback => {
             bail!("--link loopback: the loopback link is made with its in-process rig")
         }
+        // The emulator listens; every channel shares the one connection.
+        LinkSpec::Socketcand { host, port } => Ok(Box::new(
+            can::socketcand_emulator_end_at(&host_port(host, *port), channel, Profile::Classic)
+                .map_err(err)?,
+        )),
+        LinkSpec::Can { iface, fd } => Ok(Box::new(
+            can::socketcan_emulator_end(iface, *fd, channel).map_err(err)?,
+        )),
         _ => Err(not_built(spec)),
     }
 }
 
 /// The rig's end of channel `channel` of `spec`, not yet opened.
 fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
-    let _ = channel;
+    let err = |e| link_error(spec, channel, e);
     match spec {
+        // The rig connects to the emulator's server.
+        LinkSpec::Socketcand { host, port } => Ok(Box::new(
+            can::socketcand_rig_end_at(
+                &host_port(host, *port),
+                channel,
+                Profile::Classic,
+                SOCKETCAND_CONNECT_TIMEOUT,
+            )
+            .map_err(err)?,
+        )),
+        LinkSpec::Can { iface, fd } => Ok(Box::new(
+            can::socketcan_rig_end(iface, *fd, channel).map_err(err)?,
+        )),
         LinkSpec::Loopback => bail!(
             "--link loopback: a rig process cannot reach the emulator over loopback (the \
              emulator runs its own simulated rig then); choose a transport between processes"

@@ -46,7 +46,6 @@ def main():
     ap.add_argument("--fd", action="store_true")
     ap.add_argument("--count", type=int, default=0)
     ap.add_argument("--timeout-s", type=float, default=2.0)
-    ap.add_argument("--channel", type=int, default=0)
     ap.add_argument("--bad-lines", action="store_true")
     a = ap.parse_args()
     db = cantools.database.load_file(a.dbc)
@@ -57,8 +56,7 @@ def main():
         else [db.get_message_by_name("RigMeasurementA"), db.get_message_by_name("RigMeasurementB")]
     )
     bus = can.Bus(interface="socketcand", host=a.host, port=a.port, channel="can0")
-    z = F_STATIC / K_HEAD + 5.5
-    v = 0.0
+    heads = {}  # channel -> [base height, z, v]
     answered = 0
     last = time.monotonic()
     counters = []
@@ -68,29 +66,35 @@ def main():
             if time.monotonic() - last > a.timeout_s:
                 break
             continue
-        if msg.arbitration_id != cmd.frame_id + a.channel:
+        ch = msg.arbitration_id - cmd.frame_id
+        if not 0 <= ch < 16 or msg.is_extended_id:
             continue
         last = time.monotonic()
         if a.bad_lines and answered == 0:
-            send_bad(bus, outs[0].frame_id + a.channel)
+            send_bad(bus, outs[0].frame_id + ch)
         c = cmd.decode(bytes(msg.data), decode_choices=False)
         height = c["CwHeight"]
+        if ch not in heads:
+            # At rest against the first commanded height, pushed up by F_STATIC.
+            heads[ch] = [height, height + F_STATIC / (K_CONTACT + K_HEAD), 0.0]
+        base, z, v = heads[ch]
         force = max(0.0, K_CONTACT * (z - height))
-        acc = (F_STATIC - force - K_HEAD * (z - 5.5) - C_HEAD * v) / M_HEAD
+        acc = (F_STATIC - force - K_HEAD * (z - base) - C_HEAD * v) / M_HEAD
         v += acc * DT
         z += v * DT
+        heads[ch] = [base, z, v]
         values = {
             "Counter": c["Counter"],
             "Status": 1,
             "ContactForce": max(-655.0, min(655.0, force)),
-            "HeadDisplacement": max(-0.65, min(0.65, z - 5.5)),
+            "HeadDisplacement": max(-0.65, min(0.65, z - base)),
             "HeadVelocity": max(-6.5, min(6.5, v)),
-            "ActuatorPosition": max(-0.65, min(0.65, height - 5.5)),
+            "ActuatorPosition": height,
             "ActuatorAcceleration": max(-163.0, min(163.0, acc)),
         }
         for m in outs:
             data = m.encode({s.name: values[s.name] for s in m.signals}, scaling=True)
-            bus.send(can.Message(arbitration_id=m.frame_id + a.channel, data=data,
+            bus.send(can.Message(arbitration_id=m.frame_id + ch, data=data,
                                  is_extended_id=False, is_fd=a.fd))
         counters.append(c["Counter"])
         answered += 1

@@ -1,0 +1,122 @@
+//! `catenary emulate --link socketcand:…` end to end: python-can (its `socketcand` interface,
+//! with cantools and the DBC) as the rig closing the loop, and `catenary rig --link
+//! socketcand:…` as a second process. The emulator listens, the rig connects. The JSON
+//! reports must show a normal stop and links without gaps, duplicates or rejects.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn catenary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_catenary"))
+}
+
+/// The two-pantograph run of the common helpers at 1 kHz, with a supervisor that tolerates a
+/// 400 ms stall of this shared 2-core machine (the test is about the transport, not the VM's
+/// timing; the defaults trip after a few ms).
+fn config(dir: &Path) -> PathBuf {
+    common::small_run(dir);
+    let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
+    let text = format!(
+        "schema_version = 1\nrun = \"run.toml\"\nrig = \"{}\"\nrate_hz = 1000.0\nduration_s = 2.0\n\
+         max_hz = 30.0\narm_cycles = 50\n\n[supervisor]\nstale_after_cycles = 400\n\
+         max_input_age_cycles = 400\nanomaly_window_cycles = 400\nmax_anomalies_per_window = 400.0\n",
+        rig.display()
+    );
+    let path = dir.join("emulate.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn free_port() -> u16 {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    l.local_addr().unwrap().port()
+}
+
+fn python_peer() -> Option<std::ffi::OsString> {
+    match std::env::var_os("CATENARY_PYTHON") {
+        Some(p) => Some(p),
+        None if std::env::var_os("CI").is_some() => {
+            panic!("CATENARY_PYTHON is unset under CI: run the suite through tools/test.sh")
+        }
+        None => {
+            eprintln!("skipped the python-can rig: CATENARY_PYTHON is unset (tools/test.sh sets it)");
+            None
+        }
+    }
+}
+
+fn emulate(cfg: &Path, link: &str) -> std::process::Child {
+    catenary()
+        .args(["emulate", cfg.to_str().unwrap(), "--link", link])
+        .args(["--json", "--no-offline", "--duration-s", "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Checks the emulator's JSON report: normal stop, every channel's link clean.
+fn check_report(out: std::process::Output) -> serde_json::Value {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!((r["final_state"].as_str(), r["final_reason"].as_str()), (Some("stopped"), Some("end_of_run")), "{r}");
+    let links = r["links"].as_array().unwrap();
+    assert_eq!(links.len(), 2);
+    for (i, l) in links.iter().enumerate() {
+        for key in ["gaps", "dropped", "duplicates", "out_of_order"] {
+            assert_eq!(l[key], 0, "link {i} {key}: {l}");
+        }
+        for (k, v) in l["rejected"].as_object().unwrap() {
+            assert_eq!(v, 0, "link {i} rejected {k}: {l}");
+        }
+        assert!(l["received"].as_u64().unwrap() > 1500, "link {i}: {l}");
+    }
+    println!("emulator: {} cycles, {} running; links {}", r["cycles"], r["running_cycles"], r["links"]);
+    r
+}
+
+#[test]
+fn python_can_rig_closes_the_loop_with_catenary_emulate() {
+    let Some(python) = python_peer() else { return };
+    let dir = common::scratch("can-emulate-python");
+    let cfg = config(&dir);
+    let link = format!("socketcand:127.0.0.1:{}", free_port());
+    let emu = emulate(&cfg, &link);
+    let port = link.rsplit(':').next().unwrap().to_owned();
+    let dbc = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/can/catenary.dbc");
+    let rig = Command::new(python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/can_socketcand_rig.py"))
+        .args(["127.0.0.1", &port, dbc.to_str().unwrap(), "--timeout-s", "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let report = check_report(emu.wait_with_output().unwrap());
+    let rig = rig.wait_with_output().unwrap();
+    assert!(rig.status.success(), "{}", String::from_utf8_lossy(&rig.stderr));
+    println!("python rig: {}", String::from_utf8_lossy(&rig.stdout).trim());
+    assert_eq!(report["running_cycles"], 2000);
+}
+
+#[test]
+fn catenary_rig_and_catenary_emulate_as_two_processes() {
+    let dir = common::scratch("can-emulate-rig");
+    let cfg = config(&dir);
+    let link = format!("socketcand:127.0.0.1:{}", free_port());
+    let emu = emulate(&cfg, &link);
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap(), "--link", &link, "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let report = check_report(emu.wait_with_output().unwrap());
+    let rig = rig.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&rig.stdout);
+    assert!(rig.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&rig.stderr));
+    println!("rig: {}", stdout.trim());
+    assert_eq!(report["running_cycles"], 2000);
+}
