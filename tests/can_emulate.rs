@@ -41,7 +41,9 @@ fn python_peer() -> Option<std::ffi::OsString> {
             panic!("CATENARY_PYTHON is unset under CI: run the suite through tools/test.sh")
         }
         None => {
-            eprintln!("skipped the python-can rig: CATENARY_PYTHON is unset (tools/test.sh sets it)");
+            eprintln!(
+                "skipped the python-can rig: CATENARY_PYTHON is unset (tools/test.sh sets it)"
+            );
             None
         }
     }
@@ -50,7 +52,16 @@ fn python_peer() -> Option<std::ffi::OsString> {
 fn emulate(cfg: &Path, link: &str) -> std::process::Child {
     catenary()
         .args(["emulate", cfg.to_str().unwrap(), "--link", link])
-        .args(["--json", "--no-offline", "--duration-s", "2"])
+        // The emulator times a bare loop as long as its whole run (connect timeout included)
+        // before it starts; a short connect timeout keeps the peers from giving up meanwhile.
+        .args([
+            "--json",
+            "--no-offline",
+            "--duration-s",
+            "2",
+            "--connect-timeout-s",
+            "5",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -60,9 +71,17 @@ fn emulate(cfg: &Path, link: &str) -> std::process::Child {
 /// Checks the emulator's JSON report: normal stop, every channel's link clean.
 fn check_report(out: std::process::Output) -> serde_json::Value {
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    assert_eq!((r["final_state"].as_str(), r["final_reason"].as_str()), (Some("stopped"), Some("end_of_run")), "{r}");
+    assert_eq!(
+        (r["final_state"].as_str(), r["final_reason"].as_str()),
+        (Some("stopped"), Some("end_of_run")),
+        "{r}"
+    );
     let links = r["links"].as_array().unwrap();
     assert_eq!(links.len(), 2);
     for (i, l) in links.iter().enumerate() {
@@ -74,7 +93,10 @@ fn check_report(out: std::process::Output) -> serde_json::Value {
         }
         assert!(l["received"].as_u64().unwrap() > 1500, "link {i}: {l}");
     }
-    println!("emulator: {} cycles, {} running; links {}", r["cycles"], r["running_cycles"], r["links"]);
+    println!(
+        "emulator: {} cycles, {} running; links {}",
+        r["cycles"], r["running_cycles"], r["links"]
+    );
     r
 }
 
@@ -89,15 +111,28 @@ fn python_can_rig_closes_the_loop_with_catenary_emulate() {
     let dbc = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/can/catenary.dbc");
     let rig = Command::new(python)
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/can_socketcand_rig.py"))
-        .args(["127.0.0.1", &port, dbc.to_str().unwrap(), "--timeout-s", "2"])
+        .args([
+            "127.0.0.1",
+            &port,
+            dbc.to_str().unwrap(),
+            "--timeout-s",
+            "2",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let report = check_report(emu.wait_with_output().unwrap());
     let rig = rig.wait_with_output().unwrap();
-    assert!(rig.status.success(), "{}", String::from_utf8_lossy(&rig.stderr));
-    println!("python rig: {}", String::from_utf8_lossy(&rig.stdout).trim());
+    assert!(
+        rig.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rig.stderr)
+    );
+    println!(
+        "python rig: {}",
+        String::from_utf8_lossy(&rig.stdout).trim()
+    );
     assert_eq!(report["running_cycles"], 2000);
 }
 
@@ -116,7 +151,11 @@ fn catenary_rig_and_catenary_emulate_as_two_processes() {
     let report = check_report(emu.wait_with_output().unwrap());
     let rig = rig.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&rig.stdout);
-    assert!(rig.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&rig.stderr));
+    assert!(
+        rig.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&rig.stderr)
+    );
     println!("rig: {}", stdout.trim());
     assert_eq!(report["running_cycles"], 2000);
 }

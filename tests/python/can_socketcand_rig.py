@@ -9,7 +9,8 @@ contact-wire height through a contact spring), encoded with cantools.
     python can_socketcand_rig.py HOST PORT DBC [--fd] [--count N] [--timeout-s T]
            [--bad-lines]
 
-Stops after N answered commands, or when no command came for T seconds.
+Stops after N answered commands, or when no command came for T seconds (for the first
+command it waits --first-timeout-s, default 60).
 Prints a JSON summary on stdout. With --bad-lines it first sends a few
 malformed socketcand elements and frames (to test that the server counts
 them), which python-can cannot produce itself, through the raw socket.
@@ -46,6 +47,7 @@ def main():
     ap.add_argument("--fd", action="store_true")
     ap.add_argument("--count", type=int, default=0)
     ap.add_argument("--timeout-s", type=float, default=2.0)
+    ap.add_argument("--first-timeout-s", type=float, default=60.0)
     ap.add_argument("--bad-lines", action="store_true")
     a = ap.parse_args()
     db = cantools.database.load_file(a.dbc)
@@ -63,7 +65,7 @@ def main():
     while a.count == 0 or answered < a.count:
         msg = bus.recv(timeout=0.1)
         if msg is None:
-            if time.monotonic() - last > a.timeout_s:
+            if time.monotonic() - last > (a.timeout_s if answered else a.first_timeout_s):
                 break
             continue
         ch = msg.arbitration_id - cmd.frame_id

@@ -138,8 +138,26 @@ pub const MEASUREMENT_B: FrameLayout = FrameLayout {
     status: None,
     mode: None,
     signals: &[
-        sig("ActuatorPosition", "actuator_position_m", 16, 24, true, 1e-6, 0.0, "m"),
-        sig("ActuatorAcceleration", "actuator_acceleration_mps2", 40, 16, true, 5e-3, 0.0, "m/s^2"),
+        sig(
+            "ActuatorPosition",
+            "actuator_position_m",
+            16,
+            24,
+            true,
+            1e-6,
+            0.0,
+            "m",
+        ),
+        sig(
+            "ActuatorAcceleration",
+            "actuator_acceleration_mps2",
+            40,
+            16,
+            true,
+            5e-3,
+            0.0,
+            "m/s^2",
+        ),
     ],
 };
 
@@ -216,9 +234,27 @@ pub const COMMAND: FrameLayout = FrameLayout {
     status: Some(field("Status", 8, 8)),
     mode: Some(field("Mode", 16, 2)),
     signals: &[
-        sig("CwVelocity", "cw_velocity_mps", 18, 12, true, 2e-3, 0.0, "m/s"),
+        sig(
+            "CwVelocity",
+            "cw_velocity_mps",
+            18,
+            12,
+            true,
+            2e-3,
+            0.0,
+            "m/s",
+        ),
         sig("CwHeight", "cw_height_m", 30, 20, false, 1e-5, 0.0, "m"),
-        sig("ContactForceSetpoint", "contact_force_n", 50, 14, true, 0.05, 0.0, "N"),
+        sig(
+            "ContactForceSetpoint",
+            "contact_force_n",
+            50,
+            14,
+            true,
+            0.05,
+            0.0,
+            "N",
+        ),
     ],
 };
 
