@@ -144,11 +144,35 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("rate_hzz"), "{err}");
+    // An unknown transport, and a CAN bus that cannot carry the loop (refused before the model
+    // is built or any link opened).
     let out = catenary()
-        .args(["emulate", "--link", "can:vcan0"])
+        .args(["emulate", "--link", "udp:9000"])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("can:vcan0"), "{err}");
+    assert!(
+        err.contains("udp:9000") && err.contains("expected one of"),
+        "{err}"
+    );
+    let out = catenary()
+        .args([
+            "emulate",
+            "--link",
+            "can:vcan0,bitrate=500000",
+            "--rate-hz",
+            "1000",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("can:vcan0,bitrate=500000")
+            && err.contains("500 kbit/s")
+            && err.contains("81.0 %")
+            && err.contains("lower the loop rate"),
+        "{err}"
+    );
 }

@@ -5,7 +5,7 @@
 //! | `loopback` | in-process pair (the simulated rig in the same process) |
 //! | `iceoryx2` or `iceoryx2:PREFIX` | iceoryx2 shared memory, services under `PREFIX` (default `catenary`) |
 //! | `ros2` or `ros2:NAMESPACE` | ROS 2 node in `NAMESPACE` (default `/catenary`) |
-//! | `can:IFACE` or `can:IFACE,fd` | SocketCAN interface, classic CAN or CAN FD |
+//! | `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` | SocketCAN interface, classic CAN or CAN FD, with the bus's bit rates for the start-up bus-load check (default 1 Mbit/s, FD data phase 2 Mbit/s) |
 //! | `socketcand:HOST:PORT` | socketcand protocol over TCP |
 //!
 //! Parsing is set-up time and allocates; it knows nothing of which transports this build
@@ -18,6 +18,10 @@ use core::str::FromStr;
 pub const DEFAULT_ICEORYX2_PREFIX: &str = "catenary";
 /// Default ROS 2 namespace.
 pub const DEFAULT_ROS2_NAMESPACE: &str = "/catenary";
+/// Default nominal CAN bit rate assumed by the bus-load check [bit/s].
+pub const DEFAULT_CAN_BITRATE_BPS: u32 = 1_000_000;
+/// Default CAN FD data-phase bit rate assumed by the bus-load check [bit/s].
+pub const DEFAULT_CAN_DATA_BITRATE_BPS: u32 = 2_000_000;
 
 /// A transport and its address, as given to `--link`.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -41,6 +45,10 @@ pub enum LinkSpec {
         iface: String,
         /// CAN FD frames instead of classic CAN.
         fd: bool,
+        /// Nominal bit rate of the bus [bit/s], for the bus-load check.
+        bitrate_bps: u32,
+        /// CAN FD data-phase bit rate [bit/s], for the bus-load check.
+        data_bitrate_bps: u32,
     },
     /// socketcand protocol over TCP.
     Socketcand {
@@ -135,11 +143,32 @@ impl FromStr for LinkSpec {
                 }
             }
             ("can", Some(r)) => {
-                let (iface, fd) = match r.split_once(',') {
-                    Some((i, "fd")) => (i, true),
-                    Some(_) => return Err(err(text, "can:IFACE or can:IFACE,fd")),
-                    None => (r, false),
-                };
+                const FORM: &str = "can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS] (e.g. can:vcan0,fd,bitrate=1000000)";
+                let mut parts = r.split(',');
+                let iface = parts.next().unwrap_or("");
+                let (mut fd, mut bitrate_bps, mut data_bitrate_bps) =
+                    (false, DEFAULT_CAN_BITRATE_BPS, DEFAULT_CAN_DATA_BITRATE_BPS);
+                for opt in parts {
+                    let rate = |v: &str| {
+                        v.parse::<u32>()
+                            .ok()
+                            .filter(|&b| (10_000..=20_000_000).contains(&b))
+                    };
+                    match opt.split_once('=') {
+                        None if opt == "fd" => fd = true,
+                        Some(("bitrate", v)) => {
+                            bitrate_bps = rate(v).ok_or_else(|| {
+                                err(text, "bitrate=BPS between 10000 and 20000000")
+                            })?
+                        }
+                        Some(("dbitrate", v)) => {
+                            data_bitrate_bps = rate(v).ok_or_else(|| {
+                                err(text, "dbitrate=BPS between 10000 and 20000000")
+                            })?
+                        }
+                        _ => return Err(err(text, FORM)),
+                    }
+                }
                 // Linux interface names: at most 15 bytes, no '/', ':' or whitespace.
                 if iface.is_empty()
                     || iface.len() > 15
@@ -152,6 +181,8 @@ impl FromStr for LinkSpec {
                 Ok(Self::Can {
                     iface: iface.to_string(),
                     fd,
+                    bitrate_bps,
+                    data_bitrate_bps,
                 })
             }
             ("can", None) => Err(err(text, "can:IFACE (e.g. can:vcan0)")),
@@ -195,8 +226,24 @@ impl fmt::Display for LinkSpec {
             Self::Loopback => f.write_str("loopback"),
             Self::Iceoryx2 { prefix } => write!(f, "iceoryx2:{prefix}"),
             Self::Ros2 { namespace } => write!(f, "ros2:{namespace}"),
-            Self::Can { iface, fd: false } => write!(f, "can:{iface}"),
-            Self::Can { iface, fd: true } => write!(f, "can:{iface},fd"),
+            Self::Can {
+                iface,
+                fd,
+                bitrate_bps,
+                data_bitrate_bps,
+            } => {
+                write!(f, "can:{iface}")?;
+                if *fd {
+                    f.write_str(",fd")?;
+                }
+                if *bitrate_bps != DEFAULT_CAN_BITRATE_BPS {
+                    write!(f, ",bitrate={bitrate_bps}")?;
+                }
+                if *data_bitrate_bps != DEFAULT_CAN_DATA_BITRATE_BPS {
+                    write!(f, ",dbitrate={data_bitrate_bps}")?;
+                }
+                Ok(())
+            }
             Self::Socketcand { host, port } if host.contains(':') => {
                 write!(f, "socketcand:[{host}]:{port}")
             }
@@ -242,6 +289,8 @@ mod tests {
                 LinkSpec::Can {
                     iface: "vcan0".into(),
                     fd: false,
+                    bitrate_bps: 1_000_000,
+                    data_bitrate_bps: 2_000_000,
                 },
             ),
             (
@@ -249,6 +298,26 @@ mod tests {
                 LinkSpec::Can {
                     iface: "can1".into(),
                     fd: true,
+                    bitrate_bps: 1_000_000,
+                    data_bitrate_bps: 2_000_000,
+                },
+            ),
+            (
+                "can:can0,bitrate=500000",
+                LinkSpec::Can {
+                    iface: "can0".into(),
+                    fd: false,
+                    bitrate_bps: 500_000,
+                    data_bitrate_bps: 2_000_000,
+                },
+            ),
+            (
+                "can:can0,fd,bitrate=500000,dbitrate=5000000",
+                LinkSpec::Can {
+                    iface: "can0".into(),
+                    fd: true,
+                    bitrate_bps: 500_000,
+                    data_bitrate_bps: 5_000_000,
                 },
             ),
             (
@@ -290,6 +359,10 @@ mod tests {
             "can",
             "can:",
             "can:vcan0,xl",
+            "can:vcan0,bitrate=fast",
+            "can:vcan0,bitrate=0",
+            "can:vcan0,dbitrate=99999999",
+            "can:,fd",
             "can:averyveryverylongname",
             "socketcand",
             "socketcand:localhost",

@@ -121,14 +121,20 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         );
     }
     let e = resolve(args)?;
+    // The bus-load check before the model is built and any link is opened.
+    let budget_warning =
+        super::links::check_budget(&link, e.run.pantographs.len(), e.spec.rate_hz)?;
+    if let Some(w) = &budget_warning {
+        eprintln!("warning: {w}");
+    }
     let model = model_for(&e, !args.json)?;
     let report = if args.sim_clock {
         if !link.is_in_process() {
             bail!("--sim-clock: only with --link loopback (a remote rig runs on real time)");
         }
-        emulate(&e, &model, SimClock::new(), args, &link)?
+        emulate(&e, &model, SimClock::new(), args, &link, budget_warning)?
     } else {
-        emulate(&e, &model, MonotonicClock, args, &link)?
+        emulate(&e, &model, MonotonicClock, args, &link, budget_warning)?
     };
     print_report(&report, args.json)?;
     if report.started_at_cycle.is_none() {
@@ -159,6 +165,7 @@ fn emulate<C: Clock + Clone>(
     clock: C,
     args: &EmulateArgs,
     link: &LinkSpec,
+    budget_warning: Option<String>,
 ) -> Result<EmulateReport> {
     let mut emu = setup::emulator(e, model).map_err(anyhow::Error::msg)?;
     let n = emu.channel_count();
@@ -194,7 +201,8 @@ fn emulate<C: Clock + Clone>(
     let rt_report = rt_setup
         .apply()
         .map_err(|err| anyhow::anyhow!("real-time set-up: {err}"))?;
-    let rt_warnings = rt_report.warnings();
+    let mut rt_warnings = rt_report.warnings();
+    rt_warnings.extend(budget_warning);
     // The bare sleep loop on the same clock, just before, for as many cycles as the run (not
     // the time allowed for a remote rig to answer).
     let bare = if args.sim_clock {

@@ -52,7 +52,7 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
             can::socketcand_emulator_end_at(&host_port(host, *port), channel, Profile::Classic)
                 .map_err(err)?,
         )),
-        LinkSpec::Can { iface, fd } => Ok(Box::new(
+        LinkSpec::Can { iface, fd, .. } => Ok(Box::new(
             can::socketcan_emulator_end(iface, *fd, channel).map_err(err)?,
         )),
         _ => Err(not_built(spec)),
@@ -73,7 +73,7 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
             )
             .map_err(err)?,
         )),
-        LinkSpec::Can { iface, fd } => Ok(Box::new(
+        LinkSpec::Can { iface, fd, .. } => Ok(Box::new(
             can::socketcan_rig_end(iface, *fd, channel).map_err(err)?,
         )),
         LinkSpec::Loopback => bail!(
@@ -114,4 +114,31 @@ pub fn emulator_links(spec: &LinkSpec, n: usize) -> Result<Vec<DynEmulatorLink>>
 /// The transport's set-up error, naming the link and the channel.
 pub fn rig_links(spec: &LinkSpec, n: usize) -> Result<Vec<DynRigLink>> {
     open_all(spec, n, rig_end)
+}
+
+/// The start-up bus-load check of a CAN link: `Ok(Some(warning))` when the load of `channels`
+/// pantographs at `rate_hz` leaves little margin, an error naming the rate and the bit rate
+/// when it does not fit; `Ok(None)` for the other transports.
+///
+/// # Errors
+/// The load is at or above the refusal limit.
+pub fn check_budget(spec: &LinkSpec, channels: usize, rate_hz: f64) -> Result<Option<String>> {
+    match spec {
+        LinkSpec::Can {
+            fd,
+            bitrate_bps,
+            data_bitrate_bps,
+            ..
+        } => {
+            let cfg = can::busload::BusConfig {
+                profile: if *fd { Profile::Fd } else { Profile::Classic },
+                bitrate_bps: f64::from(*bitrate_bps),
+                data_bitrate_bps: f64::from(*data_bitrate_bps),
+            };
+            can::busload::check_bus_load(&cfg, channels as u32, rate_hz)
+                .map(|w| w.map(|w| format!("--link {spec}: {w}")))
+                .map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))
+        }
+        _ => Ok(None),
+    }
 }

@@ -87,6 +87,10 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         ..EmulateArgs::default()
     })?;
     let n = e.run.pantographs.len();
+    let budget_warning = super::links::check_budget(&link, n, e.spec.rate_hz)?;
+    if let Some(w) = &budget_warning {
+        eprintln!("warning: {w}");
+    }
     let mut links = rig_links(&link, n)?;
     let rate = e.spec.rate_hz;
     let cycles_of = |s: f64| (s * rate).ceil() as u64;
@@ -137,7 +141,11 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         rejected_commands: outcome.rejected_commands,
         timing: outcome.timing,
         links: outcome.links,
-        rt_warnings: rt_report.warnings(),
+        rt_warnings: rt_report
+            .warnings()
+            .into_iter()
+            .chain(budget_warning)
+            .collect(),
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
