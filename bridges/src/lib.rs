@@ -72,6 +72,8 @@
 mod command;
 pub mod conformance;
 mod crc;
+#[cfg(feature = "iceoryx2")]
+pub mod iceoryx2;
 mod link;
 pub mod loopback;
 mod measurement;
