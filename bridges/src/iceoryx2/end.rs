@@ -36,11 +36,14 @@ struct Ports<Tx: ShmMessage, Rx: ShmMessage> {
 ///
 /// # Real-time
 ///
-/// `send`, `poll`, `poll_latest`, `stats` and the counters are real-time
-/// safe once the peer is connected (no allocation and no blocking call in
-/// steady state: `bridges/tests/iceoryx2_alloc.rs`). iceoryx2 maps a new
-/// peer's shared memory inside the first `send`/`poll` after the peer
-/// appears: connecting is set-up work done at cycle time, once per peer.
+/// `send`, `poll`, `poll_latest`, `stats` and the counters never block.
+/// `poll`, `poll_latest` and `stats` never allocate. `send` makes one small
+/// heap allocation per call inside iceoryx2 0.10.0 (`loan_uninit` boxes a
+/// reference-counted per-sample state; no API or QoS setting avoids it),
+/// freed when the sample is sent: `bridges/tests/iceoryx2_alloc.rs` pins
+/// both numbers. iceoryx2 maps a new peer's shared memory inside the first
+/// `send`/`poll` after the peer appears: connecting is set-up work done at
+/// cycle time, once per peer.
 pub struct Iceoryx2Link<Tx: ShmMessage, Rx: ShmMessage> {
     // Field order is drop order: ports, then services, then node.
     ports: Option<Ports<Tx, Rx>>,

@@ -17,8 +17,11 @@
 //! QoS ([`qos`]): no safe overflow, history 0, the publisher discards for
 //! a full subscriber instead of retrying. A reader that falls behind makes
 //! `send` return [`SendError::BackPressure`](crate::SendError) once its
-//! buffer is full; nothing ever blocks. `docs/transports/iceoryx2.md` has
-//! the details.
+//! buffer is full; nothing ever blocks.
+//!
+//! Real-time caveat: the receive side allocates nothing, but each `send`
+//! makes one small heap allocation inside iceoryx2 0.10.0 (see
+//! [`Iceoryx2Link`]). `docs/transports/iceoryx2.md` has the details.
 //!
 //! ```no_run
 //! use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
