@@ -203,3 +203,77 @@ fn nan_measurements_from_python_are_rejected_and_counted() {
     link.close().unwrap();
     summary(&mut peer);
 }
+
+#[test]
+fn python_monitor_sees_both_directions_without_disturbing_them() {
+    let Some(python) = python() else { return };
+    let prefix = iceoryx2_common::unique_prefix("python-monitor");
+    let config = Iceoryx2Config::with_prefix(&prefix);
+    let mut emulator = iceoryx2::emulator_link(&config, 0).unwrap();
+    let mut rig = iceoryx2::rig_link(&config, 0).unwrap();
+    emulator.open().unwrap();
+    rig.open().unwrap();
+    let monitor = Command::new(&python)
+        .arg(client())
+        .args([
+            "monitor",
+            "--prefix",
+            &prefix,
+            "--json",
+            "--idle-s",
+            "1",
+            "--duration-s",
+            "60",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start the Python monitor");
+    let mut monitor = Peer(Some(monitor));
+    // The monitor subscribes to both services some time after it starts.
+    let start = Instant::now();
+    while emulator.subscribers() < 1 || rig.subscribers() < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the monitor never subscribed"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let n = 2000;
+    for seq in 1..=n {
+        emulator.send(&command(seq)).unwrap();
+        let c = loop {
+            if let Some(c) = rig.poll().message() {
+                break c;
+            }
+        };
+        let m = catenary_bridges::RigMeasurement {
+            seq,
+            timestamp_ns: c.timestamp_ns,
+            status: StatusFlags::VALID,
+            contact_force_n: 120.0,
+            ..Default::default()
+        };
+        rig.send(&m).unwrap();
+        while emulator.poll().message().is_none() {}
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    let (e, r) = (emulator.stats(), rig.stats());
+    assert_eq!((e.received, r.received), (n, n));
+    assert_eq!(
+        e.gaps + r.gaps + e.back_pressure + r.back_pressure,
+        0,
+        "{e:?} {r:?}"
+    );
+    let sum = summary(&mut monitor);
+    let p = &sum["pantographs"][0];
+    for topic in ["commands", "measurements"] {
+        let seen = p[topic]["messages"].as_u64().unwrap();
+        let missing = p[topic]["missing"].as_u64().unwrap();
+        // A descheduled monitor may miss samples (its buffer fills; the
+        // loop goes on undisturbed), but never more than it could count.
+        assert!(seen >= n / 2 && seen + missing <= n, "{topic}: {sum}");
+        assert_eq!(p[topic]["duplicates_or_late"], 0, "{sum}");
+    }
+    println!("Python monitor: {sum}");
+}
