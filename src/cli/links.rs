@@ -2,6 +2,7 @@
 //! boxed trait objects so the transport is chosen at run time. Set-up time only.
 
 use anyhow::{Result, bail};
+use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
 use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement};
 
 /// The emulator's end of a link, whatever the transport.
@@ -23,10 +24,15 @@ fn not_built(spec: &LinkSpec) -> anyhow::Error {
 
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
 fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
-    let _ = channel;
     match spec {
         LinkSpec::Loopback => {
             bail!("--link loopback: the loopback link is made with its in-process rig")
+        }
+        LinkSpec::Iceoryx2 { prefix } => {
+            let config = Iceoryx2Config::with_prefix(prefix);
+            let link = iceoryx2::emulator_link(&config, channel)
+                .map_err(|e| anyhow::anyhow!("--link {spec}: channel {channel}: {e}"))?;
+            Ok(Box::new(link))
         }
         _ => Err(not_built(spec)),
     }
@@ -34,12 +40,17 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
 
 /// The rig's end of channel `channel` of `spec`, not yet opened.
 fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
-    let _ = channel;
     match spec {
         LinkSpec::Loopback => bail!(
             "--link loopback: a rig process cannot reach the emulator over loopback (the \
              emulator runs its own simulated rig then); choose a transport between processes"
         ),
+        LinkSpec::Iceoryx2 { prefix } => {
+            let config = Iceoryx2Config::with_prefix(prefix);
+            let link = iceoryx2::rig_link(&config, channel)
+                .map_err(|e| anyhow::anyhow!("--link {spec}: channel {channel}: {e}"))?;
+            Ok(Box::new(link))
+        }
         _ => Err(not_built(spec)),
     }
 }

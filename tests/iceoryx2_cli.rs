@@ -1,0 +1,164 @@
+//! `catenary emulate --link iceoryx2:…` end to end: against the PyPI `iceoryx2` Python client
+//! playing the rig (a real peer nobody here wrote), and against `catenary rig --link
+//! iceoryx2:…` as a second process. Each checks the JSON report: a normal stop, ≥ 10⁴ cycles,
+//! and link counters without gaps, duplicates, reorderings or rejections.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+fn catenary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_catenary"))
+}
+
+fn python() -> Option<std::ffi::OsString> {
+    match std::env::var_os("CATENARY_PYTHON") {
+        Some(p) => Some(p),
+        None if std::env::var_os("CI").is_some() => {
+            panic!("CATENARY_PYTHON is unset under CI: run the suite through tools/test.sh")
+        }
+        None => {
+            eprintln!("skipped the Python peer: CATENARY_PYTHON is unset (tools/test.sh sets it)");
+            None
+        }
+    }
+}
+
+/// A service prefix of this test alone (parallel tests and re-runs never share services).
+fn prefix(what: &str) -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    format!("catenary-test/cli-{what}-{}-{nanos}", std::process::id())
+}
+
+const RATE_HZ: f64 = 1000.0;
+const DURATION_S: f64 = 11.0;
+
+/// The small two-pantograph run at 100 km/h (the 400 m line lasts longer than `DURATION_S`),
+/// at `RATE_HZ`. The supervisor tolerates 200 silent cycles and does not check input ages:
+/// this shared 2-core VM deschedules a process for up to ~18 ms (measured: the emulator's own
+/// cycle deviation reached 17.7 ms), which would trip the default 10-cycle staleness with any
+/// remote rig; the test checks the transport, not the machine's real-time ability.
+fn config(dir: &Path) -> PathBuf {
+    let run = common::small_run(dir);
+    let text = std::fs::read_to_string(&run).unwrap();
+    std::fs::write(&run, text.replace("speed_kmh = 350.0", "speed_kmh = 100.0")).unwrap();
+    let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
+    let text = format!(
+        "schema_version = 1\nrun = \"run.toml\"\nrig = \"{}\"\nrate_hz = {RATE_HZ}\nduration_s = {DURATION_S}\nmax_hz = 30.0\narm_cycles = 50\n[supervisor]\nstale_after_cycles = 200\nmax_input_age_cycles = 0\n",
+        rig.display()
+    );
+    let path = dir.join("emulate.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Kills a peer left running by a failed test.
+struct Peer(Option<Child>);
+
+impl Drop for Peer {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn emulate(cfg: &Path, prefix: &str) -> serde_json::Value {
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap()])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--json", "--no-offline", "--duration-s", &DURATION_S.to_string()])
+        .stderr(Stdio::inherit())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "catenary emulate failed: {:?}", out.status);
+    serde_json::from_slice(&out.stdout).expect("JSON report")
+}
+
+/// A normal stop after ≥ 10⁴ cycles, and clean counters on both channels.
+fn check_report(report: &serde_json::Value) {
+    assert_eq!(report["final_reason"], "end_of_run", "{report}");
+    assert_eq!(report["final_state"], "stopped", "{report}");
+    let cycles = report["cycles"].as_u64().unwrap();
+    assert!(cycles >= 10_000, "{cycles} cycles");
+    let links = report["links"].as_array().unwrap();
+    assert_eq!(links.len(), 2);
+    for (i, l) in links.iter().enumerate() {
+        for key in ["gaps", "dropped", "duplicates", "out_of_order", "back_pressure"] {
+            assert_eq!(l[key], 0, "links[{i}].{key}: {l}");
+        }
+        let rejected: u64 = l["rejected"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(rejected, 0, "links[{i}].rejected: {l}");
+        // Every cycle sent a command; nearly every one was answered (the first ones go
+        // out before the rig has subscribed).
+        let (sent, received) = (l["sent"].as_u64().unwrap(), l["received"].as_u64().unwrap());
+        let superseded = l["superseded"].as_u64().unwrap();
+        assert!(received + superseded >= 10_000, "links[{i}]: {l}");
+        assert!(received + superseded <= sent, "links[{i}]: {l}");
+    }
+}
+
+#[test]
+fn emulate_against_the_python_rig() {
+    let Some(python) = python() else { return };
+    let dir = common::scratch("iceoryx2-python");
+    let cfg = config(&dir);
+    let prefix = prefix("python");
+    let client = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/iceoryx2_client.py");
+    let rig = Command::new(python)
+        .arg(client)
+        .args(["rig", "--prefix", &prefix, "--pantographs", "2", "--json"])
+        .args(["--idle-s", "1", "--duration-s", "120"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start the Python client");
+    let mut rig = Peer(Some(rig));
+    let report = emulate(&cfg, &prefix);
+    let out = rig.0.take().unwrap().wait_with_output().unwrap();
+    assert!(out.status.success(), "Python client failed");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("emulator links: {}\nPython rig: {summary}", report["links"]);
+    check_report(&report);
+    for (i, p) in summary["pantographs"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(p["commands"]["missing"], 0, "pantograph {i}: {summary}");
+        assert_eq!(p["commands"]["duplicates_or_late"], 0, "pantograph {i}: {summary}");
+        assert_eq!(p["rejected"], 0, "pantograph {i}: {summary}");
+        // Every measurement the rig sent while the emulator listened reached it (fresh or
+        // superseded); "unheard" ones were answers after the emulator had closed.
+        let l = &report["links"][i];
+        let delivered = l["received"].as_u64().unwrap() + l["superseded"].as_u64().unwrap();
+        let sent = p["measurements_sent"].as_u64().unwrap() - p["unheard"].as_u64().unwrap();
+        assert_eq!(sent, delivered, "pantograph {i}: {summary} {l}");
+        // Every command the emulator sent reached the rig.
+        assert_eq!(p["commands"]["messages"], l["sent"], "pantograph {i}: {summary} {l}");
+    }
+}
+
+#[test]
+fn emulate_against_catenary_rig_in_another_process() {
+    let dir = common::scratch("iceoryx2-rig");
+    let cfg = config(&dir);
+    let prefix = prefix("rig");
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap()])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--duration-s", "120"])
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("start catenary rig");
+    let mut rig = Peer(Some(rig));
+    let report = emulate(&cfg, &prefix);
+    let status = rig.0.take().unwrap().wait().unwrap();
+    assert!(status.success(), "catenary rig failed: {status:?}");
+    println!("emulator links: {}", report["links"]);
+    check_report(&report);
+}
