@@ -25,7 +25,7 @@ static GLOBAL: counting::Counting = counting::Counting;
 const CYCLES: u64 = 100_000;
 
 #[test]
-fn cycles_do_not_allocate() {
+fn receive_side_never_allocates_send_side_at_most_once_per_send() {
     let mut config = Iceoryx2Config::with_prefix(&iceoryx2_common::unique_prefix("alloc"));
     config.buffer_size = 8;
     let mut emulator = iceoryx2::emulator_link(&config, 0).unwrap();
