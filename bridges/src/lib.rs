@@ -74,6 +74,8 @@ pub mod can;
 mod command;
 pub mod conformance;
 mod crc;
+#[cfg(feature = "iceoryx2")]
+pub mod iceoryx2;
 mod link;
 pub mod loopback;
 mod measurement;

@@ -5,6 +5,7 @@ use std::time::Duration;
 
 use anyhow::{Result, bail};
 use catenary_bridges::can::{self, Profile};
+use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
 use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement};
 
 /// How long the rig end retries connecting to the emulator's socketcand server.
@@ -55,6 +56,11 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
         LinkSpec::Can { iface, fd, .. } => Ok(Box::new(
             can::socketcan_emulator_end(iface, *fd, channel).map_err(err)?,
         )),
+        LinkSpec::Iceoryx2 { prefix } => {
+            let config = Iceoryx2Config::with_prefix(prefix);
+            let link = iceoryx2::emulator_link(&config, channel).map_err(err)?;
+            Ok(Box::new(link))
+        }
         _ => Err(not_built(spec)),
     }
 }
@@ -80,6 +86,11 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
             "--link loopback: a rig process cannot reach the emulator over loopback (the \
              emulator runs its own simulated rig then); choose a transport between processes"
         ),
+        LinkSpec::Iceoryx2 { prefix } => {
+            let config = Iceoryx2Config::with_prefix(prefix);
+            let link = iceoryx2::rig_link(&config, channel).map_err(err)?;
+            Ok(Box::new(link))
+        }
         _ => Err(not_built(spec)),
     }
 }
