@@ -76,6 +76,8 @@ mod link;
 pub mod loopback;
 mod measurement;
 mod receiver;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 mod sequence;
 pub mod spec;
 mod stats;
