@@ -63,12 +63,16 @@ fn ros2_round_trip_latency() {
     let rig_node = Ros2Node::rig(&cfg).unwrap();
     let mut emulator = emulator_node.emulator_link(0).unwrap();
     let mut rig = rig_node.rig_link(0).unwrap();
+    // Both open before the first command, so none is discarded by an end
+    // that is still opening.
+    emulator.open().unwrap();
+    rig.open().unwrap();
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let rig_done = std::sync::Arc::clone(&done);
     // The rig answers on its own thread, as a separate process would.
     let rig_thread = std::thread::spawn(move || {
-        rig.open().unwrap();
         let mut answered = 0;
-        let start = Instant::now();
-        while answered < N && start.elapsed() < Duration::from_secs(120) {
+        while !rig_done.load(std::sync::atomic::Ordering::Acquire) {
             if let Some(c) = rig.poll().message() {
                 let m = RigMeasurement {
                     seq: c.seq,
@@ -85,7 +89,6 @@ fn ros2_round_trip_latency() {
         }
         answered
     });
-    emulator.open().unwrap();
     let mut rtt_us = Vec::with_capacity(N as usize);
     let mut lost = 0;
     for seq in 1..=N {
@@ -111,6 +114,7 @@ fn ros2_round_trip_latency() {
             std::hint::spin_loop();
         }
     }
+    done.store(true, std::sync::atomic::Ordering::Release);
     let answered = rig_thread.join().unwrap();
     rtt_us.sort_by(f64::total_cmp);
     let p = |q| ros2_common::percentile(&rtt_us, q);
@@ -127,4 +131,67 @@ fn ros2_round_trip_latency() {
     assert_eq!(answered, N);
     assert_eq!(lost, 0, "round trips without an answer");
     assert_eq!(emulator.stats().received, N);
+}
+
+/// A peer publishing another structure under our type name (here: only a
+/// sequence number) is counted, never delivered, never a crash.
+#[test]
+fn undecodable_samples_are_counted() {
+    if !ros2_common::isolated("undecodable_samples_are_counted") {
+        return;
+    }
+    use catenary_bridges::Link;
+    use ros2_client::{
+        Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile,
+        dds::rustdds::DomainParticipantBuilder, qos::History,
+    };
+    use std::time::Instant;
+
+    #[derive(Debug, serde::Serialize)]
+    struct Short {
+        seq: u64,
+    }
+    let cfg = config("/rogue");
+    let node = Ros2Node::emulator(&cfg).unwrap();
+    let mut link = node.emulator_link(0).unwrap();
+    let dp = DomainParticipantBuilder::new(0)
+        .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
+        .build()
+        .unwrap();
+    let ctx = Context::from_domain_participant(dp).unwrap();
+    let mut rogue = ctx
+        .new_node(
+            NodeName::new("/rogue", "rogue").unwrap(),
+            NodeOptions::new()
+                .enable_rosout(false)
+                .start_parameter_services(false),
+        )
+        .unwrap();
+    let qos = QosProfile::subscription_default()
+        .reliability_best_effort()
+        .history(History::KeepLast { depth: 5 });
+    let topic = rogue
+        .create_topic(
+            &Name::parse("/rogue/pantograph_0/measurement").unwrap(),
+            MessageTypeName::new("catenary_msgs", "RigMeasurement"),
+            &qos,
+        )
+        .unwrap();
+    let publisher = rogue.create_publisher::<Short>(&topic, Some(qos)).unwrap();
+    // The rogue has no subscription to our commands: open waits out its
+    // peer timeout, then opens anyway.
+    link.open().unwrap();
+    let start = Instant::now();
+    let mut seq = 0;
+    while link.counts().undecodable < 10 && start.elapsed() < Duration::from_secs(10) {
+        seq += 1;
+        publisher.publish(Short { seq }).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+        assert!(link.poll().is_empty(), "a short sample was delivered");
+    }
+    let (counts, stats) = (link.counts(), link.stats());
+    println!("after {seq} short samples: {counts:?}, {stats:?}");
+    assert!(counts.undecodable >= 10, "{counts:?}");
+    assert_eq!(stats.rejected.wrong_length, counts.undecodable);
+    assert_eq!(stats.received, 0);
 }

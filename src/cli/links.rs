@@ -2,7 +2,7 @@
 //! boxed trait objects so the transport is chosen at run time. Set-up time only.
 
 use anyhow::{Result, bail};
-use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement};
+use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement, ros2};
 
 /// The emulator's end of a link, whatever the transport.
 pub type DynEmulatorLink = Box<dyn Link<Tx = RigCommand, Rx = RigMeasurement> + Send>;
@@ -21,12 +21,24 @@ fn not_built(spec: &LinkSpec) -> anyhow::Error {
     )
 }
 
+/// The process's ROS 2 node `name` in `namespace` (one for all channels).
+fn ros2_node(spec: &LinkSpec, namespace: &str, name: &str) -> Result<ros2::Ros2Node> {
+    ros2::Ros2Node::shared(&ros2::Ros2Config::with_namespace(namespace), name)
+        .map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))
+}
+
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
 fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
-    let _ = channel;
     match spec {
         LinkSpec::Loopback => {
             bail!("--link loopback: the loopback link is made with its in-process rig")
+        }
+        LinkSpec::Ros2 { namespace } => {
+            let node = ros2_node(spec, namespace, ros2::EMULATOR_NODE)?;
+            let link = node
+                .emulator_link(channel)
+                .map_err(|e| anyhow::anyhow!("--link {spec}: channel {channel}: {e}"))?;
+            Ok(Box::new(link))
         }
         _ => Err(not_built(spec)),
     }
@@ -34,8 +46,14 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
 
 /// The rig's end of channel `channel` of `spec`, not yet opened.
 fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
-    let _ = channel;
     match spec {
+        LinkSpec::Ros2 { namespace } => {
+            let node = ros2_node(spec, namespace, ros2::RIG_NODE)?;
+            let link = node
+                .rig_link(channel)
+                .map_err(|e| anyhow::anyhow!("--link {spec}: channel {channel}: {e}"))?;
+            Ok(Box::new(link))
+        }
         LinkSpec::Loopback => bail!(
             "--link loopback: a rig process cannot reach the emulator over loopback (the \
              emulator runs its own simulated rig then); choose a transport between processes"

@@ -80,12 +80,18 @@ class Head:
 
     def __init__(self):
         self.x = None
+        self.x_static = None
         self.v = 0.0
         self.wire_v = 0.0
         self.wire = None
 
     def step(self, cmd, dt_s):
-        """Advances dt_s under the command; returns (x, v, contact force, actuator pos, acc)."""
+        """Advances dt_s under the command.
+
+        Returns (head displacement from its first, static height; head velocity; contact force;
+        actuator position, i.e. the wire height; actuator acceleration), as catenary's simulated
+        rig reports them.
+        """
         if cmd.mode == CONTACT_FORCE:
             force = cmd.contact_force_n
             if self.x is None:
@@ -96,6 +102,8 @@ class Head:
             if self.x is None:
                 self.x = wire + self.UPLIFT_N / self.CONTACT_N_PER_M
             force = None
+        if self.x_static is None:
+            self.x_static = self.x
         prev_wire = self.wire if self.wire is not None else wire
         acc = 0.0
         n = max(1, int(math.ceil(dt_s / 2e-4)))
@@ -110,7 +118,7 @@ class Head:
         wire_acc = 0.0 if self.wire is None else ((wire - prev_wire) / dt_s - self.wire_v) / dt_s
         self.wire_v = 0.0 if self.wire is None else (wire - prev_wire) / dt_s
         self.wire = wire
-        return self.x, self.v, fc, wire, wire_acc
+        return self.x - self.x_static, self.v, fc, wire, wire_acc
 
 
 class Channel:

@@ -36,4 +36,4 @@ mod worker;
 pub use config::{DEFAULT_NAMESPACE, Ros2Config};
 pub use end::{Ros2Counts, Ros2End};
 pub use msg::{PACKAGE, RigCommandMsg, RigMeasurementMsg, RosMessage};
-pub use node::{Ros2EmulatorLink, Ros2Node, Ros2RigLink};
+pub use node::{EMULATOR_NODE, RIG_NODE, Ros2EmulatorLink, Ros2Node, Ros2RigLink};

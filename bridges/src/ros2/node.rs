@@ -4,7 +4,7 @@
 use std::net::Ipv4Addr;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, Sender};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, Weak};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -26,6 +26,11 @@ pub type Ros2EmulatorLink = Ros2End<RigCommand, RigMeasurement>;
 /// The rig's end of one channel: publishes `RigMeasurement`s, subscribes to
 /// `RigCommand`s.
 pub type Ros2RigLink = Ros2End<RigMeasurement, RigCommand>;
+
+/// Base name of the emulator's node.
+pub const EMULATOR_NODE: &str = "catenary_emulator";
+/// Base name of the rig's node.
+pub const RIG_NODE: &str = "catenary_rig";
 
 fn transport(what: &str, e: impl std::fmt::Display) -> LinkError {
     LinkError::Transport {
@@ -85,7 +90,7 @@ impl Ros2Node {
     ///
     /// [`LinkError`] for an invalid configuration or when DDS cannot start.
     pub fn emulator(config: &Ros2Config) -> Result<Self, LinkError> {
-        Self::new(config, "catenary_emulator")
+        Self::new(config, EMULATOR_NODE)
     }
 
     /// The rig's node, `<namespace>/catenary_rig`.
@@ -94,7 +99,31 @@ impl Ros2Node {
     ///
     /// [`LinkError`] for an invalid configuration or when DDS cannot start.
     pub fn rig(config: &Ros2Config) -> Result<Self, LinkError> {
-        Self::new(config, "catenary_rig")
+        Self::new(config, RIG_NODE)
+    }
+
+    /// The process's node called `name` with `config`: the one already
+    /// alive if there is one (so that every channel of a process shares one
+    /// node and one DDS participant, as ROS 2 expects node names to be
+    /// unique), else a new one.
+    ///
+    /// # Errors
+    ///
+    /// As [`Ros2Node::new`].
+    pub fn shared(config: &Ros2Config, name: &str) -> Result<Self, LinkError> {
+        static NODES: Mutex<Vec<(String, Ros2Config, Weak<NodeInner>)>> = Mutex::new(Vec::new());
+        let mut nodes = NODES.lock().map_err(|e| transport("node registry", e))?;
+        nodes.retain(|(_, _, w)| w.strong_count() > 0);
+        let alive = nodes
+            .iter()
+            .filter(|(n, c, _)| n == name && c == config)
+            .find_map(|(_, _, w)| w.upgrade());
+        if let Some(inner) = alive {
+            return Ok(Self { inner });
+        }
+        let node = Self::new(config, name)?;
+        nodes.push((name.to_owned(), config.clone(), Arc::downgrade(&node.inner)));
+        Ok(node)
     }
 
     /// A node called `name` in the configured namespace: a DDS participant

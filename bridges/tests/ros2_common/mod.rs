@@ -18,15 +18,32 @@
 use std::process::Command;
 
 const CHILD_ENV: &str = "CATENARY_NETNS_CHILD";
-const READY: &str = "netns: only lo";
+const READY: &str = "netns: interfaces";
 
 /// The interfaces this process sees (its network namespace's).
 pub fn interfaces() -> Vec<String> {
+    net_dev().into_iter().map(|(name, _)| name).collect()
+}
+
+/// Packets transmitted by interface `iface` so far (`/proc/self/net/dev`).
+pub fn tx_packets(iface: &str) -> Option<u64> {
+    net_dev()
+        .into_iter()
+        .find(|(name, _)| name == iface)
+        .map(|(_, tx)| tx)
+}
+
+/// (interface, transmitted packets) of this network namespace.
+fn net_dev() -> Vec<(String, u64)> {
     let dev = std::fs::read_to_string("/proc/self/net/dev").unwrap_or_default();
     dev.lines()
         .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(|s| s.trim().to_owned())
+        .filter_map(|l| {
+            let (name, counters) = l.split_once(':')?;
+            // Receive: 8 counters, then transmit: bytes, packets, ...
+            let tx = counters.split_whitespace().nth(9)?.parse().ok()?;
+            Some((name.trim().to_owned(), tx))
+        })
         .collect()
 }
 
@@ -34,21 +51,32 @@ pub fn interfaces() -> Vec<String> {
 /// should do its work; `false` when it was run there (and passed) or was
 /// skipped.
 pub fn isolated(test: &str) -> bool {
+    isolated_with(test, "", &["lo"])
+}
+
+/// Like [`isolated`], with `extra` shell commands run in the namespace
+/// after the `lo` set-up, and `expected` its interfaces.
+pub fn isolated_with(test: &str, extra: &str, expected: &[&str]) -> bool {
     if std::env::var_os(CHILD_ENV).is_some() {
-        let ifaces = interfaces();
-        assert_eq!(ifaces, ["lo"], "the namespace holds other interfaces");
+        let mut ifaces = interfaces();
+        ifaces.sort();
+        let mut want = expected.to_vec();
+        want.sort_unstable();
+        assert_eq!(ifaces, want, "the namespace holds other interfaces");
         let links = sh("ip -o link show; ip route show table all");
         println!("{READY}: {ifaces:?}\n{links}");
         return true;
     }
     let exe = std::env::current_exe().expect("test binary path");
-    let setup = "ip link set lo up && ip link set lo multicast on && \
-                 ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"";
+    let setup = format!(
+        "ip link set lo up && ip link set lo multicast on && \
+         ip route add 224.0.0.0/4 dev lo && {extra} exec \"$0\" \"$@\""
+    );
     let mut reasons = Vec::new();
     for flags in [&["--net"][..], &["--user", "--map-root-user", "--net"][..]] {
         let out = Command::new("unshare")
             .args(flags)
-            .args(["--", "sh", "-c", setup])
+            .args(["--", "sh", "-c", &setup])
             .arg(&exe)
             .args([test, "--exact", "--nocapture", "--test-threads=1"])
             .env(CHILD_ENV, "1")

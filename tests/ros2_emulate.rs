@@ -1,0 +1,152 @@
+//! End to end over ROS 2, inside a loopback-only network namespace:
+//! `catenary emulate --link ros2:<ns>` against a rig played by Eclipse
+//! Cyclone DDS (PyPI `cyclonedds`, tests/python/ros2_rig.py), and against
+//! `catenary rig --link ros2:<ns>` in a second process. Checks the JSON
+//! reports' link counters and that the run ended normally.
+
+#[path = "../bridges/tests/ros2_common/mod.rs"]
+mod ros2_common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+use serde_json::Value;
+
+const DURATION_S: &str = "2";
+
+fn catenary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_catenary"))
+}
+
+/// The main job's config at 1 kHz, with a supervisor that tolerates a
+/// 0.2 s stall of this shared machine (the defaults trip after 10 ms; this
+/// test is about the link, whose counters it checks directly).
+fn config(name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let dir = std::env::temp_dir().join(format!("catenary-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("emulate.toml");
+    let text = format!(
+        "schema_version = 1\n\
+         run = {run:?}\n\
+         rig = {rig:?}\n\
+         rate_hz = 1000.0\n\
+         max_hz = 50.0\n\
+         causality = \"force_in\"\n\
+         arm_cycles = 200\n\
+         [compensation]\n\
+         enabled = true\n\
+         [supervisor]\n\
+         stale_after_cycles = 200\n\
+         max_input_age_cycles = 400\n\
+         anomaly_window_cycles = 400\n\
+         max_anomalies_per_window = 400.0\n",
+        run = root.join("runs/en50318-single-320.toml"),
+        rig = root.join("rigs/reference-rig.toml"),
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn emulate(config: &Path, ns: &str) -> Child {
+    catenary()
+        .arg("emulate")
+        .arg(config)
+        .args(["--link", &format!("ros2:{ns}"), "--json", "--no-offline"])
+        .args(["--duration-s", DURATION_S, "--connect-timeout-s", "60"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start catenary emulate")
+}
+
+fn report(child: Child, what: &str) -> Value {
+    let out = child.wait_with_output().expect(what);
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("{what}: {}\n{text}", out.status);
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{what}: not JSON ({e}): {text}"))
+}
+
+/// The emulator's report shows a normal stop and a clean link.
+fn check_emulator(r: &Value) {
+    assert_eq!(r["final_state"], "stopped", "{r:#}");
+    assert_eq!(r["final_reason"], "end_of_run", "{r:#}");
+    let l = &r["links"][0];
+    for k in ["gaps", "dropped", "duplicates", "out_of_order"] {
+        assert_eq!(l[k], 0, "links[0].{k}: {l:#}");
+    }
+    let rejected: u64 = l["rejected"]
+        .as_object()
+        .expect("rejected counts")
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(rejected, 0, "{l:#}");
+    let running = r["running_cycles"].as_u64().unwrap();
+    let delivered = l["received"].as_u64().unwrap() + l["superseded"].as_u64().unwrap();
+    assert!(running >= 1_000, "only {running} cycles running");
+    assert!(
+        delivered >= running,
+        "{delivered} measurements in {running} cycles: {l:#}"
+    );
+}
+
+#[test]
+fn emulate_against_a_cyclone_dds_rig() {
+    if !ros2_common::isolated("emulate_against_a_cyclone_dds_rig") {
+        return;
+    }
+    let Some(python) = ros2_common::python_peer() else {
+        return;
+    };
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/ros2_rig.py");
+    let rig = Command::new(python)
+        .arg(&script)
+        .args(["--namespace", "/e2e_cyclone", "--dt-s", "0.001"])
+        .args(["--idle-exit-s", "1", "--startup-timeout-s", "120"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start the Cyclone DDS rig");
+    let emulator = emulate(&config("ros2-e2e-cyclone"), "/e2e_cyclone");
+    let r = report(emulator, "catenary emulate");
+    let rig = rig.wait_with_output().expect("rig");
+    let rig_out = String::from_utf8_lossy(&rig.stdout);
+    println!("python rig: {}\n{rig_out}", rig.status);
+    assert!(rig.status.success());
+    check_emulator(&r);
+    let counts: Value = rig_out
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .find(|v| v.get("channel").is_some())
+        .expect("rig counters");
+    assert_eq!(counts["gaps"], 0, "{counts}");
+    assert_eq!(counts["duplicates_or_late"], 0, "{counts}");
+    assert_eq!(counts["bad"], 0, "{counts}");
+    assert_eq!(counts["commands"], counts["measurements"], "{counts}");
+    assert!(counts["commands"].as_u64().unwrap() >= 1_000, "{counts}");
+}
+
+#[test]
+fn emulate_and_rig_as_two_processes() {
+    if !ros2_common::isolated("emulate_and_rig_as_two_processes") {
+        return;
+    }
+    let config = config("ros2-e2e-rig");
+    let rig = catenary()
+        .arg("rig")
+        .arg(&config)
+        .args([
+            "--link",
+            "ros2:/e2e_rig",
+            "--json",
+            "--connect-timeout-s",
+            "120",
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start catenary rig");
+    let emulator = emulate(&config, "/e2e_rig");
+    let r = report(emulator, "catenary emulate");
+    let rig = report(rig, "catenary rig");
+    check_emulator(&r);
+    assert_eq!(rig["end"], "emulator_stopped", "{rig:#}");
+}
