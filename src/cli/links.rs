@@ -6,7 +6,7 @@ use std::time::Duration;
 use anyhow::{Result, bail};
 use catenary_bridges::can::{self, Profile};
 use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
-use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement};
+use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement, ros2};
 
 /// How long the rig end retries connecting to the emulator's socketcand server.
 const SOCKETCAND_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
@@ -41,6 +41,12 @@ fn link_error(spec: &LinkSpec, channel: u32, e: catenary_bridges::LinkError) -> 
     anyhow::anyhow!("--link {spec}: channel {channel}: {e}")
 }
 
+/// The process's ROS 2 node `name` in `namespace` (one for all channels).
+fn ros2_node(spec: &LinkSpec, namespace: &str, name: &str) -> Result<ros2::Ros2Node> {
+    ros2::Ros2Node::shared(&ros2::Ros2Config::with_namespace(namespace), name)
+        .map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))
+}
+
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
 fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
     let err = |e| link_error(spec, channel, e);
@@ -60,6 +66,10 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
             let config = Iceoryx2Config::with_prefix(prefix);
             let link = iceoryx2::emulator_link(&config, channel).map_err(err)?;
             Ok(Box::new(link))
+        }
+        LinkSpec::Ros2 { namespace } => {
+            let node = ros2_node(spec, namespace, ros2::EMULATOR_NODE)?;
+            Ok(Box::new(node.emulator_link(channel).map_err(err)?))
         }
         _ => Err(not_built(spec)),
     }
@@ -90,6 +100,10 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
             let config = Iceoryx2Config::with_prefix(prefix);
             let link = iceoryx2::rig_link(&config, channel).map_err(err)?;
             Ok(Box::new(link))
+        }
+        LinkSpec::Ros2 { namespace } => {
+            let node = ros2_node(spec, namespace, ros2::RIG_NODE)?;
+            Ok(Box::new(node.rig_link(channel).map_err(err)?))
         }
         _ => Err(not_built(spec)),
     }
