@@ -7,6 +7,8 @@
 #[path = "../bridges/tests/ros2_common/mod.rs"]
 mod ros2_common;
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
@@ -18,20 +20,28 @@ fn catenary() -> Command {
     Command::new(env!("CARGO_BIN_EXE_catenary"))
 }
 
-/// The main job's config at 1 kHz, with a supervisor that tolerates a
-/// 0.2 s stall of this shared machine (the defaults trip after 10 ms; this
-/// test is about the link, whose counters it checks directly).
+/// A small emulation at 1 kHz: one pantograph at 100 km/h on the 8-span test line (1 m
+/// elements, modes below 30 Hz: the model builds in about a second instead of the main job's
+/// minute), with a supervisor that tolerates a 0.2 s stall of this shared machine (the defaults
+/// trip after 10 ms; this test is about the link, whose counters it checks directly).
 fn config(name: &str) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let dir = std::env::temp_dir().join(format!("catenary-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch(name);
+    common::short_line(&dir, 8, 1.0);
+    let run = format!(
+        "schema_version = 1\nname = \"small single\"\nline = \"line-8.toml\"\nspeed_kmh = 100.0\n\
+         [[pantographs]]\nconfig = {p:?}\n[section]\nfirst_support = 3\nlast_support = 5\n\
+         [simulation]\ntime_step_s = 0.001\n",
+        p = root.join("pantographs/beijing-tianjin.toml"),
+    );
+    std::fs::write(dir.join("run.toml"), run).unwrap();
     let path = dir.join("emulate.toml");
     let text = format!(
         "schema_version = 1\n\
-         run = {run:?}\n\
+         run = \"run.toml\"\n\
          rig = {rig:?}\n\
          rate_hz = 1000.0\n\
-         max_hz = 50.0\n\
+         max_hz = 30.0\n\
          causality = \"force_in\"\n\
          arm_cycles = 200\n\
          [compensation]\n\
@@ -41,7 +51,6 @@ fn config(name: &str) -> PathBuf {
          max_input_age_cycles = 400\n\
          anomaly_window_cycles = 400\n\
          max_anomalies_per_window = 400.0\n",
-        run = root.join("runs/en50318-single-320.toml"),
         rig = root.join("rigs/reference-rig.toml"),
     );
     std::fs::write(&path, text).unwrap();

@@ -4,6 +4,21 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+echo "== system packages"
+# iceoryx2's build generates bindings with bindgen, which loads libclang; the ROS 2 tests run
+# in network namespaces made with unshare (util-linux) and ip (iproute2).
+missing=()
+ldconfig -p | grep -q 'libclang[-.0-9]*\.so' || missing+=(libclang-dev)
+command -v ip >/dev/null || missing+=(iproute2)
+command -v unshare >/dev/null || missing+=(util-linux)
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "installing ${missing[*]}"
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+fi
+
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 
@@ -22,7 +37,7 @@ if ! cmp -s "$REQS" "$PYENV/catenary-requirements.txt" || [ ! -x "$PYENV/bin/pyt
     cp "$REQS" "$PYENV/catenary-requirements.txt"
 fi
 export CATENARY_PYTHON="$PWD/$PYENV/bin/python"
-"$CATENARY_PYTHON" -c 'import mcap.reader, zstandard'
+"$CATENARY_PYTHON" -c 'import mcap.reader, zstandard, cantools, can, iceoryx2, cyclonedds'
 
 echo "== cargo test"
 cargo test --workspace --all-targets

@@ -1,4 +1,5 @@
 //! Helpers shared by the integration tests that run the `catenary` binary on small lines.
+#![allow(dead_code)] // each test binary uses only some of the helpers
 
 use std::path::{Path, PathBuf};
 
