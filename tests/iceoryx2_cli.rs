@@ -89,7 +89,10 @@ fn emulate(cfg: &Path, prefix: &str) -> serde_json::Value {
 }
 
 /// A normal stop after ≥ 10⁴ cycles, and clean counters on both channels.
-fn check_report(report: &serde_json::Value) {
+/// `answers_each_command`: the rig sends one measurement per command (the Python rig), so the
+/// emulator cannot receive more measurements than it sent commands; a rig on its own clock
+/// (`catenary rig`) sends at its own rate, and the bound does not apply.
+fn check_report(report: &serde_json::Value, answers_each_command: bool) {
     assert_eq!(report["final_reason"], "end_of_run", "{report}");
     assert_eq!(report["final_state"], "stopped", "{report}");
     let cycles = report["cycles"].as_u64().unwrap();
@@ -118,7 +121,9 @@ fn check_report(report: &serde_json::Value) {
         let (sent, received) = (l["sent"].as_u64().unwrap(), l["received"].as_u64().unwrap());
         let superseded = l["superseded"].as_u64().unwrap();
         assert!(received + superseded >= 10_000, "links[{i}]: {l}");
-        assert!(received + superseded <= sent, "links[{i}]: {l}");
+        if answers_each_command {
+            assert!(received + superseded <= sent, "links[{i}]: {l}");
+        }
     }
 }
 
@@ -142,7 +147,7 @@ fn emulate_against_the_python_rig() {
     assert!(out.status.success(), "Python client failed");
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     println!("emulator links: {}\nPython rig: {summary}", report["links"]);
-    check_report(&report);
+    check_report(&report, true);
     for (i, p) in summary["pantographs"]
         .as_array()
         .unwrap()
@@ -188,5 +193,5 @@ fn emulate_against_catenary_rig_in_another_process() {
     let status = rig.0.take().unwrap().wait().unwrap();
     assert!(status.success(), "catenary rig failed: {status:?}");
     println!("emulator links: {}", report["links"]);
-    check_report(&report);
+    check_report(&report, false);
 }
