@@ -63,7 +63,14 @@ def main():
     last = time.monotonic()
     counters = []
     while a.count == 0 or answered < a.count:
-        msg = bus.recv(timeout=0.1)
+        try:
+            msg = bus.recv(timeout=0.1)
+        except (can.CanError, OSError):
+            # The emulator closes the connection when its run ends (a reset if our last
+            # answers were still unread): the end of the session once we have served it.
+            if answered:
+                break
+            raise
         if msg is None:
             if time.monotonic() - last > (a.timeout_s if answered else a.first_timeout_s):
                 break
@@ -94,13 +101,19 @@ def main():
             "ActuatorPosition": height,
             "ActuatorAcceleration": max(-163.0, min(163.0, acc)),
         }
-        for m in outs:
-            data = m.encode({s.name: values[s.name] for s in m.signals}, scaling=True)
-            bus.send(can.Message(arbitration_id=m.frame_id + ch, data=data,
-                                 is_extended_id=False, is_fd=a.fd))
+        try:
+            for m in outs:
+                data = m.encode({s.name: values[s.name] for s in m.signals}, scaling=True)
+                bus.send(can.Message(arbitration_id=m.frame_id + ch, data=data,
+                                     is_extended_id=False, is_fd=a.fd))
+        except (can.CanError, OSError):
+            break  # the emulator has gone (see above)
         counters.append(c["Counter"])
         answered += 1
-    bus.shutdown()
+    try:
+        bus.shutdown()
+    except (can.CanError, OSError):
+        pass  # already closed by the emulator
     print(json.dumps({"answered": answered, "first_counter": counters[:1], "last_counter": counters[-1:]}))
 
 
