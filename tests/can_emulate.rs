@@ -59,8 +59,10 @@ fn emulate(cfg: &Path, link: &str) -> std::process::Child {
             "--no-offline",
             "--duration-s",
             "2",
+            // Generous: the Python rig (interpreter, cantools, python-can) took more than 5 s
+            // to connect on this loaded 2-core machine; a late rig only delays the run.
             "--connect-timeout-s",
-            "5",
+            "60",
         ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -92,6 +92,7 @@ fn run(
             safe_hold_cycles: 3000,
             max_cycles: cycles,
             start_timeout_cycles: cycles,
+            operator_start: false,
         },
         |now| {
             if k == fault_at.saturating_add(20) {
@@ -409,4 +410,81 @@ fn replay_reproduces_every_output_bit_exactly() {
     let s = replay(&mut fresh, &changed).unwrap();
     assert!(s.mismatches > 0);
     assert_eq!(s.first_mismatch_cycle, Some(changed[k].cycle));
+}
+
+/// Operator control on the simulated clock: with `operator_start` the session stays armed (far
+/// beyond its start timeout and its cycle limit) until a start request; an early start (before
+/// the arm time) and a second start are refused, a stop is accepted, and each answer comes with
+/// the state it caused.
+#[test]
+fn an_operator_starts_and_stops_the_session() {
+    use catenary::emulator::session::run_session_with_operator;
+    use catenary_bridges::{OperatorPanel, OperatorRequest};
+    let mut emu = emulator(Causality::ForceIn, SupervisorConfig::default());
+    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
+    e.open().unwrap();
+    r.open().unwrap();
+    let mut rig = EchoRig {
+        end: r,
+        seq: 0,
+        last: None,
+        status: StatusFlags::VALID,
+        force_offset_n: 0.0,
+        y0: None,
+    };
+    let panel = OperatorPanel::new(State::NAMES, Reason::NAMES);
+    let desk = panel.clone();
+    let mut rt =
+        FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
+    let mut links = [e];
+    // (cycle of the request, request, expected answer, state named in the status after it)
+    let script = [
+        (5, OperatorRequest::Start, false, "armed"), // before the arm time
+        (3000, OperatorRequest::Start, true, "running"), // long after the limits below
+        (3100, OperatorRequest::Start, false, "running"),
+        (3500, OperatorRequest::Stop, true, "stopped"),
+    ];
+    let mut pending = None;
+    let mut answers = Vec::new();
+    let mut k = 0u64;
+    let session = run_session_with_operator(
+        &mut rt,
+        &mut emu,
+        &mut links,
+        SessionOptions {
+            arm_cycles: 20,
+            safe_hold_cycles: 3000,
+            max_cycles: 1000,
+            start_timeout_cycles: 100,
+            operator_start: true,
+        },
+        Some(&panel),
+        |now| {
+            // The peer runs after the cycle answered: collect, then submit the next request.
+            if let Some((ticket, want, state)) = pending {
+                let got = desk
+                    .answer_of(ticket)
+                    .expect("answered in the cycle that took it");
+                answers.push((got, want, desk.status().state.1, state));
+                pending = None;
+            }
+            if let Some(&(_, req, want, state)) = script.iter().find(|s| s.0 == k) {
+                pending = Some((desk.submit(req).unwrap(), want, state));
+            }
+            k += 1;
+            rig.cycle(now);
+        },
+        |_| {},
+    );
+    assert_eq!(session.state, State::Stopped);
+    assert_eq!(session.reason, Reason::Operator);
+    assert_eq!(session.started_at, Some(3001));
+    // Stopped in the cycle that took the stop (3501), the last one.
+    assert_eq!(session.cycles, 3502);
+    assert_eq!(answers.len(), script.len());
+    for (got, want, state, want_state) in answers {
+        assert_eq!((got, state), (want, want_state));
+    }
+    let s = desk.status();
+    assert_eq!((s.state.1, s.reason.1), ("stopped", "operator"));
 }

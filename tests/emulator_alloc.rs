@@ -57,6 +57,7 @@ fn session_allocations(cycles: u64) -> (u64, u64, u64, f64) {
                 safe_hold_cycles: 1000,
                 max_cycles: cycles,
                 start_timeout_cycles: cycles,
+                operator_start: false,
             },
             |now| {
                 let cmd = b.poll_latest().message();

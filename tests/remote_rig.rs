@@ -87,6 +87,7 @@ fn emulator_waits_for_a_late_rig_and_both_end_on_their_own() {
         safe_hold_cycles: RATE_HZ,
         max_cycles: 20 * RATE_HZ,
         start_timeout_cycles: 10 * RATE_HZ,
+        operator_start: false,
     };
     fixture::model(); // built before the clocks start
     let emulator = std::thread::spawn(move || run_emulator(e, options));
@@ -140,6 +141,7 @@ fn an_emulator_without_a_rig_gives_up_without_running() {
         safe_hold_cycles: RATE_HZ,
         max_cycles: 20 * RATE_HZ,
         start_timeout_cycles: RATE_HZ / 10,
+        operator_start: false,
     };
     let emu = run_emulator(e, options);
     assert_eq!(emu.started_at, None);

@@ -159,3 +159,93 @@ fn emulate_and_rig_as_two_processes() {
     check_emulator(&r);
     assert_eq!(rig["end"], "emulator_stopped", "{rig:#}");
 }
+
+/// The operator services: the emulator stays armed until a Cyclone DDS client calls
+/// `<ns>/start` (`std_srvs/srv/Trigger`, rmw_cyclonedds encoding), refuses a second start
+/// while running, and stops on `<ns>/stop` 1.5 s later, before its 5 s duration; the latched
+/// `<ns>/state` topic shows armed → running → stopped (operator). On DDS domain 5
+/// (`--link ros2:<ns>,domain=5`), which the peers must share to see each other at all.
+#[test]
+fn an_operator_starts_and_stops_the_run_over_ros2_services() {
+    if !ros2_common::isolated("an_operator_starts_and_stops_the_run_over_ros2_services") {
+        return;
+    }
+    let Some(python) = ros2_common::python_peer() else {
+        return;
+    };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python");
+    let ns = "/e2e_operator";
+    let rig = Command::new(&python)
+        .arg(dir.join("ros2_rig.py"))
+        .args(["--namespace", ns, "--dt-s", "0.001", "--domain", "5"])
+        .args(["--idle-exit-s", "1", "--startup-timeout-s", "120"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start the Cyclone DDS rig");
+    let operator = Command::new(&python)
+        .arg(dir.join("ros2_operator.py"))
+        .args(["--namespace", ns, "--run-s", "1.5", "--timeout-s", "120"])
+        .args(["--domain", "5"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start the Cyclone DDS operator");
+    let emulator = catenary()
+        .arg("emulate")
+        .arg(config("ros2-e2e-operator"))
+        .args([
+            "--link",
+            &format!("ros2:{ns},domain=5"),
+            "--json",
+            "--no-offline",
+        ])
+        // The duration bounds the run (and the bare-loop comparison before it): without the
+        // operator's stop it would end by itself, with reason end_of_run.
+        .args(["--duration-s", "5", "--connect-timeout-s", "60"])
+        .arg("--operator-start")
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start catenary emulate");
+    let out = emulator.wait_with_output().expect("catenary emulate");
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("catenary emulate: {}\n{text}", out.status);
+    let r: Value = serde_json::from_str(&text).expect("emulator report");
+    let op = operator.wait_with_output().expect("operator");
+    let op_text = String::from_utf8_lossy(&op.stdout);
+    println!("python operator: {}\n{op_text}", op.status);
+    let _ = rig.wait_with_output();
+    assert!(out.status.success(), "an operator's stop is a normal end");
+    assert!(op.status.success());
+    assert_eq!(r["final_state"], "stopped", "{r:#}");
+    assert_eq!(r["final_reason"], "operator", "{r:#}");
+    let running = r["running_cycles"].as_u64().unwrap();
+    // 1.5 s between the calls at 1 kHz; the calls themselves take a few ms each.
+    assert!(
+        (1_000..10_000).contains(&running),
+        "{running} cycles running"
+    );
+    let o: Value = serde_json::from_str(op_text.trim()).expect("operator JSON");
+    let calls = o["calls"].as_array().expect("calls");
+    assert_eq!(calls.len(), 3, "{o:#}");
+    assert_eq!(calls[0]["success"], true, "start: {o:#}");
+    assert!(
+        calls[0]["message"].as_str().unwrap().contains("running"),
+        "{o:#}"
+    );
+    assert_eq!(calls[1]["success"], false, "second start: {o:#}");
+    assert!(
+        calls[1]["message"].as_str().unwrap().contains("refused"),
+        "{o:#}"
+    );
+    assert_eq!(calls[2]["success"], true, "stop: {o:#}");
+    let states: Vec<&str> = o["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["state"].as_str().unwrap())
+        .collect();
+    for want in ["armed", "running", "stopped"] {
+        assert!(states.contains(&want), "state {want} not seen: {o:#}");
+    }
+    let last = o["states"].as_array().unwrap().last().unwrap();
+    assert_eq!(last["reason"], "operator", "{o:#}");
+}

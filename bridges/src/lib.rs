@@ -15,6 +15,8 @@
 //! - [`loopback`]: an in-process pair with deterministic fault injection.
 //! - [`conformance`]: the suite every transport runs in its tests.
 //! - [`LinkSpec`]: which transport, parsed from a `--link` text.
+//! - [`OperatorPanel`]: an operator's start/stop requests to the loop, and its state back
+//!   (served over ROS 2 by `ros2::Ros2Node::operator_panel` when that feature is on).
 //!
 //! ```
 //! use catenary_bridges::loopback::{self, FaultConfig};
@@ -73,6 +75,7 @@
 pub mod can;
 mod command;
 pub mod conformance;
+pub mod control;
 mod crc;
 #[cfg(feature = "iceoryx2")]
 pub mod iceoryx2;
@@ -89,6 +92,7 @@ mod status;
 pub mod wire;
 
 pub use command::{CommandMode, RigCommand};
+pub use control::{OperatorPanel, OperatorRequest, PanelStatus};
 pub use crc::crc32c;
 pub use link::{EmulatorLink, Link, LinkError, Message, Poll, Received, RigLink, SendError};
 pub use measurement::RigMeasurement;

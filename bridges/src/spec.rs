@@ -4,7 +4,7 @@
 //! |---|---|
 //! | `loopback` | in-process pair (the simulated rig in the same process) |
 //! | `iceoryx2` or `iceoryx2:PREFIX` | iceoryx2 shared memory, services under `PREFIX` (default `catenary`) |
-//! | `ros2` or `ros2:NAMESPACE` | ROS 2 node in `NAMESPACE` (default `/catenary`) |
+//! | `ros2` or `ros2:NAMESPACE[,domain=N]` | ROS 2 node in `NAMESPACE` (default `/catenary`), DDS domain `N` (0–232; default: the program's choice, e.g. `ROS_DOMAIN_ID`) |
 //! | `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` | SocketCAN interface, classic CAN or CAN FD, with the bus's bit rates for the start-up bus-load check (default 1 Mbit/s, FD data phase 2 Mbit/s) |
 //! | `socketcand:HOST:PORT` | socketcand protocol over TCP |
 //!
@@ -38,6 +38,8 @@ pub enum LinkSpec {
     Ros2 {
         /// Node namespace, starting with `/`.
         namespace: String,
+        /// DDS domain, when given (0–232).
+        domain_id: Option<u16>,
     },
     /// SocketCAN.
     Can {
@@ -128,19 +130,31 @@ impl FromStr for LinkSpec {
             )),
             ("ros2", None) => Ok(Self::Ros2 {
                 namespace: DEFAULT_ROS2_NAMESPACE.to_string(),
+                domain_id: None,
             }),
-            ("ros2", Some(ns)) => {
+            ("ros2", Some(r)) => {
+                const FORM: &str = "ros2:NAMESPACE[,domain=N] with a namespace of letters, \
+                                    digits, `_` and inner `/` and a domain 0 to 232";
+                let mut parts = r.split(',');
+                let ns = parts.next().unwrap_or("");
                 let bare = ns.strip_prefix('/').unwrap_or(ns);
-                if valid_name(bare) && !bare.contains('-') {
-                    Ok(Self::Ros2 {
-                        namespace: format!("/{bare}"),
-                    })
-                } else {
-                    Err(err(
-                        text,
-                        "ros2:NAMESPACE with a namespace of letters, digits, `_` and inner `/`",
-                    ))
+                if !valid_name(bare) || bare.contains('-') {
+                    return Err(err(text, FORM));
                 }
+                let mut domain_id = None;
+                for opt in parts {
+                    match opt.split_once('=') {
+                        Some(("domain", v)) if domain_id.is_none() => {
+                            let d = v.parse::<u16>().ok().filter(|&d| d <= 232);
+                            domain_id = Some(d.ok_or_else(|| err(text, FORM))?);
+                        }
+                        _ => return Err(err(text, FORM)),
+                    }
+                }
+                Ok(Self::Ros2 {
+                    namespace: format!("/{bare}"),
+                    domain_id,
+                })
             }
             ("can", Some(r)) => {
                 const FORM: &str = "can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS] (e.g. can:vcan0,fd,bitrate=1000000)";
@@ -225,7 +239,16 @@ impl fmt::Display for LinkSpec {
         match self {
             Self::Loopback => f.write_str("loopback"),
             Self::Iceoryx2 { prefix } => write!(f, "iceoryx2:{prefix}"),
-            Self::Ros2 { namespace } => write!(f, "ros2:{namespace}"),
+            Self::Ros2 {
+                namespace,
+                domain_id,
+            } => {
+                write!(f, "ros2:{namespace}")?;
+                if let Some(d) = domain_id {
+                    write!(f, ",domain={d}")?;
+                }
+                Ok(())
+            }
             Self::Can {
                 iface,
                 fd,
@@ -276,12 +299,21 @@ mod tests {
                 "ros2",
                 LinkSpec::Ros2 {
                     namespace: "/catenary".into(),
+                    domain_id: None,
                 },
             ),
             (
                 "ros2:/rig_1",
                 LinkSpec::Ros2 {
                     namespace: "/rig_1".into(),
+                    domain_id: None,
+                },
+            ),
+            (
+                "ros2:/lab,domain=42",
+                LinkSpec::Ros2 {
+                    namespace: "/lab".into(),
+                    domain_id: Some(42),
                 },
             ),
             (
@@ -356,6 +388,10 @@ mod tests {
             "iceoryx2:a//b",
             "iceoryx2:a b",
             "ros2:/a-b",
+            "ros2:/a,domain=233",
+            "ros2:/a,domain=x",
+            "ros2:/a,domain=1,domain=2",
+            "ros2:/a,qos=1",
             "can",
             "can:",
             "can:vcan0,xl",

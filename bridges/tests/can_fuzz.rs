@@ -1,9 +1,9 @@
 //! Fuzzing the CAN decoder and the socketcand line parser with proptest:
 //! arbitrary and mutated inputs never panic, and what is accepted is sane.
 //!
-//! Cases per test: `CAN_FUZZ_CASES` (default 25 000; 4 tests, so 10⁵ in
-//! CI). The 10⁶ run by hand: `CAN_FUZZ_CASES=250000 cargo test -p
-//! catenary-bridges --features can --release --test can_fuzz`.
+//! Cases per test: `CAN_FUZZ_CASES` (default 250 000; 4 tests, so 10⁶ in
+//! the test suite, as the transports issue asks). A quick run:
+//! `CAN_FUZZ_CASES=25000 cargo test -p catenary-bridges --features can --test can_fuzz`.
 #![cfg(feature = "can")]
 
 use catenary_bridges::can::socketcand::line::{self, Element};
@@ -16,7 +16,7 @@ fn cases() -> u32 {
     std::env::var("CAN_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(25_000)
+        .unwrap_or(250_000)
 }
 
 fn config() -> ProptestConfig {

@@ -10,7 +10,7 @@ use super::links::{DynEmulatorLink, DynRigLink, emulator_links};
 use anyhow::{Context, Result, bail};
 use catenary::emulator::config::{EmulateSpec, Emulation};
 use catenary::emulator::record::CYCLE_RECORD_SCHEMA;
-use catenary::emulator::session::{SessionOptions, run_session};
+use catenary::emulator::session::{SessionOptions, run_session_with_operator};
 use catenary::emulator::{Causality, CycleRecord, setup};
 use catenary_bridges::loopback::{self, FaultConfig};
 use catenary_bridges::{Link, LinkSpec};
@@ -39,9 +39,13 @@ pub struct EmulateArgs {
     /// Emulation config (TOML); default the built-in EN 50318 case against the reference rig.
     pub config: Option<PathBuf>,
     /// Link to the rig: `loopback` (the simulated rig in this process), `iceoryx2[:PREFIX]`,
-    /// `ros2[:NAMESPACE]`, `can:IFACE[,fd]` or `socketcand:HOST:PORT` (a rig in another process).
+    /// `ros2[:NAMESPACE][,domain=N]`, `can:IFACE[,fd]` or `socketcand:HOST:PORT` (a rig in another process).
     #[arg(long, default_value = "loopback")]
     pub link: String,
+    /// Stay armed until an operator starts the run (ROS 2: `ros2 service call <ns>/start
+    /// std_srvs/srv/Trigger`); `<ns>/stop` stops it at any time, with or without this flag.
+    #[arg(long)]
+    pub operator_start: bool,
     /// How long to wait for every remote rig's first measurement before giving up [s].
     #[arg(long, default_value_t = DEFAULT_CONNECT_TIMEOUT_S)]
     pub connect_timeout_s: f64,
@@ -120,6 +124,12 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
             args.connect_timeout_s
         );
     }
+    if args.operator_start && !super::links::has_operator_panel(&link) {
+        bail!(
+            "--operator-start: --link {link} has no operator control; it needs --link ros2[:NS] \
+             (the services <ns>/start and <ns>/stop)"
+        );
+    }
     let e = resolve(args)?;
     // The bus-load check before the model is built and any link is opened.
     let budget_warning =
@@ -185,6 +195,19 @@ fn emulate<C: Clock + Clone>(
     } else {
         (Vec::new(), emulator_links(link, n)?, Vec::new())
     };
+    let panel = super::links::operator_panel(link)?;
+    if let (Some(_), LinkSpec::Ros2 { namespace, .. }) = (&panel, link) {
+        let ns = namespace.trim_end_matches('/');
+        eprintln!(
+            "operator: `ros2 service call {ns}/start std_srvs/srv/Trigger` {}; `{ns}/stop` stops; \
+             state on `{ns}/state`",
+            if args.operator_start {
+                "starts the run (armed until then)"
+            } else {
+                "is not needed (the run starts by itself)"
+            }
+        );
+    }
     let period_ns = e.period_ns();
     let start_timeout_cycles = if link.is_in_process() {
         e.spec.arm_cycles + 10
@@ -264,13 +287,15 @@ fn emulate<C: Clock + Clone>(
         safe_hold_cycles: (2.0 * e.spec.rate_hz) as u64,
         max_cycles,
         start_timeout_cycles,
+        operator_start: args.operator_start,
     };
     let record = args.record.is_some();
-    let outcome = run_session(
+    let outcome = run_session_with_operator(
         &mut rt,
         &mut emu,
         &mut emu_ends,
         options,
+        panel.as_ref(),
         |now| {
             for (rig, end) in rigs.iter_mut().zip(rig_ends.iter_mut()) {
                 let cmd = end.poll_latest().message();
@@ -301,6 +326,11 @@ fn emulate<C: Clock + Clone>(
     );
     for l in emu_ends.iter_mut() {
         let _ = l.close();
+    }
+    if panel.is_some() {
+        // The DDS thread answers the call that stopped the run and publishes the final state
+        // on its own schedule; give it a moment before the node goes.
+        std::thread::sleep(std::time::Duration::from_millis(200));
     }
     let dropped = tx.dropped();
     drop(tx);

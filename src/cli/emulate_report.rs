@@ -163,7 +163,13 @@ impl EmulateReport {
 
     /// The run ended as planned (end of run), not in the safe or fault state.
     pub fn final_reason_ok(&self) -> bool {
-        self.final_state == State::Stopped && self.final_reason == Reason::EndOfRun
+        // An operator's stop is a normal end, unless the safe or fault state came first.
+        let first_exit_clean = self
+            .left_running
+            .is_none_or(|(_, state, _)| state == State::Stopped);
+        self.final_state == State::Stopped
+            && matches!(self.final_reason, Reason::EndOfRun | Reason::Operator)
+            && first_exit_clean
     }
 }
 

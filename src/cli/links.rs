@@ -4,9 +4,10 @@
 use std::time::Duration;
 
 use anyhow::{Result, bail};
+use catenary::emulator::{Reason, State};
 use catenary_bridges::can::{self, Profile};
 use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
-use catenary_bridges::{Link, LinkSpec, RigCommand, RigMeasurement, ros2};
+use catenary_bridges::{Link, LinkSpec, OperatorPanel, RigCommand, RigMeasurement, ros2};
 
 /// How long the rig end retries connecting to the emulator's socketcand server.
 const SOCKETCAND_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
@@ -41,10 +42,55 @@ fn link_error(spec: &LinkSpec, channel: u32, e: catenary_bridges::LinkError) -> 
     anyhow::anyhow!("--link {spec}: channel {channel}: {e}")
 }
 
-/// The process's ROS 2 node `name` in `namespace` (one for all channels).
-fn ros2_node(spec: &LinkSpec, namespace: &str, name: &str) -> Result<ros2::Ros2Node> {
-    ros2::Ros2Node::shared(&ros2::Ros2Config::with_namespace(namespace), name)
-        .map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))
+/// The DDS domain of a ROS 2 link: the one given in `--link`, else `ROS_DOMAIN_ID` (as ROS 2
+/// tools do), else 0.
+pub fn ros2_domain(given: Option<u16>) -> Result<u16> {
+    if let Some(d) = given {
+        return Ok(d);
+    }
+    match std::env::var("ROS_DOMAIN_ID") {
+        Ok(v) if !v.trim().is_empty() => match v.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(d),
+            _ => bail!("ROS_DOMAIN_ID = `{v}`: expected a DDS domain 0 to 232"),
+        },
+        _ => Ok(0),
+    }
+}
+
+/// The process's ROS 2 node `name` (one for all channels).
+fn ros2_node(spec: &LinkSpec, name: &str) -> Result<ros2::Ros2Node> {
+    let LinkSpec::Ros2 {
+        namespace,
+        domain_id,
+    } = spec
+    else {
+        bail!("--link {spec}: not a ROS 2 link");
+    };
+    let config = ros2::Ros2Config {
+        domain_id: ros2_domain(*domain_id)?,
+        ..ros2::Ros2Config::with_namespace(namespace)
+    };
+    ros2::Ros2Node::shared(&config, name).map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))
+}
+
+/// The operator panel of `spec`'s transport, where it has one (ROS 2: the services
+/// `<ns>/start`, `<ns>/stop` and the topic `<ns>/state` on the emulator's node).
+pub fn operator_panel(spec: &LinkSpec) -> Result<Option<OperatorPanel>> {
+    match spec {
+        LinkSpec::Ros2 { .. } => {
+            let node = ros2_node(spec, ros2::EMULATOR_NODE)?;
+            let panel = node
+                .operator_panel(State::NAMES, Reason::NAMES)
+                .map_err(|e| anyhow::anyhow!("--link {spec}: operator services: {e}"))?;
+            Ok(Some(panel))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// Whether `spec`'s transport offers operator control ([`operator_panel`]).
+pub fn has_operator_panel(spec: &LinkSpec) -> bool {
+    matches!(spec, LinkSpec::Ros2 { .. })
 }
 
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
@@ -67,8 +113,8 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
             let link = iceoryx2::emulator_link(&config, channel).map_err(err)?;
             Ok(Box::new(link))
         }
-        LinkSpec::Ros2 { namespace } => {
-            let node = ros2_node(spec, namespace, ros2::EMULATOR_NODE)?;
+        LinkSpec::Ros2 { .. } => {
+            let node = ros2_node(spec, ros2::EMULATOR_NODE)?;
             Ok(Box::new(node.emulator_link(channel).map_err(err)?))
         }
         _ => Err(not_built(spec)),
@@ -101,8 +147,8 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
             let link = iceoryx2::rig_link(&config, channel).map_err(err)?;
             Ok(Box::new(link))
         }
-        LinkSpec::Ros2 { namespace } => {
-            let node = ros2_node(spec, namespace, ros2::RIG_NODE)?;
+        LinkSpec::Ros2 { .. } => {
+            let node = ros2_node(spec, ros2::RIG_NODE)?;
             Ok(Box::new(node.rig_link(channel).map_err(err)?))
         }
         _ => Err(not_built(spec)),

@@ -19,7 +19,7 @@ use std::process::ExitCode;
 pub struct RigArgs {
     /// Emulation config (TOML) whose rig, pantographs and rate to run; the emulator's.
     pub config: Option<PathBuf>,
-    /// Link to the emulator: `iceoryx2[:PREFIX]`, `ros2[:NAMESPACE]`, `can:IFACE[,fd]` or
+    /// Link to the emulator: `iceoryx2[:PREFIX]`, `ros2[:NAMESPACE][,domain=N]`, `can:IFACE[,fd]` or
     /// `socketcand:HOST:PORT`.
     #[arg(long)]
     pub link: String,

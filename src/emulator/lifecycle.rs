@@ -31,6 +31,10 @@ impl State {
         self as u8
     }
 
+    /// Names indexed by [`State::code`], as serialised (for an operator panel).
+    pub const NAMES: &'static [&'static str] =
+        &["configured", "armed", "running", "safe", "fault", "stopped"];
+
     /// Whether the command is ramping to (or holding) the safe value.
     pub fn is_safe_or_fault(self) -> bool {
         matches!(self, Self::Safe | Self::Fault)
@@ -69,5 +73,66 @@ impl Reason {
     /// Small integer code for telemetry (0–9 in declaration order).
     pub fn code(self) -> u8 {
         self as u8
+    }
+
+    /// Names indexed by [`Reason::code`], as serialised (for an operator panel).
+    pub const NAMES: &'static [&'static str] = &[
+        "none",
+        "stale",
+        "late",
+        "link_degraded",
+        "non_finite_input",
+        "implausible_input",
+        "rig_fault",
+        "model_divergence",
+        "end_of_run",
+        "operator",
+    ];
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn serialised<T: serde::Serialize>(v: T) -> String {
+        serde_json::to_value(v)
+            .unwrap()
+            .as_str()
+            .unwrap()
+            .to_owned()
+    }
+
+    #[test]
+    fn names_follow_the_codes_and_the_serialised_form() {
+        use State as S;
+        let states = [
+            S::Configured,
+            S::Armed,
+            S::Running,
+            S::Safe,
+            S::Fault,
+            S::Stopped,
+        ];
+        assert_eq!(states.len(), State::NAMES.len());
+        for s in states {
+            assert_eq!(State::NAMES[usize::from(s.code())], serialised(s));
+        }
+        use Reason as R;
+        let reasons = [
+            R::None,
+            R::Stale,
+            R::Late,
+            R::LinkDegraded,
+            R::NonFiniteInput,
+            R::ImplausibleInput,
+            R::RigFault,
+            R::ModelDivergence,
+            R::EndOfRun,
+            R::Operator,
+        ];
+        assert_eq!(reasons.len(), Reason::NAMES.len());
+        for r in reasons {
+            assert_eq!(Reason::NAMES[usize::from(r.code())], serialised(r));
+        }
     }
 }

@@ -11,12 +11,18 @@
 //! on its own clock may deliver two in one of our periods and none in the next; the older one
 //! is counted as superseded, never queued behind.
 //!
+//! With an [`OperatorPanel`] ([`run_session_with_operator`], its names from [`State::NAMES`]
+//! and [`Reason::NAMES`]) an operator can stop the session
+//! at any time, and, with [`SessionOptions::operator_start`], the session stays armed until the
+//! operator starts it. The panel gets the lifecycle state every cycle; a request is answered at
+//! the end of the cycle that took it, after the state it caused was reported.
+//!
 //! [`Link::poll_latest`]: catenary_bridges::Link::poll_latest
 
 use super::cycle::{Control, Emulator};
 use super::lifecycle::{Reason, State};
 use super::record::{ChannelInput, CycleRecord};
-use catenary_bridges::{EmulatorLink, LinkStats, RigCommand};
+use catenary_bridges::{EmulatorLink, LinkStats, OperatorPanel, OperatorRequest, RigCommand};
 use catenary_realtime::{Clock, FixedRateLoop, TimingReport};
 
 /// Cycle counts that drive the lifecycle.
@@ -30,6 +36,9 @@ pub struct SessionOptions {
     pub max_cycles: u64,
     /// Cycles to wait, armed, for every link's first measurement before giving up (a stop).
     pub start_timeout_cycles: u64,
+    /// Stay armed, once every rig has answered, until the operator's start request (needs an
+    /// operator panel). `max_cycles` then counts from the start.
+    pub operator_start: bool,
 }
 
 /// What a session did.
@@ -63,9 +72,36 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
     emulator: &mut Emulator<'_>,
     links: &mut [L],
     options: SessionOptions,
+    peer: impl FnMut(u64),
+    sink: impl FnMut(&[CycleRecord]),
+) -> SessionOutcome {
+    run_session_with_operator(rt, emulator, links, options, None, peer, sink)
+}
+
+/// As [`run_session`], with an operator's start and stop requests taken from `operator`
+/// (see the module documentation). A start is accepted once, when armed and every rig has
+/// answered; a stop whenever the session is not yet stopped.
+///
+/// # Panics
+///
+/// When `options.operator_start` is set without a panel.
+///
+/// # Real-time
+///
+/// As [`run_session`]; the panel costs a few atomic operations per cycle.
+pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
+    rt: &mut FixedRateLoop<C>,
+    emulator: &mut Emulator<'_>,
+    links: &mut [L],
+    options: SessionOptions,
+    operator: Option<&OperatorPanel>,
     mut peer: impl FnMut(u64),
     mut sink: impl FnMut(&[CycleRecord]),
 ) -> SessionOutcome {
+    assert!(
+        operator.is_some() || !options.operator_start,
+        "operator_start needs an operator panel"
+    );
     let n = emulator.channel_count();
     assert_eq!(links.len(), n, "one link per channel");
     let mut inputs: Vec<ChannelInput> = links
@@ -84,6 +120,7 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
     let mut stop_requested = false;
     let mut answered = vec![false; n];
     let mut started_at = None;
+    let mut start_requested = false;
     loop {
         let info = rt.next_cycle();
         let now = info.deadline_ns;
@@ -92,12 +129,32 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
             input.link = link.stats();
             *seen |= matches!(input.poll, catenary_bridges::Poll::Ready(_));
         }
+        let all_answered = answered.iter().all(|&a| a);
+        let request = operator.and_then(|p| p.take_request());
+        let accepted = request.map(|(_, r)| match r {
+            OperatorRequest::Start => {
+                let ok = started_at.is_none()
+                    && !start_requested
+                    && !stop_requested
+                    && emulator.state() == State::Armed
+                    && all_answered
+                    && cycles >= options.arm_cycles.max(1);
+                start_requested |= ok;
+                ok
+            }
+            OperatorRequest::Stop => {
+                let ok = emulator.state() != State::Stopped;
+                stop_requested |= ok;
+                ok
+            }
+        });
         let control = if cycles == 0 {
             Control::Arm
         } else if started_at.is_none()
             && !stop_requested
             && cycles >= options.arm_cycles.max(1)
-            && answered.iter().all(|&a| a)
+            && all_answered
+            && (start_requested || !options.operator_start)
         {
             started_at = Some(cycles);
             Control::Start
@@ -109,6 +166,12 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
         let before = emulator.state();
         emulator.cycle(now, control, &inputs, &mut commands, &mut records);
         let after = emulator.state();
+        if let Some(p) = operator {
+            p.report(cycles, after.code(), emulator.reason().code());
+            if let (Some((ticket, _)), Some(ok)) = (request, accepted) {
+                p.answer(ticket, ok);
+            }
+        }
         let ended = after.is_safe_or_fault() || after == State::Stopped;
         if left_running.is_none() && ended && before != after {
             left_running = Some((cycles, after, emulator.reason()));
@@ -130,10 +193,17 @@ pub fn run_session<C: Clock, L: EmulatorLink>(
                 stop_requested = true;
             }
         }
-        if cycles >= options.max_cycles
-            || (started_at.is_none()
-                && cycles >= options.start_timeout_cycles.max(options.arm_cycles))
-        {
+        // Once every rig has answered, waiting for the operator's start counts against no
+        // limit, and `max_cycles` counts from the start.
+        let waiting_for_operator = options.operator_start && all_answered && started_at.is_none();
+        let limit_reached = match started_at {
+            Some(start) if options.operator_start => cycles - start >= options.max_cycles,
+            _ => !waiting_for_operator && cycles >= options.max_cycles,
+        };
+        let gave_up = started_at.is_none()
+            && !waiting_for_operator
+            && cycles >= options.start_timeout_cycles.max(options.arm_cycles);
+        if limit_reached || gave_up {
             stop_requested = true;
         }
         let end = rt.clock().now_ns();

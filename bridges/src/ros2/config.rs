@@ -36,6 +36,20 @@ pub struct Ros2Config {
     /// delivering: samples sent while this end was closed may still be in
     /// flight through the DDS threads.
     pub reopen_settle: Duration,
+    /// How service requests and replies carry their request id: as ROS 2 over Cyclone DDS
+    /// (`rmw_cyclonedds`, the default, and the one tested against a real peer) or as over
+    /// Fast DDS (`rmw_fastrtps`, the RPC-over-DDS "enhanced" mapping).
+    pub service_mapping: ServiceMapping,
+}
+
+/// Which ROS 2 middleware's encoding of a service call the operator services speak.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ServiceMapping {
+    /// `rmw_cyclonedds`: the request id in a 16-byte header of the payload.
+    #[default]
+    Cyclone,
+    /// `rmw_fastrtps` (and RTI Connext's "extended"): the request id in the RTPS inline QoS.
+    Enhanced,
 }
 
 impl Default for Ros2Config {
@@ -49,6 +63,7 @@ impl Default for Ros2Config {
             stale_after_cycles: DEFAULT_STALE_AFTER_CYCLES,
             peer_timeout: Duration::from_secs(3),
             reopen_settle: Duration::from_millis(20),
+            service_mapping: ServiceMapping::default(),
         }
     }
 }

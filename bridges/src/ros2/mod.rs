@@ -19,6 +19,10 @@
 //! that thread takes received samples and pushes them, as frames, into
 //! another queue that [`Link::poll`](crate::Link::poll) reads.
 //!
+//! Operator control ([`Ros2Node::operator_panel`]): the services `<ns>/start` and
+//! `<ns>/stop` (`std_srvs/srv/Trigger`) and the latched state topic `<ns>/state`
+//! (`catenary_msgs/msg/EmulatorState`), also served by the DDS thread.
+//!
 //! By default DDS is bound to loopback ([`Ros2Config::loopback_only`]).
 //!
 //! # Real-time
@@ -31,9 +35,14 @@ mod config;
 mod end;
 mod msg;
 mod node;
+mod operator;
 mod worker;
 
-pub use config::{DEFAULT_NAMESPACE, Ros2Config};
+pub use config::{DEFAULT_NAMESPACE, Ros2Config, ServiceMapping};
 pub use end::{Ros2Counts, Ros2End};
 pub use msg::{PACKAGE, RigCommandMsg, RigMeasurementMsg, RosMessage};
 pub use node::{EMULATOR_NODE, RIG_NODE, Ros2EmulatorLink, Ros2Node, Ros2RigLink};
+pub use operator::{
+    ANSWER_TIMEOUT, EmulatorStateMsg, START_SERVICE, STATE_TOPIC, STATE_TYPE, STOP_SERVICE,
+    TriggerRequest, TriggerResponse,
+};

@@ -10,13 +10,17 @@ use std::time::{Duration, Instant};
 
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::dds::rustdds::mio1::{Poll, Waker};
-use ros2_client::qos::History;
-use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, ServiceTypeName,
+};
 
-use super::config::Ros2Config;
+use super::config::{Ros2Config, ServiceMapping};
 use super::end::Ros2End;
 use super::msg::{PACKAGE, RosMessage};
+use super::operator::{OperatorPump, START_SERVICE, STATE_TOPIC, STATE_TYPE, STOP_SERVICE};
 use super::worker::{self, Command, EndPump, Shared, WAKE_TOKEN};
+use crate::control::OperatorPanel;
 use crate::link::LinkError;
 use crate::{RigCommand, RigMeasurement};
 
@@ -258,6 +262,72 @@ impl Ros2Node {
             out_topic,
             in_topic,
         ))
+    }
+
+    /// Serves operator control on this node: the services `<ns>/start` and `<ns>/stop`
+    /// (`std_srvs/srv/Trigger`) and the latched topic `<ns>/state`
+    /// (`catenary_msgs/msg/EmulatorState`, reliable, transient local, keep last 1), on a new
+    /// [`OperatorPanel`] whose codes are named by `states` and `reasons`. The loop takes the
+    /// requests from, and reports to, the returned panel.
+    ///
+    /// # Errors
+    ///
+    /// [`LinkError::Transport`] when DDS refuses the services or the topic.
+    pub fn operator_panel(
+        &self,
+        states: &'static [&'static str],
+        reasons: &'static [&'static str],
+    ) -> Result<OperatorPanel, LinkError> {
+        let cfg = &self.inner.config;
+        let ns = cfg.namespace.trim_end_matches('/');
+        let mapping = match cfg.service_mapping {
+            ServiceMapping::Cyclone => ros2_client::ServiceMapping::Cyclone,
+            ServiceMapping::Enhanced => ros2_client::ServiceMapping::Enhanced,
+        };
+        // ROS 2's services default: reliable, volatile, keep last 10.
+        let service_qos = QosProfile::subscription_default()
+            .reliability_reliable(WhenFull::DEFAULT)
+            .history(History::KeepLast { depth: 10 });
+        let latched = QosProfile::subscription_default()
+            .reliability_reliable(WhenFull::DEFAULT)
+            .durability(Durability::TransientLocal)
+            .history(History::KeepLast { depth: 1 });
+        let panel = OperatorPanel::new(states, reasons);
+        let pump = {
+            let mut node = self
+                .inner
+                .node
+                .lock()
+                .map_err(|e| transport("node lock", e))?;
+            let trigger = ServiceTypeName::new("std_srvs", "Trigger");
+            let mut server = |base: &str| {
+                let full = format!("{ns}/{base}");
+                let name = Name::parse(&full)
+                    .map_err(|e| transport(&format!("service `{full}`"), format!("{e:?}")))?;
+                node.create_server(
+                    mapping,
+                    &name,
+                    &trigger,
+                    service_qos.clone(),
+                    service_qos.clone(),
+                )
+                .map_err(|e| transport(&format!("creating service `{full}`"), e))
+            };
+            let servers = [server(START_SERVICE)?, server(STOP_SERVICE)?];
+            let full = format!("{ns}/{STATE_TOPIC}");
+            let name = Name::parse(&full)
+                .map_err(|e| transport(&format!("topic `{full}`"), format!("{e:?}")))?;
+            let topic = node
+                .create_topic(&name, MessageTypeName::new(PACKAGE, STATE_TYPE), &latched)
+                .map_err(|e| transport(&format!("creating topic `{full}`"), e))?;
+            let publisher = node
+                .create_publisher(&topic, Some(latched.clone()))
+                .map_err(|e| transport(&format!("publisher on `{full}`"), e))?;
+            OperatorPump::new(panel.clone(), servers, publisher)
+        };
+        let slot = self.inner.next_slot.fetch_add(1, Ordering::Relaxed);
+        self.command(Command::Attach(slot, Box::new(pump)))?;
+        Ok(panel)
     }
 
     pub(super) fn command(&self, c: Command) -> Result<(), LinkError> {

@@ -23,6 +23,9 @@ const MAX_TAKES_PER_PASS: usize = 1024;
 /// and the subscriptions' readiness normally wake it).
 const IDLE_TIMEOUT: Duration = Duration::from_millis(50);
 
+/// Sleep of the worker while a pump is [busy](Pump::busy).
+const BUSY_TIMEOUT: Duration = Duration::from_millis(1);
+
 /// State shared by a link end (cycle side) and its pump (DDS side).
 #[derive(Debug)]
 pub(super) struct Shared<Tx: RosMessage, Rx: RosMessage> {
@@ -59,6 +62,11 @@ pub(super) trait Pump: Send {
     fn register(&mut self, registry: &Registry, token: Token) -> std::io::Result<()>;
     /// Publishes everything queued, takes everything received.
     fn pump(&mut self);
+    /// Whether the pump waits on something other than DDS readiness (an answer from the
+    /// loop): the worker then polls every [`BUSY_TIMEOUT`] instead of [`IDLE_TIMEOUT`].
+    fn busy(&self) -> bool {
+        false
+    }
 }
 
 /// The pump of one link end.
@@ -115,7 +123,9 @@ pub(super) fn run(mut poll: Poll, commands: Receiver<Command>, stop: Arc<AtomicB
     let mut events = Events::with_capacity(64);
     let mut pumps: Vec<Option<Box<dyn Pump>>> = Vec::new();
     while !stop.load(Ordering::Acquire) {
-        if poll.poll(&mut events, Some(IDLE_TIMEOUT)).is_err() {
+        let busy = pumps.iter().flatten().any(|p| p.busy());
+        let timeout = if busy { BUSY_TIMEOUT } else { IDLE_TIMEOUT };
+        if poll.poll(&mut events, Some(timeout)).is_err() {
             // EINTR and the like: go round again.
         }
         loop {
@@ -141,5 +151,10 @@ pub(super) fn run(mut poll: Poll, commands: Receiver<Command>, stop: Arc<AtomicB
         for pump in pumps.iter_mut().flatten() {
             pump.pump();
         }
+    }
+    // A last pass: what the loop answered or published just before the node went is still
+    // handed to DDS (e.g. the response to the stop call that ended the run).
+    for pump in pumps.iter_mut().flatten() {
+        pump.pump();
     }
 }
