@@ -103,9 +103,12 @@ fn emulator_waits_for_a_late_rig_and_both_end_on_their_own() {
         "rig: {} cycles, {:?}, stepped {:?}, link {:?}",
         rig.cycles, rig.end, rig.stepped_cycles, rig.links[0]
     );
-    // The emulator started only after the rig answered, and ran the fixture's 5 s to the end.
+    // The emulator started only after the rig answered (not at the end of its arm time), and
+    // ran the fixture's 5 s to the end. Cycles, not periods: a loaded machine makes the loop
+    // skip periods, so the start cycle can be well below the rig's 500-period delay (249 seen
+    // with two builds running); past the arm time is what a waiting emulator shows.
     let started = emu.started_at.expect("the rig answered");
-    assert!(started >= delay_cycles / 2, "started at {started}");
+    assert!(started > options.arm_cycles, "started at {started}");
     assert_eq!((emu.state, emu.reason), (State::Stopped, Reason::EndOfRun));
     assert_eq!(emu.left_running.map(|l| l.1), Some(State::Stopped));
     // No measurement lost, duplicated or rejected; the rig heard the emulator.
