@@ -53,6 +53,22 @@ impl EchoRig {
     }
 }
 
+/// An open loopback pair: the emulator's end and an [`EchoRig`] on the other.
+fn echo_rig() -> (loopback::EmulatorEnd, EchoRig) {
+    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
+    e.open().unwrap();
+    r.open().unwrap();
+    let rig = EchoRig {
+        end: r,
+        seq: 0,
+        last: None,
+        status: StatusFlags::VALID,
+        force_offset_n: 0.0,
+        y0: None,
+    };
+    (e, rig)
+}
+
 struct Outcome {
     session: SessionOutcome,
     records: Vec<CycleRecord>,
@@ -67,17 +83,7 @@ fn run(
     inject: impl Fn(&mut EchoRig),
 ) -> Outcome {
     let mut emu = emulator(causality, supervisor);
-    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
-    e.open().unwrap();
-    r.open().unwrap();
-    let mut rig = EchoRig {
-        end: r,
-        seq: 0,
-        last: None,
-        status: StatusFlags::VALID,
-        force_offset_n: 0.0,
-        y0: None,
-    };
+    let (e, mut rig) = echo_rig();
     let mut rt =
         FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
     let mut records = Vec::with_capacity(cycles as usize + 10);
@@ -421,17 +427,7 @@ fn an_operator_starts_and_stops_the_session() {
     use catenary::emulator::session::run_session_with_operator;
     use catenary_bridges::{OperatorPanel, OperatorRequest};
     let mut emu = emulator(Causality::ForceIn, SupervisorConfig::default());
-    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
-    e.open().unwrap();
-    r.open().unwrap();
-    let mut rig = EchoRig {
-        end: r,
-        seq: 0,
-        last: None,
-        status: StatusFlags::VALID,
-        force_offset_n: 0.0,
-        y0: None,
-    };
+    let (e, mut rig) = echo_rig();
     let panel = OperatorPanel::new(State::NAMES, Reason::NAMES);
     let desk = panel.clone();
     let mut rt =

@@ -4,52 +4,16 @@
 //! ends over socketcand on 127.0.0.1, classic and FD.
 #![cfg(feature = "can")]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 use catenary_bridges::can::{Profile, SocketcandBus, socketcand_emulator_end, socketcand_rig_end};
 use catenary_bridges::{CommandMode, Link, Poll, RigCommand, RigMeasurement, StatusFlags};
 
-struct Counting;
-
-thread_local! {
-    static WATCHING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    if WATCHING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+#[path = "../../tests/common/counting.rs"]
+mod counting;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting::Counting = counting::Counting;
 
 fn cycles(profile: Profile, n: u64) -> u64 {
     let server = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
@@ -75,24 +39,25 @@ fn cycles(profile: Profile, n: u64) -> u64 {
         ..RigMeasurement::default()
     };
     let mut ok = 0;
-    WATCHING.with(|w| w.set(true));
-    let before = ALLOCATIONS.with(Cell::get);
-    for seq in 1..=n {
-        cmd.seq = seq;
-        meas.seq = seq;
-        let _ = emu.send(&cmd);
-        let start = Instant::now();
-        while !matches!(rig.poll(), Poll::Ready(_)) && start.elapsed() < Duration::from_secs(1) {}
-        let _ = rig.send(&meas);
-        let _ = rig.send_heartbeat(false);
-        while !matches!(emu.poll_latest(), Poll::Ready(_))
-            && start.elapsed() < Duration::from_secs(1)
-        {}
-        let _ = (emu.stats(), emu.can_stats(), rig.stats());
-        ok += 1;
-    }
-    let allocations = ALLOCATIONS.with(Cell::get) - before;
-    WATCHING.with(|w| w.set(false));
+    let ((allocs, frees), ()) = counting::heap_calls_in(|| {
+        for seq in 1..=n {
+            cmd.seq = seq;
+            meas.seq = seq;
+            let _ = emu.send(&cmd);
+            let start = Instant::now();
+            while !matches!(rig.poll(), Poll::Ready(_)) && start.elapsed() < Duration::from_secs(1)
+            {
+            }
+            let _ = rig.send(&meas);
+            let _ = rig.send_heartbeat(false);
+            while !matches!(emu.poll_latest(), Poll::Ready(_))
+                && start.elapsed() < Duration::from_secs(1)
+            {}
+            let _ = (emu.stats(), emu.can_stats(), rig.stats());
+            ok += 1;
+        }
+    });
+    let allocations = allocs + frees;
     assert_eq!(
         (emu.stats().received, rig.stats().received, ok),
         (n, n, n),

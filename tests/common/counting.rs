@@ -3,6 +3,8 @@
 //! Include with `#[path = "common/counting.rs"] mod counting;` and install with
 //! `#[global_allocator] static GLOBAL: counting::Counting = counting::Counting;`.
 
+#![allow(dead_code)] // each test binary uses part of it
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -12,11 +14,18 @@ pub struct Counting;
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+    static FREES: Cell<u64> = const { Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.with(Cell::get) {
         ALLOCATIONS.with(|n| n.set(n.get() + 1));
+    }
+}
+
+fn count_free() {
+    if COUNTING.with(Cell::get) {
+        FREES.with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -33,6 +42,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        count_free();
         // SAFETY: same contract as the caller's.
         unsafe { System.dealloc(ptr, layout) }
     }
@@ -43,11 +53,19 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
-/// Allocations this thread makes while running `f`.
+/// Allocations (including reallocations) this thread makes while running `f`.
 pub fn allocations_in<R, F: FnOnce() -> R>(f: F) -> (u64, R) {
-    let before = ALLOCATIONS.with(Cell::get);
+    let ((allocations, _), r) = heap_calls_in(f);
+    (allocations, r)
+}
+
+/// Allocations and frees this thread makes while running `f` (a free of something allocated
+/// before is heap work on the cycle too).
+pub fn heap_calls_in<R, F: FnOnce() -> R>(f: F) -> ((u64, u64), R) {
+    let before = (ALLOCATIONS.with(Cell::get), FREES.with(Cell::get));
     COUNTING.with(|c| c.set(true));
     let r = f();
     COUNTING.with(|c| c.set(false));
-    (ALLOCATIONS.with(Cell::get) - before, r)
+    let after = (ALLOCATIONS.with(Cell::get), FREES.with(Cell::get));
+    ((after.0 - before.0, after.1 - before.1), r)
 }

@@ -11,25 +11,17 @@ emulator accepts it once its arm time has passed and every rig has answered), ca
 the run is running), waits --run-s, calls stop, and prints one JSON object: every state seen and
 every call's response.
 
-Cyclone is confined to the loopback interface (CYCLONEDDS_URI, as in ros2_rig.py).
+Cyclone is confined to the loopback interface (cyclone_loopback.py sets CYCLONEDDS_URI).
 """
 
 import argparse
 import json
-import os
 import random
 import sys
 import time
 from dataclasses import dataclass
 
-LOOPBACK_ONLY = (
-    "<CycloneDDS><Domain id='any'><General><Interfaces>"
-    "<NetworkInterface name='lo' multicast='true'/></Interfaces>"
-    "<AllowMulticast>true</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<Peers><Peer address='127.0.0.1'/></Peers></Discovery></Domain></CycloneDDS>"
-)
-os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_ONLY)
+import cyclone_loopback  # noqa: E402,F401  (before cyclonedds: CYCLONEDDS_URI)
 
 from cyclonedds.core import Policy, Qos  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402

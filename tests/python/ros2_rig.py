@@ -6,7 +6,7 @@ sensor data (best effort, volatile, keep last 5). For every command it receives 
 one measurement of a lumped pantograph head (mass, damper, uplift force) pressed against the
 commanded contact-wire height through a contact spring.
 
-Cyclone is confined to the loopback interface: when CYCLONEDDS_URI is unset, this script sets it
+Cyclone is confined to the loopback interface: when CYCLONEDDS_URI is unset, cyclone_loopback.py sets it
 to `lo` only (multicast on lo, unicast discovery to 127.0.0.1).
 
 Prints one JSON object per channel on exit (counters), then exits 0; exits 2 when no command
@@ -21,14 +21,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-LOOPBACK_ONLY = (
-    "<CycloneDDS><Domain id='any'><General><Interfaces>"
-    "<NetworkInterface name='lo' multicast='true'/></Interfaces>"
-    "<AllowMulticast>true</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<Peers><Peer address='127.0.0.1'/></Peers></Discovery></Domain></CycloneDDS>"
-)
-os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_ONLY)
+import cyclone_loopback  # noqa: E402,F401  (before cyclonedds: CYCLONEDDS_URI)
 
 from cyclonedds.core import Policy, Qos, ReadCondition, SampleState, ViewState, InstanceState, WaitSet  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402

@@ -233,14 +233,8 @@ impl Ros2Node {
                 .node
                 .lock()
                 .map_err(|e| transport("node lock", e))?;
-            let topic = |n: &mut Node, full: &str, ty: &str| {
-                let name = Name::parse(full)
-                    .map_err(|e| transport(&format!("topic `{full}`"), format!("{e:?}")))?;
-                n.create_topic(&name, MessageTypeName::new(PACKAGE, ty), &qos)
-                    .map_err(|e| transport(&format!("creating topic `{full}`"), e))
-            };
-            let out = topic(&mut node, &out_topic, Tx::TYPE_NAME)?;
-            let inc = topic(&mut node, &in_topic, Rx::TYPE_NAME)?;
+            let out = create_topic(&node, &out_topic, Tx::TYPE_NAME, &qos)?;
+            let inc = create_topic(&node, &in_topic, Rx::TYPE_NAME, &qos)?;
             let publisher = node
                 .create_publisher::<Tx::Dds>(&out, Some(qos.clone()))
                 .map_err(|e| transport(&format!("publisher on `{out_topic}`"), e))?;
@@ -315,11 +309,7 @@ impl Ros2Node {
             };
             let servers = [server(START_SERVICE)?, server(STOP_SERVICE)?];
             let full = format!("{ns}/{STATE_TOPIC}");
-            let name = Name::parse(&full)
-                .map_err(|e| transport(&format!("topic `{full}`"), format!("{e:?}")))?;
-            let topic = node
-                .create_topic(&name, MessageTypeName::new(PACKAGE, STATE_TYPE), &latched)
-                .map_err(|e| transport(&format!("creating topic `{full}`"), e))?;
+            let topic = create_topic(&node, &full, STATE_TYPE, &latched)?;
             let publisher = node
                 .create_publisher(&topic, Some(latched.clone()))
                 .map_err(|e| transport(&format!("publisher on `{full}`"), e))?;
@@ -365,6 +355,19 @@ impl Ros2Node {
             std::thread::sleep(Duration::from_millis(5));
         }
     }
+}
+
+/// The topic `full` (a ROS name) of type `catenary_msgs/msg/<ty>`.
+fn create_topic(
+    node: &Node,
+    full: &str,
+    ty: &str,
+    qos: &QosProfile,
+) -> Result<ros2_client::dds::rustdds::Topic, LinkError> {
+    let name =
+        Name::parse(full).map_err(|e| transport(&format!("topic `{full}`"), format!("{e:?}")))?;
+    node.create_topic(&name, MessageTypeName::new(PACKAGE, ty), qos)
+        .map_err(|e| transport(&format!("creating topic `{full}`"), e))
 }
 
 /// ROS 2's sensor-data profile: best effort, volatile, keep last `depth`.
