@@ -1,4 +1,4 @@
-//! [`RtSetup`]: SCHED_FIFO priority, memory locking and CPU affinity.
+//! [`RtSetup`]: SCHED_FIFO priority, memory locking, CPU affinity and timer slack.
 //!
 //! Each step reports an [`StepOutcome`]; a refused step is a warning unless
 //! [`RtSetup::strict`] asks for a hard failure.
@@ -20,6 +20,11 @@ pub struct RtSetup {
     pub lock_memory: bool,
     /// Pin the calling thread to this CPU with `sched_setaffinity`. Default none.
     pub cpu: Option<usize>,
+    /// `prctl(PR_SET_TIMERSLACK, ns)` on the calling thread: how late the kernel may wake a
+    /// sleep to batch timers. Linux gives normal threads 50 µs, which every cycle's wake-up
+    /// then pays; 1 ns asks for the deadline itself (SCHED_FIFO threads get 0 anyway). Needs
+    /// no privilege. `None` (default) leaves it alone.
+    pub timer_slack_ns: Option<u64>,
     /// Turn any step that was requested but not applied into an error.
     /// Default false (warnings only).
     pub strict: bool,
@@ -88,15 +93,18 @@ pub struct RtSetupReport {
     pub lock_memory: StepOutcome,
     /// CPU affinity step.
     pub affinity: StepOutcome,
+    /// Timer-slack step.
+    pub timer_slack: StepOutcome,
 }
 
 impl RtSetupReport {
     /// `(step name, outcome)` of every step.
-    pub fn steps(&self) -> [(&'static str, &StepOutcome); 3] {
+    pub fn steps(&self) -> [(&'static str, &StepOutcome); 4] {
         [
             ("sched_fifo", &self.fifo),
             ("mlockall", &self.lock_memory),
             ("cpu_affinity", &self.affinity),
+            ("timer_slack", &self.timer_slack),
         ]
     }
 
@@ -135,8 +143,8 @@ pub struct RtSetupError {
 }
 
 impl RtSetup {
-    /// Apply the requested steps in order: memory lock, affinity, SCHED_FIFO.
-    /// Priority and affinity apply to the calling thread; the memory lock to
+    /// Apply the requested steps in order: memory lock, affinity, SCHED_FIFO, timer slack.
+    /// Priority, affinity and timer slack apply to the calling thread; the memory lock to
     /// the process.
     ///
     /// # Real-time
@@ -151,6 +159,9 @@ impl RtSetup {
             },
             affinity: self.cpu.map_or(StepOutcome::Skipped, pin_to_cpu),
             fifo: self.fifo_priority.map_or(StepOutcome::Skipped, set_fifo),
+            timer_slack: self
+                .timer_slack_ns
+                .map_or(StepOutcome::Skipped, set_timer_slack),
         };
         if self.strict {
             let failed = report
@@ -200,6 +211,28 @@ fn pin_to_cpu(cpu: usize) -> StepOutcome {
     }
 }
 
+fn set_timer_slack(ns: u64) -> StepOutcome {
+    if ns == 0 {
+        // 0 means "back to the thread's default slack" to the kernel, not "none".
+        return StepOutcome::from_errno(libc::EINVAL, &[]);
+    }
+    let ns = libc::c_ulong::try_from(ns).unwrap_or(libc::c_ulong::MAX);
+    // SAFETY: plain syscall with integer arguments.
+    let rc = unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, ns, 0, 0, 0) };
+    if rc == 0 {
+        StepOutcome::Applied
+    } else {
+        StepOutcome::from_errno(last_errno(), &[libc::EPERM])
+    }
+}
+
+/// The calling thread's timer slack [ns] (`prctl(PR_GET_TIMERSLACK)`).
+pub fn timer_slack_ns() -> Option<u64> {
+    // SAFETY: plain syscall with integer arguments.
+    let rc = unsafe { libc::prctl(libc::PR_GET_TIMERSLACK, 0, 0, 0, 0) };
+    u64::try_from(rc).ok()
+}
+
 /// Set SCHED_FIFO at `priority` on the calling thread (pid 0).
 pub(crate) fn set_fifo(priority: i32) -> StepOutcome {
     // SAFETY: plain syscalls; `param` is a valid sched_param.
@@ -235,6 +268,30 @@ mod tests {
                 .all(|(_, o)| **o == StepOutcome::Skipped)
         );
         assert!(report.warnings().is_empty());
+    }
+
+    #[test]
+    fn timer_slack_is_set_on_the_calling_thread() {
+        std::thread::spawn(|| {
+            let before = timer_slack_ns().expect("PR_GET_TIMERSLACK");
+            let report = RtSetup {
+                timer_slack_ns: Some(1_000),
+                ..RtSetup::default()
+            }
+            .apply()
+            .unwrap();
+            assert_eq!(report.timer_slack, StepOutcome::Applied);
+            assert_eq!(timer_slack_ns(), Some(1_000), "was {before}");
+            let zero = RtSetup {
+                timer_slack_ns: Some(0),
+                ..RtSetup::default()
+            }
+            .apply()
+            .unwrap();
+            assert!(zero.timer_slack.is_problem());
+        })
+        .join()
+        .unwrap();
     }
 
     #[test]

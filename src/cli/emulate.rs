@@ -30,6 +30,9 @@ pub fn cycle_topic(i: usize) -> String {
 /// Name of the metadata record carrying the resolved emulation spec (JSON).
 pub const SPEC_METADATA: &str = "emulation";
 
+/// Default of `--timer-slack-ns` [ns].
+pub const DEFAULT_TIMER_SLACK_NS: u64 = 1;
+
 /// Default of `--connect-timeout-s` [s].
 pub const DEFAULT_CONNECT_TIMEOUT_S: f64 = 30.0;
 
@@ -70,6 +73,10 @@ pub struct EmulateArgs {
     /// SCHED_FIFO priority for the loop thread (falls back with a warning when refused).
     #[arg(long)]
     pub fifo_priority: Option<i32>,
+    /// Timer slack of the loop thread [ns] (default 1: wake at the deadline, not up to 50 µs
+    /// later as Linux allows normal threads); the bare reference loop runs with it too.
+    #[arg(long)]
+    pub timer_slack_ns: Option<u64>,
     /// Lock memory (mlockall).
     #[arg(long)]
     pub lock_memory: bool,
@@ -219,6 +226,7 @@ fn emulate<C: Clock + Clone>(
         fifo_priority: args.fifo_priority,
         lock_memory: args.lock_memory,
         cpu: args.cpu,
+        timer_slack_ns: Some(args.timer_slack_ns.unwrap_or(DEFAULT_TIMER_SLACK_NS)),
         strict: false,
     };
     let rt_report = rt_setup

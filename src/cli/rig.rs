@@ -104,6 +104,7 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         fifo_priority: args.fifo_priority,
         lock_memory: false,
         cpu: args.cpu,
+        timer_slack_ns: Some(super::emulate::DEFAULT_TIMER_SLACK_NS),
         strict: false,
     }
     .apply()
