@@ -140,9 +140,19 @@ fn python_can_rig_closes_the_loop_with_catenary_emulate() {
 
 #[test]
 fn catenary_rig_and_catenary_emulate_as_two_processes() {
-    let dir = common::scratch("can-emulate-rig");
+    two_processes("can-emulate-rig", "");
+}
+
+/// The same with CAN FD frames (`socketcand:HOST:PORT,fd` on both sides).
+#[test]
+fn catenary_rig_and_catenary_emulate_over_can_fd() {
+    two_processes("can-emulate-rig-fd", ",fd");
+}
+
+fn two_processes(name: &str, options: &str) {
+    let dir = common::scratch(name);
     let cfg = config(&dir);
-    let link = format!("socketcand:127.0.0.1:{}", free_port());
+    let link = format!("socketcand:127.0.0.1:{}{options}", free_port());
     let emu = emulate(&cfg, &link);
     let rig = catenary()
         .args(["rig", cfg.to_str().unwrap(), "--link", &link, "--json"])

@@ -6,7 +6,7 @@
 //! | `iceoryx2` or `iceoryx2:PREFIX` | iceoryx2 shared memory, services under `PREFIX` (default `catenary`) |
 //! | `ros2` or `ros2:NAMESPACE[,domain=N]` | ROS 2 node in `NAMESPACE` (default `/catenary`), DDS domain `N` (0–232; default: the program's choice, e.g. `ROS_DOMAIN_ID`) |
 //! | `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` | SocketCAN interface, classic CAN or CAN FD, with the bus's bit rates for the start-up bus-load check (default 1 Mbit/s, FD data phase 2 Mbit/s) |
-//! | `socketcand:HOST:PORT` | socketcand protocol over TCP |
+//! | `socketcand:HOST:PORT[,fd]` | socketcand protocol over TCP, classic CAN or CAN FD frames |
 //!
 //! Parsing is set-up time and allocates; it knows nothing of which transports this build
 //! contains (the code that opens the link says so).
@@ -58,6 +58,8 @@ pub enum LinkSpec {
         host: String,
         /// TCP port.
         port: u16,
+        /// CAN FD frames instead of classic CAN (both ends must agree).
+        fd: bool,
     },
 }
 
@@ -201,6 +203,10 @@ impl FromStr for LinkSpec {
             }
             ("can", None) => Err(err(text, "can:IFACE (e.g. can:vcan0)")),
             ("socketcand", Some(r)) => {
+                let (r, fd) = match r.strip_suffix(",fd") {
+                    Some(addr) => (addr, true),
+                    None => (r, false),
+                };
                 let (host, port) = r.rsplit_once(':').ok_or_else(|| {
                     err(
                         text,
@@ -213,7 +219,7 @@ impl FromStr for LinkSpec {
                     .unwrap_or(host);
                 let port: u16 = port
                     .parse()
-                    .map_err(|_| err(text, "socketcand:HOST:PORT with a port 1-65535"))?;
+                    .map_err(|_| err(text, "socketcand:HOST:PORT[,fd] with a port 1-65535"))?;
                 if host.is_empty() || port == 0 {
                     return Err(err(
                         text,
@@ -223,12 +229,13 @@ impl FromStr for LinkSpec {
                 Ok(Self::Socketcand {
                     host: host.to_string(),
                     port,
+                    fd,
                 })
             }
             ("socketcand", None) => Err(err(text, "socketcand:HOST:PORT")),
             _ => Err(err(
                 text,
-                "one of loopback, iceoryx2[:PREFIX], ros2[:NAMESPACE], can:IFACE[,fd], socketcand:HOST:PORT",
+                "one of loopback, iceoryx2[:PREFIX], ros2[:NAMESPACE], can:IFACE[,fd], socketcand:HOST:PORT[,fd]",
             )),
         }
     }
@@ -267,10 +274,17 @@ impl fmt::Display for LinkSpec {
                 }
                 Ok(())
             }
-            Self::Socketcand { host, port } if host.contains(':') => {
-                write!(f, "socketcand:[{host}]:{port}")
+            Self::Socketcand { host, port, fd } => {
+                if host.contains(':') {
+                    write!(f, "socketcand:[{host}]:{port}")?;
+                } else {
+                    write!(f, "socketcand:{host}:{port}")?;
+                }
+                if *fd {
+                    f.write_str(",fd")?;
+                }
+                Ok(())
             }
-            Self::Socketcand { host, port } => write!(f, "socketcand:{host}:{port}"),
         }
     }
 }
@@ -357,6 +371,7 @@ mod tests {
                 LinkSpec::Socketcand {
                     host: "127.0.0.1".into(),
                     port: 29536,
+                    fd: false,
                 },
             ),
             (
@@ -364,6 +379,15 @@ mod tests {
                 LinkSpec::Socketcand {
                     host: "::1".into(),
                     port: 29536,
+                    fd: false,
+                },
+            ),
+            (
+                "socketcand:127.0.0.1:29536,fd",
+                LinkSpec::Socketcand {
+                    host: "127.0.0.1".into(),
+                    port: 29536,
+                    fd: true,
                 },
             ),
         ] {
@@ -405,6 +429,8 @@ mod tests {
             "socketcand:localhost:0",
             "socketcand:localhost:99999",
             "socketcand::29536",
+            "socketcand:localhost:29536,xl",
+            "socketcand:localhost:29536,fd,fd",
         ] {
             let e = text.parse::<LinkSpec>().unwrap_err();
             let msg = e.to_string();

@@ -93,6 +93,11 @@ pub fn has_operator_panel(spec: &LinkSpec) -> bool {
     matches!(spec, LinkSpec::Ros2 { .. })
 }
 
+/// The CAN frame layout of an `fd` flag.
+fn profile(fd: bool) -> Profile {
+    if fd { Profile::Fd } else { Profile::Classic }
+}
+
 /// The emulator's end of channel `channel` of `spec`, not yet opened.
 fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
     let err = |e| link_error(spec, channel, e);
@@ -101,8 +106,8 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
             bail!("--link loopback: the loopback link is made with its in-process rig")
         }
         // The emulator listens; every channel shares the one connection.
-        LinkSpec::Socketcand { host, port } => Ok(Box::new(
-            can::socketcand_emulator_end_at(&host_port(host, *port), channel, Profile::Classic)
+        LinkSpec::Socketcand { host, port, fd } => Ok(Box::new(
+            can::socketcand_emulator_end_at(&host_port(host, *port), channel, profile(*fd))
                 .map_err(err)?,
         )),
         LinkSpec::Can { iface, fd, .. } => Ok(Box::new(
@@ -126,11 +131,11 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
     let err = |e| link_error(spec, channel, e);
     match spec {
         // The rig connects to the emulator's server.
-        LinkSpec::Socketcand { host, port } => Ok(Box::new(
+        LinkSpec::Socketcand { host, port, fd } => Ok(Box::new(
             can::socketcand_rig_end_at(
                 &host_port(host, *port),
                 channel,
-                Profile::Classic,
+                profile(*fd),
                 SOCKETCAND_CONNECT_TIMEOUT,
             )
             .map_err(err)?,
@@ -202,7 +207,7 @@ pub fn check_budget(spec: &LinkSpec, channels: usize, rate_hz: f64) -> Result<Op
             ..
         } => {
             let cfg = can::busload::BusConfig {
-                profile: if *fd { Profile::Fd } else { Profile::Classic },
+                profile: profile(*fd),
                 bitrate_bps: f64::from(*bitrate_bps),
                 data_bitrate_bps: f64::from(*data_bitrate_bps),
             };

@@ -20,7 +20,7 @@ pub struct RigArgs {
     /// Emulation config (TOML) whose rig, pantographs and rate to run; the emulator's.
     pub config: Option<PathBuf>,
     /// Link to the emulator: `iceoryx2[:PREFIX]`, `ros2[:NAMESPACE][,domain=N]`, `can:IFACE[,fd]` or
-    /// `socketcand:HOST:PORT`.
+    /// `socketcand:HOST:PORT[,fd]`.
     #[arg(long)]
     pub link: String,
     /// Loop rate override [Hz] (use the emulator's).
