@@ -130,24 +130,25 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
             *seen |= matches!(input.poll, catenary_bridges::Poll::Ready(_));
         }
         let all_answered = answered.iter().all(|&a| a);
-        let request = operator.and_then(|p| p.take_request());
-        let accepted = request.map(|(_, r)| match r {
-            OperatorRequest::Start => {
-                let ok = started_at.is_none()
-                    && !start_requested
-                    && !stop_requested
-                    && emulator.state() == State::Armed
-                    && all_answered
-                    && cycles >= options.arm_cycles.max(1);
-                start_requested |= ok;
-                ok
-            }
-            OperatorRequest::Stop => {
-                let ok = emulator.state() != State::Stopped;
-                stop_requested |= ok;
-                ok
-            }
-        });
+        // (ticket, accepted): a start only when it can take effect in this very cycle.
+        let answer = operator
+            .and_then(|p| p.take_request())
+            .map(|(ticket, r)| match r {
+                OperatorRequest::Start => {
+                    let ok = started_at.is_none()
+                        && !stop_requested
+                        && emulator.state() == State::Armed
+                        && all_answered
+                        && cycles >= options.arm_cycles.max(1);
+                    start_requested |= ok;
+                    (ticket, ok)
+                }
+                OperatorRequest::Stop => {
+                    let ok = emulator.state() != State::Stopped;
+                    stop_requested |= ok;
+                    (ticket, ok)
+                }
+            });
         let control = if cycles == 0 {
             Control::Arm
         } else if started_at.is_none()
@@ -168,7 +169,7 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
         let after = emulator.state();
         if let Some(p) = operator {
             p.report(cycles, after.code(), emulator.reason().code());
-            if let (Some((ticket, _)), Some(ok)) = (request, accepted) {
+            if let Some((ticket, ok)) = answer {
                 p.answer(ticket, ok);
             }
         }
