@@ -178,8 +178,9 @@ fn write_plots(result: &SweepResult, dir: &Path) -> Result<()> {
             .flatten()
             .collect();
         let map = ContourPlot {
+            // The run's own name may state its configured speed, which the map overrides.
             title: format!(
-                "{}: trailing-pantograph sigma over speed and spacing",
+                "Trailing-pantograph sigma over speed and spacing (run \"{}\" at each speed)",
                 result.plan.run_name
             ),
             x_label: "spacing of the second pantograph [m]".into(),
