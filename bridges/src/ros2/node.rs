@@ -228,11 +228,7 @@ impl Ros2Node {
         let in_topic = cfg.topic_name(channel, Rx::TOPIC);
         let shared = Arc::new(Shared::<Tx, Rx>::new(cfg.queue_capacity));
         let pump = {
-            let mut node = self
-                .inner
-                .node
-                .lock()
-                .map_err(|e| transport("node lock", e))?;
+            let mut node = self.lock_node()?;
             let out = create_topic(&node, &out_topic, Tx::TYPE_NAME, &qos)?;
             let inc = create_topic(&node, &in_topic, Rx::TYPE_NAME, &qos)?;
             let publisher = node
@@ -288,11 +284,7 @@ impl Ros2Node {
             .history(History::KeepLast { depth: 1 });
         let panel = OperatorPanel::new(states, reasons);
         let pump = {
-            let mut node = self
-                .inner
-                .node
-                .lock()
-                .map_err(|e| transport("node lock", e))?;
+            let mut node = self.lock_node()?;
             let trigger = ServiceTypeName::new("std_srvs", "Trigger");
             let mut server = |base: &str| {
                 let full = format!("{ns}/{base}");
@@ -318,6 +310,13 @@ impl Ros2Node {
         let slot = self.inner.next_slot.fetch_add(1, Ordering::Relaxed);
         self.command(Command::Attach(slot, Box::new(pump)))?;
         Ok(panel)
+    }
+
+    fn lock_node(&self) -> Result<std::sync::MutexGuard<'_, Node>, LinkError> {
+        self.inner
+            .node
+            .lock()
+            .map_err(|e| transport("node lock", e))
     }
 
     pub(super) fn command(&self, c: Command) -> Result<(), LinkError> {
