@@ -80,10 +80,12 @@ fn emulate(cfg: &Path, prefix: &str) -> serde_json::Value {
         .stderr(Stdio::inherit())
         .output()
         .unwrap();
+    // The report is printed even when the run ends in the safe or fault state: show it.
     assert!(
         out.status.success(),
-        "catenary emulate failed: {:?}",
-        out.status
+        "catenary emulate failed: {:?}; its report:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout)
     );
     serde_json::from_slice(&out.stdout).expect("JSON report")
 }

@@ -25,8 +25,11 @@ pub mod qos {
     /// Nodes that may open one service.
     pub const MAX_NODES: usize = 8;
     /// Default subscriber buffer (samples queued per subscriber before
-    /// back-pressure).
-    pub const DEFAULT_BUFFER_SIZE: usize = 16;
+    /// back-pressure): 64 cycles, 32 ms at 2 kHz. A reader descheduled for
+    /// longer loses samples (counted as back-pressure at the sender and as
+    /// gaps at the receiver). 16 cycles at 1 kHz were shorter than the
+    /// 17.7 ms stall measured on a shared 2-core VM.
+    pub const DEFAULT_BUFFER_SIZE: usize = 64;
 }
 
 /// Where an iceoryx2 link's services live and how deep their queues are.
