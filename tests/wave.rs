@@ -78,6 +78,16 @@ fn moving_force_gives_passing_stage_and_post_passage_frequency() {
         assert!(r.peak_uplift_m > 0.0);
         assert!((r.peak_uplift_time_s - r.pass_time_s).abs() < span_m / speed_mps);
     }
+    // Robust to the choice of observation point (issue 4): the passing stage is the drop
+    // through the passage at both points, so their L_c agree.
+    let (support, mid) = (&analysis.points[0].report, &analysis.points[1].report);
+    eprintln!("L_c support {} m, mid-span {} m", support.l_c_m, mid.l_c_m);
+    assert!(
+        (support.l_c_m - mid.l_c_m).abs() < 0.5 * support.l_c_m.min(mid.l_c_m),
+        "L_c {} m at the support, {} m at mid-span",
+        support.l_c_m,
+        mid.l_c_m
+    );
     assert_eq!(analysis.table.rows.len(), 12, "three formulas, k = 1..4");
     assert_eq!(analysis.table.rows_for(Formula::XuSongLiu).count(), 4);
     // The method's reading: L_c at the support, f_c at mid-span.

@@ -56,6 +56,15 @@ pub struct WaveArgs {
     /// Skip the modal analysis that reports the natural frequency nearest each f_c.
     #[arg(long)]
     no_modes: bool,
+    /// Cut-off of the zero-phase smoothing of the uplift before differentiation [Hz]. A passing
+    /// stage shorter than 1.5/cut-off is at the smoothing's resolution (reported); lower it
+    /// for noisy (measured) records.
+    #[arg(long, default_value_t = PassageSettings::default().lowpass_cutoff_hz)]
+    lowpass_cutoff_hz: f64,
+    /// Velocity reversals smaller than this fraction of the drop are walked through when the
+    /// passing stage's ends are sought (0: the nearest extrema; for noisy records).
+    #[arg(long, default_value_t = PassageSettings::default().drop_hysteresis_fraction)]
+    drop_hysteresis: f64,
 }
 
 /// The natural frequency of the line nearest an f_c.
@@ -127,6 +136,15 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
         .with_context(|| format!("creating {}", args.out.display()))?;
     let t0 = Instant::now();
     let prepared = prepare(&line)?;
+    // The analysis settings are checked before the (long) run.
+    let passage_settings = PassageSettings {
+        lowpass_cutoff_hz: args.lowpass_cutoff_hz,
+        drop_hysteresis_fraction: args.drop_hysteresis,
+        ..PassageSettings::default()
+    };
+    passage_settings
+        .validate()
+        .context("--lowpass-cutoff-hz / --drop-hysteresis")?;
     let bar = fraction_bar(&format!("wave {:.0} km/h", args.speed_kmh));
     let record = run_wave(&prepared.structure, &line, &settings, &mut |f| {
         bar.set_position((f * 1000.0) as u64)
@@ -134,7 +152,6 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     .context("running the moving force")?;
     bar.finish_and_clear();
     let wall_s = t0.elapsed().as_secs_f64();
-    let passage_settings = PassageSettings::default();
     let analysis = analyse_record(&record, &line, &passage_settings, args.k_max)?;
     // Natural frequencies up to twice the largest f_c: enough to bracket every f_c.
     let modes_hz = if args.no_modes {

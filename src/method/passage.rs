@@ -17,19 +17,34 @@
 //! time-invariant, so smoothing the uplift and then differencing equals differencing and then
 //! smoothing (away from the record ends). The forward–backward gain at the cut-off is 1/2.
 //!
-//! (b) **Passing stage.** With `W = search_half_width_spans · L / v` (default one span of
-//! travel), the stage starts at the global maximum of the velocity in
-//! `[t_pass − W, t_pass + max_lag_fraction · W]` (the force approaching; the small lag, by
-//! default 5 % of `W`, tolerates an error in `t_pass` of a few samples or metres) and ends at
-//! the global minimum of the velocity in `(t_max, t_pass + W]` (the force passing and the wire
-//! dropping). Both windows are clipped to the record. Searching a global extremum over a window
-//! of one span, rather than the first local extremum, makes the search insensitive to noise
-//! spikes and to the ripple of the forward wave. Both extrema are refined to sub-sample
-//! precision by a parabola through the extreme sample and its neighbours. Then
-//! `L_c = v · (t_min − t_max)`. A maximum on the late edge of its window means the velocity is
-//! still rising after the passage: an error ([`PassageError::RisingAfterPass`], e.g. a force
-//! pulling down). A maximum on the early edge or a minimum on the late edge (the true one may
-//! lie outside) is reported as a [`PassageDiagnostic`], not an error.
+//! (b) **Passing stage: the drop through the passage.** method.md §4: the velocity rises to a
+//! maximum as the force approaches, then "drops sharply to its minimum as the force passes".
+//! The stage is that one drop. Its centre is the steepest fall of the smoothed velocity
+//! (the most negative central difference) within `t_pass ± drop_search_fraction · W`, with
+//! `W = search_half_width_spans · L / v` (defaults 5 % of one span of travel: this tolerates an
+//! error in `t_pass` of a few samples or metres). From there the search walks back while the
+//! velocity rises to the stage's start `t_max`, and forward while it falls to its end `t_min`.
+//! By default a walk stops at the first reversal: the stage is the one monotone fall through
+//! the passage. For noisy records, `drop_hysteresis_fraction` lets the walks pass reversals
+//! smaller than that fraction of the drop's amplitude (measured between the nearest strict
+//! extrema). The walks are bounded by `t_pass ± W`, clipped to the record. Both extrema are refined to sub-sample precision by a parabola through the extreme
+//! sample and its neighbours. Then `L_c = v · (t_min − t_max)`.
+//!
+//! *Why the drop, and not the global extrema of a window.* Until 14 Dec 2026 the stage ran
+//! from the global maximum of `[t_pass − W, t_pass + 5 % W]` to the global minimum of
+//! `(t_max, t_pass + W]`. On the finite-element lines the velocity before and after the
+//! passage carries a ripple from the droppers the force passes, and its peaks are as high as
+//! the approach maximum. On Beijing–Tianjin at 300 km/h, two peaks at the support were
+//! 0.2110 and 0.2100 m/s, 0.1 s apart. Which one won depended on the mesh: `L_c` was 12.2 m on
+//! the 0.5 m mesh and 3.8 m on the 0.25 m one. At mid-span the global minimum was a
+//! backward-wave trough 0.4 s after the passage (`L_c` 35.5 m against 12.2 m at the support).
+//! The drop is one feature, well defined at every point and on every mesh.
+//!
+//! If the velocity does not fall anywhere in the drop window, the error is
+//! [`PassageError::NoDropAtPass`] (e.g. a force pulling down). A walk that reaches its bound is
+//! reported as a [`PassageDiagnostic`], not an error: the true extremum may lie outside. So is
+//! a stage shorter than 1.5 smoothing widths (`1.5 / lowpass_cutoff_hz`): its duration is then
+//! set by the smoothing, not by the line (see **Noise** below).
 //!
 //! **Noise.** The velocity extrema of a smooth passage are flat, so their times are sensitive
 //! to the noise left inside the low-pass band. Simulation outputs are smooth and need nothing
@@ -145,7 +160,7 @@ pub enum PassageError {
     /// A search window holds too few samples (it lies mostly outside the record).
     #[error("the {stage} search window [{start_s} s, {end_s} s] holds fewer than 3 samples")]
     SearchWindowTooShort {
-        /// `"maximum"` or `"minimum"`.
+        /// `"drop"` (the window of the steepest fall).
         stage: &'static str,
         /// Window start \[s\].
         start_s: f64,
@@ -155,7 +170,7 @@ pub enum PassageError {
     /// No passage is visible: the velocity does not rise before, or drop after, the passage.
     #[error(
         "no passage in the record: the velocity maximum {velocity_max_mps} m/s must be > 0 and \
-         the following minimum {velocity_min_mps} m/s < 0 (beyond round-off)"
+         the drop to the following minimum {velocity_min_mps} m/s must exceed round-off"
     )]
     NoPassage {
         /// Velocity maximum found [m/s].
@@ -163,15 +178,17 @@ pub enum PassageError {
         /// Velocity minimum found [m/s].
         velocity_min_mps: f64,
     },
-    /// The velocity still rises at the end of the maximum search window: no approach maximum
-    /// before the passage (a force pulling down, or `t_pass` wrong).
+    /// The uplift velocity does not fall anywhere in the drop window around the passage: no
+    /// passing stage (a force pulling down, or `t_pass` wrong).
     #[error(
-        "the uplift velocity still rises at {window_end_s} s, the end of the maximum search \
-         window: no velocity maximum before the passage"
+        "the uplift velocity does not fall anywhere in [{start_s} s, {end_s} s] around the \
+         passage: no passing-stage drop (a force pulling down, or a wrong passage time)"
     )]
-    RisingAfterPass {
-        /// End of the maximum search window, `t_pass + max_lag_fraction · W` \[s\].
-        window_end_s: f64,
+    NoDropAtPass {
+        /// Start of the drop window, `t_pass − drop_search_fraction · W` \[s\].
+        start_s: f64,
+        /// End of the drop window, `t_pass + drop_search_fraction · W` \[s\].
+        end_s: f64,
     },
     /// The post-passage window is shorter than one period of the lowest band frequency.
     #[error(
@@ -219,8 +236,12 @@ pub struct PassageSettings {
     pub lowpass_cutoff_hz: f64,
     /// Search half-width `W` in spans of travel: `W = this · L / v` [-] (default 1).
     pub search_half_width_spans: f64,
-    /// How far after `t_pass` the maximum is searched, as a fraction of `W` [-] (default 0.05).
-    pub max_lag_fraction: f64,
+    /// Half-width of the window around `t_pass` in which the steepest fall of the velocity
+    /// (the centre of the passing stage) is searched, as a fraction of `W` [-] (default 0.05).
+    pub drop_search_fraction: f64,
+    /// Reversals of the velocity smaller than this fraction of the drop's amplitude are walked
+    /// through on the way to the stage's ends (noise) [-] (default 0: the nearest extrema).
+    pub drop_hysteresis_fraction: f64,
     /// Settling margin after `t_min`, as a multiple of the passing-stage duration [-]
     /// (default 1).
     pub settling_fraction: f64,
@@ -240,7 +261,8 @@ impl Default for PassageSettings {
             lowpass_order: 4,
             lowpass_cutoff_hz: 20.0,
             search_half_width_spans: 1.0,
-            max_lag_fraction: 0.05,
+            drop_search_fraction: 0.05,
+            drop_hysteresis_fraction: 0.0,
             settling_fraction: 1.0,
             post_max_duration_s: None,
             band_min_hz: 0.5,
@@ -261,7 +283,16 @@ impl PassageSettings {
         }
         positive("lowpass_cutoff_hz", self.lowpass_cutoff_hz)?;
         positive("search_half_width_spans", self.search_half_width_spans)?;
-        non_negative("max_lag_fraction", self.max_lag_fraction)?;
+        positive("drop_search_fraction", self.drop_search_fraction)?;
+        if !(self.drop_hysteresis_fraction.is_finite()
+            && (0.0..1.0).contains(&self.drop_hysteresis_fraction))
+        {
+            return Err(invalid(
+                "drop_hysteresis_fraction",
+                self.drop_hysteresis_fraction,
+                "in [0, 1)",
+            ));
+        }
         non_negative("settling_fraction", self.settling_fraction)?;
         if let Some(d) = self.post_max_duration_s {
             positive("post_max_duration_s", d)?;
@@ -347,6 +378,15 @@ pub enum PassageDiagnostic {
     MinAtWindowEdge {
         /// Time of the minimum \[s\].
         time_s: f64,
+    },
+    /// The passing stage is shorter than 1.5 smoothing widths: its duration (and `L_c`) is set
+    /// mostly by the smoothing low-pass, not by the line (a velocity step smooths to a drop of
+    /// one width, `1 / lowpass_cutoff_hz`).
+    AtSmoothingResolution {
+        /// `t_min − t_max` \[s\].
+        duration_s: f64,
+        /// `1 / lowpass_cutoff_hz` \[s\].
+        smoothing_width_s: f64,
     },
 }
 
@@ -437,42 +477,71 @@ pub fn analyse(
     let smooth_m = sos.filtfilt(record.uplift_m)?;
     let velocity_mps = derivative(&smooth_m, dt);
 
-    // (b) Passing stage.
+    // (b) Passing stage: the drop through the passage. A record ending less than one period
+    // of the lowest band frequency after the passage cannot give `f_c`: said first.
+    let min_duration_s = 1.0 / settings.band_min_hz;
+    if end_s - record.pass_time_s < min_duration_s {
+        return Err(PassageError::PostPassageTooShort {
+            duration_s: (end_s - record.pass_time_s).max(0.0),
+            min_duration_s,
+        });
+    }
     let w_s = settings.search_half_width_spans * record.span_length_m / record.speed_mps;
     let t_pass = record.pass_time_s;
     let index_from = |t: f64| ((t - t0) / dt - 1e-9).ceil().clamp(0.0, (n - 1) as f64) as usize;
     let index_to = |t: f64| ((t - t0) / dt + 1e-9).floor().clamp(0.0, (n - 1) as f64) as usize;
-    let max_lo = index_from(t_pass - w_s);
-    let max_hi = index_to(t_pass + settings.max_lag_fraction * w_s);
-    if max_hi < max_lo + 2 {
+    // The steepest fall needs both neighbours of a sample.
+    let d_s = settings.drop_search_fraction * w_s;
+    let drop_lo = index_from(t_pass - d_s).max(1);
+    let drop_hi = index_to(t_pass + d_s).min(n - 2);
+    if drop_hi < drop_lo + 2 {
         return Err(PassageError::SearchWindowTooShort {
-            stage: "maximum",
-            start_s: time_at(max_lo as f64),
-            end_s: time_at(max_hi as f64),
+            stage: "drop",
+            start_s: time_at(drop_lo as f64),
+            end_s: time_at(drop_hi as f64),
         });
     }
-    let i_max = extreme_index(&velocity_mps, max_lo, max_hi, |a, b| a > b);
-    if i_max == max_hi {
-        return Err(PassageError::RisingAfterPass {
-            window_end_s: time_at(max_hi as f64),
-        });
-    }
-    let min_lo = i_max + 1;
-    let min_hi = index_to(t_pass + w_s);
-    if min_hi < min_lo + 1 {
-        return Err(PassageError::SearchWindowTooShort {
-            stage: "minimum",
-            start_s: time_at(min_lo as f64),
-            end_s: time_at(min_hi as f64),
-        });
-    }
-    let i_min = extreme_index(&velocity_mps, min_lo, min_hi, |a, b| a < b);
-    let (off_max, velocity_max_mps) = refine(&velocity_mps, i_max);
-    let (off_min, velocity_min_mps) = refine(&velocity_mps, i_min);
     // Round-off level of the velocity: a flat record differentiates to ±1e-13-ish noise.
     let max_abs_uplift_m = smooth_m.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
     let floor_mps = ROUND_OFF * max_abs_uplift_m / dt;
-    if !(velocity_max_mps > floor_mps && velocity_min_mps < -floor_mps) {
+    let v = &velocity_mps;
+    let fall = |i: usize| v[i + 1] - v[i - 1];
+    let i_drop =
+        (drop_lo + 1..=drop_hi).fold(drop_lo, |b, i| if fall(i) < fall(b) { i } else { b });
+    if fall(i_drop) >= -floor_mps {
+        let window = &v[drop_lo - 1..=drop_hi + 1];
+        let (lo, hi) = window
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        if hi - lo <= 2.0 * floor_mps {
+            return Err(PassageError::NoPassage {
+                velocity_max_mps: hi,
+                velocity_min_mps: lo,
+            });
+        }
+        return Err(PassageError::NoDropAtPass {
+            start_s: time_at(drop_lo as f64),
+            end_s: time_at(drop_hi as f64),
+        });
+    }
+    let (bound_lo, bound_hi) = (
+        index_from(t_pass - w_s).min(i_drop),
+        index_to(t_pass + w_s).max(i_drop),
+    );
+    // The nearest strict extrema give the drop's amplitude; the walks then tolerate
+    // reversals below the hysteresis.
+    let strict_max = walk(v, i_drop, bound_lo, Direction::Back, 0.0);
+    let strict_min = walk(v, i_drop, bound_hi, Direction::Forward, 0.0);
+    let hysteresis = settings.drop_hysteresis_fraction * (v[strict_max] - v[strict_min]);
+    let i_max = walk(v, i_drop, bound_lo, Direction::Back, hysteresis);
+    let i_min = walk(v, i_drop, bound_hi, Direction::Forward, hysteresis);
+    let (off_max, velocity_max_mps) = refine(v, i_max);
+    let (off_min, velocity_min_mps) = refine(v, i_min);
+    // The minimum may stay positive: the drop is a change of slope of the uplift, and the wave
+    // may still lift the point (Beijing–Tianjin at 320 km/h, mid-span).
+    if !(velocity_max_mps > floor_mps && velocity_max_mps - velocity_min_mps > 2.0 * floor_mps) {
         return Err(PassageError::NoPassage {
             velocity_max_mps,
             velocity_min_mps,
@@ -481,11 +550,18 @@ pub fn analyse(
     let t_max_s = time_at(i_max as f64 + off_max);
     let t_min_s = time_at(i_min as f64 + off_min);
     let mut diagnostics = Vec::new();
-    if i_max == max_lo {
+    if i_max == bound_lo {
         diagnostics.push(PassageDiagnostic::MaxAtWindowEdge { time_s: t_max_s });
     }
-    if i_min == min_hi {
+    if i_min == bound_hi {
         diagnostics.push(PassageDiagnostic::MinAtWindowEdge { time_s: t_min_s });
+    }
+    let smoothing_width_s = 1.0 / settings.lowpass_cutoff_hz;
+    if t_min_s - t_max_s < 1.5 * smoothing_width_s {
+        diagnostics.push(PassageDiagnostic::AtSmoothingResolution {
+            duration_s: t_min_s - t_max_s,
+            smoothing_width_s,
+        });
     }
     let l_c_m = record.speed_mps * (t_min_s - t_max_s);
 
@@ -494,7 +570,6 @@ pub fn analyse(
     let post_end_s = settings
         .post_max_duration_s
         .map_or(end_s, |d| (post_start_s + d).min(end_s));
-    let min_duration_s = 1.0 / settings.band_min_hz;
     if post_end_s - post_start_s < min_duration_s {
         return Err(PassageError::PostPassageTooShort {
             duration_s: (post_end_s - post_start_s).max(0.0),
@@ -623,6 +698,41 @@ fn derivative(y: &[f64], dt: f64) -> Vec<f64> {
     d.extend(y.windows(3).map(|w| (w[2] - w[0]) / (2.0 * dt)));
     d.push((3.0 * y[n - 1] - 4.0 * y[n - 2] + y[n - 3]) / (2.0 * dt));
     d
+}
+
+/// Which way [`walk`] goes from the drop.
+#[derive(Clone, Copy)]
+enum Direction {
+    /// Towards earlier samples, while the velocity rises: to the stage's maximum.
+    Back,
+    /// Towards later samples, while the velocity falls: to the stage's minimum.
+    Forward,
+}
+
+/// From `from`, walks towards `bound` (inclusive) along the drop's slope and returns the index
+/// of the extremum reached: the maximum going [`Direction::Back`], the minimum going
+/// [`Direction::Forward`]. The walk ends at the first sample that reverses by more than
+/// `hysteresis` from the extremum so far, or at `bound`.
+fn walk(v: &[f64], from: usize, bound: usize, direction: Direction, hysteresis: f64) -> usize {
+    let (mut i, mut best) = (from, from);
+    // Going back the maximum is sought (larger is better); going forward the minimum.
+    let gain = |i: usize, best: usize| match direction {
+        Direction::Back => v[i] - v[best],
+        Direction::Forward => v[best] - v[i],
+    };
+    while i != bound {
+        i = match direction {
+            Direction::Back => i - 1,
+            Direction::Forward => i + 1,
+        };
+        let g = gain(i, best);
+        if g > 0.0 {
+            best = i;
+        } else if -g > hysteresis {
+            break;
+        }
+    }
+    best
 }
 
 /// Index of the global extremum of `x[lo..=hi]`: the maximum for `better = >`, the minimum for

@@ -184,10 +184,11 @@ fn clean_pulse_gives_exact_passing_length_and_frequency() {
 ///
 /// The extrema of a smooth velocity pulse are flat, so their times are sensitive to the noise
 /// left inside the low-pass band. Measured on this signal with ±5 % uniform noise at 10 kHz
-/// over 24 seeds: the 20 Hz default gives L_c errors of 5.7 % rms (up to 12.5 %), 14 Hz
+/// over 24 seeds: the 20 Hz default gives L_c errors of 6.3 % rms (up to 14.9 %), 14 Hz
 /// 2.8 % rms (up to 6.3 %), 7.5 Hz 0.6 % rms (up to 1.1 %, with a bias of +0.2 % on the clean
-/// pulse). At 1 kHz sampling (ten times the noise density) 20 Hz gives 8.4 % rms and 10 Hz
-/// 3.8 % rms.
+/// pulse). (With the old global-extremum search and with `drop_hysteresis_fraction` 0.05:
+/// 5.7 % rms, up to 12.5 %, at 20 Hz; the same at 14 and 7.5 Hz.) At 1 kHz sampling (ten
+/// times the noise density) the old search gave 8.4 % rms at 20 Hz and 3.8 % at 10 Hz.
 fn noisy_settings() -> PassageSettings {
     PassageSettings {
         lowpass_cutoff_hz: 7.5,
@@ -263,11 +264,15 @@ fn narrow_windows_are_diagnosed_not_rejected() {
         ..PassageSettings::default()
     };
     let report = Synthetic::support().analyse(&settings).expect("report");
-    assert_eq!(report.diagnostics.len(), 2, "{:?}", report.diagnostics);
-    assert!(matches!(
-        report.diagnostics[0],
-        PassageDiagnostic::MaxAtWindowEdge { .. }
-    ));
+    let d = &report.diagnostics;
+    assert!(
+        matches!(d[0], PassageDiagnostic::MaxAtWindowEdge { .. }),
+        "{d:?}"
+    );
+    assert!(
+        matches!(d[1], PassageDiagnostic::MinAtWindowEdge { .. }),
+        "{d:?}"
+    );
     assert!(report.l_c_m < exact_l_c_m());
 }
 
@@ -354,7 +359,7 @@ fn records_without_a_visible_passage_are_rejected() {
     let inverted: Vec<f64> = uplift.iter().map(|u| -u).collect();
     assert!(matches!(
         analyse(&record(&time, &inverted, T_PASS_S), &s),
-        Err(PassageError::RisingAfterPass { .. })
+        Err(PassageError::NoDropAtPass { .. })
     ));
     // Passage at the very end of the record: the uplift there is the decaying oscillation.
     let end = *time.last().expect("time");
@@ -370,10 +375,7 @@ fn records_without_a_visible_passage_are_rejected() {
     };
     assert!(matches!(
         analyse(&record(&time, &uplift, T_PASS_S), &tiny),
-        Err(PassageError::SearchWindowTooShort {
-            stage: "maximum",
-            ..
-        })
+        Err(PassageError::SearchWindowTooShort { stage: "drop", .. })
     ));
     // Record cut 1 s after the passage: less than 1/0.5 Hz = 2 s after t_min + margin.
     let cut = (T_PASS_S + 1.0) as usize * FS_HZ as usize;
@@ -500,5 +502,86 @@ fn step_drop_passing_length_is_set_by_the_cutoff() {
         assert!((r.l_c_m - SPEED_MPS * duration_s).abs() < 1e-9);
         // Symmetric about the passage: zero-phase smoothing.
         assert!((r.t_max_s + r.t_min_s - 4.0).abs() < 1e-4);
+    }
+}
+
+/// A tent passage (velocity step at `t_pass`) with a dropper-passing ripple of period
+/// `RIPPLE_S` before and after it whose peaks are as high as the approach maximum: the stage is
+/// the drop through the passage, whatever the ripple's phase, and the same at 1 and 10 kHz.
+#[test]
+fn ripple_peaks_as_high_as_the_approach_do_not_move_the_stage() {
+    const RIPPLE_S: f64 = 0.1;
+    let signal = |fs_hz: f64, phase: f64| -> (Vec<f64>, Vec<f64>) {
+        let n = (DURATION_S * fs_hz) as usize + 1;
+        let time: Vec<f64> = (0..n).map(|i| i as f64 / fs_hz).collect();
+        let uplift = time
+            .iter()
+            .map(|&t| {
+                let tent = 0.03 * (1.0 - (t - T_PASS_S).abs() / 0.5).max(0.0);
+                // ±0.05 m/s of velocity ripple over the ±0.06 m/s of the tent's slopes, for
+                // 1 s either side of the passage; velocity peaks up to 0.11 m/s, the same
+                // before and at the passage.
+                let envelope = (1.0 - (t - T_PASS_S).abs()).max(0.0);
+                let w = 2.0 * PI / RIPPLE_S;
+                let ripple = 0.03 / w * envelope * (w * (t - T_PASS_S) + phase).sin();
+                let ramp = 1.0 - (-(t - 2.6).max(0.0) * 20.0).exp();
+                tent + ripple + 0.003 * ramp * (2.0 * PI * F_HZ * (t - 2.6)).sin()
+            })
+            .collect();
+        (time, uplift)
+    };
+    let settings = PassageSettings::default();
+    for k in 0..8 {
+        let phase = k as f64 * PI / 4.0;
+        let mut stages = Vec::new();
+        for fs_hz in [1_000.0, 10_000.0] {
+            let (time, uplift) = signal(fs_hz, phase);
+            let r = analyse(&record(&time, &uplift, T_PASS_S), &settings).expect("report");
+            // The stage is the one monotone fall through the passage: the smoothed step (one
+            // smoothing width, 0.05 s at 20 Hz) stretched by the ripple's flank where the two
+            // fall together, at most by one ripple period. It never runs over a ripple
+            // reversal to the next peak (the old global-extremum search did: 0.1 s and more).
+            let (t_max, t_min) = (r.t_max_s, r.t_min_s);
+            assert!(
+                t_max > T_PASS_S - RIPPLE_S && t_max < T_PASS_S,
+                "{fs_hz} Hz, phase {phase}: stage {:?}",
+                r.passing
+            );
+            assert!(
+                t_min > T_PASS_S && t_min < T_PASS_S + RIPPLE_S,
+                "{fs_hz} Hz, phase {phase}: stage {:?}",
+                r.passing
+            );
+            assert!(
+                (0.045..RIPPLE_S + 0.055).contains(&r.passing.duration_s()),
+                "{fs_hz} Hz, phase {phase}: stage {:?}",
+                r.passing
+            );
+            // No reversal inside the stage (5 % of the drop allowed for round-off). The old
+            // search (global extrema of one-span windows) failed this at four of the eight
+            // phases (measured): it started the stage at the previous ripple peak at phase 0,
+            // ended it at the next trough at phase π (rises of 27 % of the drop inside the
+            // stage), and 12.5 % at 5π/4 and 7π/4.
+            let (i0, i1) = ((t_max * fs_hz).ceil() as usize, (t_min * fs_hz) as usize);
+            let v = &r.velocity_mps[i0..=i1];
+            let drop = r.velocity_max_mps - r.velocity_min_mps;
+            let mut lowest = f64::INFINITY;
+            for &x in v {
+                lowest = lowest.min(x);
+                assert!(
+                    x - lowest <= 0.05 * drop,
+                    "{fs_hz} Hz, phase {phase}: a reversal of {} m/s inside {:?}",
+                    x - lowest,
+                    r.passing
+                );
+            }
+            stages.push((t_max, t_min));
+        }
+        // The sampling rate (as a mesh or a time step would) does not move the stage.
+        let ((a0, b0), (a1, b1)) = (stages[0], stages[1]);
+        assert!(
+            (a0 - a1).abs() < 2e-3 && (b0 - b1).abs() < 2e-3,
+            "phase {phase}: {stages:?}"
+        );
     }
 }
