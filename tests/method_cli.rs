@@ -60,6 +60,8 @@ fn wave_command_writes_its_files_and_a_json_report() {
         "observation.csv",
         "stages_support.png",
         "stages_midspan.png",
+        "passage_support.png",
+        "passage_midspan.png",
         "spectrum.png",
         "spectrum_support.csv",
         "spectrum_midspan.csv",

@@ -403,6 +403,21 @@ fn write_outputs(line: &Line, rec: &WaveRecord, a: &WaveAnalysis, dir: &Path) ->
             shared_x: true,
         };
         figure.write_png(&dir.join(format!("stages_{key}.png")), 1400, 900)?;
+        // The same around the passage, where the passing stage (often a few hundredths of a
+        // second) is visible: from 0.4 s before it to 0.6 s after.
+        let zoom = (r.passing.start_s - 0.4, r.passing.end_s + 0.6);
+        let mut close = figure;
+        close.title = format!(
+            "{} at x = {:.1} m, around the passage: passing stage {:.3} s, L_c = {:.2} m",
+            p.name,
+            p.x_m,
+            r.passing.duration_s(),
+            r.l_c_m
+        );
+        for panel in &mut close.panels {
+            panel.x_range = Some(zoom);
+        }
+        close.write_png(&dir.join(format!("passage_{key}.png")), 1400, 900)?;
         // Spectrum of the post-passage velocity (the window that gave f_c).
         let i0 = ((r.spectrum_window.start_s - rec.time_s[0]) / r.dt_s).round() as usize;
         let i1 = ((r.spectrum_window.end_s - rec.time_s[0]) / r.dt_s).round() as usize;

@@ -585,7 +585,14 @@ fn draw_bands<'a, 'b: 'a>(
                 shade.mix(0.2).filled(),
             )))
             .map_err(draw_err)?;
-        if look.text && !band.label.is_empty() {
+        // A label wider than its band would run into the next one's (a 0.05 s passing stage
+        // in a 16 s record): such bands go unlabelled (about 0.6 em per character).
+        let (plot_px, _) = chart.plotting_area().dim_in_pixel();
+        let band_px = (hi - lo) / (w.x1 - w.x0) * f64::from(plot_px);
+        let label_px = f64::from(look.px(0.6 * 13.0)) * band.label.chars().count() as f64
+            + f64::from(look.px(10.0));
+        let wide_enough = band_px >= label_px;
+        if look.text && !band.label.is_empty() && wide_enough {
             let inset = look.px(5.0) as i32;
             let text = EmptyElement::at((lo, w.y1))
                 + Text::new(band.label.clone(), (inset, inset), look.font(13.0));
