@@ -2,10 +2,11 @@
 
 use core::marker::PhantomData;
 
+use crate::link::Message;
 use crate::link::{Poll, Received};
 use crate::sequence::SequenceTracker;
 use crate::stats::LinkStats;
-use crate::wire::Wire;
+use crate::wire::{DecodeError, Wire};
 
 /// Default staleness threshold: polls without a fresh message before the
 /// peer is reported stale.
@@ -29,7 +30,7 @@ pub struct FrameReceiver<T> {
     _msg: PhantomData<fn() -> T>,
 }
 
-impl<T: Wire> FrameReceiver<T> {
+impl<T: Message> FrameReceiver<T> {
     /// A receiver that reports the peer stale after `stale_after_cycles`
     /// consecutive empty polls (at least 1).
     pub fn new(stale_after_cycles: u64) -> Self {
@@ -54,11 +55,12 @@ impl<T: Wire> FrameReceiver<T> {
         self.silent = 0;
     }
 
-    /// Decodes and classifies one frame. Returns the message when it is
+    /// Classifies one message a transport has already decoded (its own
+    /// format, e.g. a shared-memory payload). Returns the message when it is
     /// fresh; counts and drops it otherwise (rejected, duplicate, late).
     /// Does not count it as received: the `poll*` methods do.
-    pub fn accept(&mut self, bytes: &[u8]) -> Option<Received<T>> {
-        match T::decode_frame(bytes) {
+    pub fn accept_decoded(&mut self, decoded: Result<T, DecodeError>) -> Option<Received<T>> {
+        match decoded {
             Err(e) => {
                 self.stats.rejected.count(e);
                 None
@@ -70,33 +72,34 @@ impl<T: Wire> FrameReceiver<T> {
         }
     }
 
-    /// One cycle's poll: pulls frames from `next` (at most `max_frames`)
-    /// until one is fresh.
-    pub fn poll_from(
+    /// One cycle's poll over decoded messages: pulls from `next` (at most
+    /// `max_messages`) until one is fresh.
+    pub fn poll_decoded_from(
         &mut self,
-        max_frames: usize,
-        mut next: impl FnMut() -> Option<T::Frame>,
+        max_messages: usize,
+        mut next: impl FnMut() -> Option<Result<T, DecodeError>>,
     ) -> Poll<T> {
-        for _ in 0..max_frames {
-            let Some(frame) = next() else { break };
-            if let Some(r) = self.accept(frame.as_ref()) {
+        for _ in 0..max_messages {
+            let Some(decoded) = next() else { break };
+            if let Some(r) = self.accept_decoded(decoded) {
                 return self.deliver(r);
             }
         }
         self.empty_cycle()
     }
 
-    /// One cycle's poll returning the newest fresh message: pulls frames
-    /// from `next` (at most `max_frames`) until it is exhausted.
-    pub fn poll_latest_from(
+    /// One cycle's poll over decoded messages returning the newest fresh
+    /// one: pulls from `next` (at most `max_messages`) until it is
+    /// exhausted; the older fresh ones count as superseded.
+    pub fn poll_latest_decoded_from(
         &mut self,
-        max_frames: usize,
-        mut next: impl FnMut() -> Option<T::Frame>,
+        max_messages: usize,
+        mut next: impl FnMut() -> Option<Result<T, DecodeError>>,
     ) -> Poll<T> {
         let mut newest: Option<Received<T>> = None;
-        for _ in 0..max_frames {
-            let Some(frame) = next() else { break };
-            if let Some(r) = self.accept(frame.as_ref()) {
+        for _ in 0..max_messages {
+            let Some(decoded) = next() else { break };
+            if let Some(r) = self.accept_decoded(decoded) {
                 if newest.is_some() {
                     self.stats.superseded += 1;
                 }
@@ -135,5 +138,32 @@ impl<T: Wire> FrameReceiver<T> {
         let mut s = self.stats;
         s.set_sequence(self.tracker.counters());
         s
+    }
+}
+
+impl<T: Wire> FrameReceiver<T> {
+    /// Decodes and classifies one frame (see [`Self::accept_decoded`]).
+    pub fn accept(&mut self, bytes: &[u8]) -> Option<Received<T>> {
+        self.accept_decoded(T::decode_frame(bytes))
+    }
+
+    /// One cycle's poll: pulls frames from `next` (at most `max_frames`)
+    /// until one is fresh.
+    pub fn poll_from(
+        &mut self,
+        max_frames: usize,
+        mut next: impl FnMut() -> Option<T::Frame>,
+    ) -> Poll<T> {
+        self.poll_decoded_from(max_frames, || next().map(|f| T::decode_frame(f.as_ref())))
+    }
+
+    /// One cycle's poll returning the newest fresh message: pulls frames
+    /// from `next` (at most `max_frames`) until it is exhausted.
+    pub fn poll_latest_from(
+        &mut self,
+        max_frames: usize,
+        mut next: impl FnMut() -> Option<T::Frame>,
+    ) -> Poll<T> {
+        self.poll_latest_decoded_from(max_frames, || next().map(|f| T::decode_frame(f.as_ref())))
     }
 }

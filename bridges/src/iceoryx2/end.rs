@@ -11,8 +11,8 @@ use ::iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
 use super::config::{Iceoryx2Config, qos};
 use super::payload::ShmMessage;
-use super::receiver::SampleReceiver;
 use crate::link::{Link, LinkError, Poll, SendError};
+use crate::receiver::FrameReceiver;
 use crate::stats::LinkStats;
 
 /// The iceoryx2 service flavour: inter-process, with thread-safe ports so
@@ -57,7 +57,7 @@ pub struct Iceoryx2Link<Tx: ShmMessage, Rx: ShmMessage> {
     back_pressure: u64,
     unheard: u64,
     transport_errors: u64,
-    receiver: SampleReceiver<Rx>,
+    receiver: FrameReceiver<Rx>,
 }
 
 impl<Tx: ShmMessage, Rx: ShmMessage> core::fmt::Debug for Iceoryx2Link<Tx, Rx> {
@@ -139,7 +139,7 @@ impl<Tx: ShmMessage, Rx: ShmMessage> Iceoryx2Link<Tx, Rx> {
             back_pressure: 0,
             unheard: 0,
             transport_errors: 0,
-            receiver: SampleReceiver::new(config.stale_after_cycles),
+            receiver: FrameReceiver::new(config.stale_after_cycles),
         })
     }
 
@@ -273,8 +273,8 @@ impl<Tx: ShmMessage, Rx: ShmMessage> Link for Iceoryx2Link<Tx, Rx> {
             return Poll::Closed;
         };
         let errors = &mut self.transport_errors;
-        let next = || take::<Rx>(&ports.subscriber, errors);
-        self.receiver.poll_from(self.buffer_size, next)
+        let next = || take::<Rx>(&ports.subscriber, errors).map(|s| Rx::from_sample(&s));
+        self.receiver.poll_decoded_from(self.buffer_size, next)
     }
 
     fn poll_latest(&mut self) -> Poll<Rx> {
@@ -282,8 +282,9 @@ impl<Tx: ShmMessage, Rx: ShmMessage> Link for Iceoryx2Link<Tx, Rx> {
             return Poll::Closed;
         };
         let errors = &mut self.transport_errors;
-        let next = || take::<Rx>(&ports.subscriber, errors);
-        self.receiver.poll_latest_from(self.buffer_size, next)
+        let next = || take::<Rx>(&ports.subscriber, errors).map(|s| Rx::from_sample(&s));
+        self.receiver
+            .poll_latest_decoded_from(self.buffer_size, next)
     }
 
     fn stats(&self) -> LinkStats {

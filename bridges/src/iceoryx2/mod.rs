@@ -38,7 +38,6 @@
 mod config;
 mod end;
 mod payload;
-mod receiver;
 
 pub use config::{Iceoryx2Config, qos};
 pub use end::Iceoryx2Link;
