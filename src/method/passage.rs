@@ -530,13 +530,19 @@ pub fn analyse(
         index_from(t_pass - w_s).min(i_drop),
         index_to(t_pass + w_s).max(i_drop),
     );
-    // The nearest strict extrema give the drop's amplitude; the walks then tolerate
-    // reversals below the hysteresis.
+    // The nearest strict extrema end the stage; with a hysteresis, they give the drop's
+    // amplitude and the walks go on through reversals below it.
     let strict_max = walk(v, i_drop, bound_lo, Direction::Back, 0.0);
     let strict_min = walk(v, i_drop, bound_hi, Direction::Forward, 0.0);
     let hysteresis = settings.drop_hysteresis_fraction * (v[strict_max] - v[strict_min]);
-    let i_max = walk(v, i_drop, bound_lo, Direction::Back, hysteresis);
-    let i_min = walk(v, i_drop, bound_hi, Direction::Forward, hysteresis);
+    let (i_max, i_min) = if hysteresis > 0.0 {
+        (
+            walk(v, i_drop, bound_lo, Direction::Back, hysteresis),
+            walk(v, i_drop, bound_hi, Direction::Forward, hysteresis),
+        )
+    } else {
+        (strict_max, strict_min)
+    };
     let (off_max, velocity_max_mps) = refine(v, i_max);
     let (off_min, velocity_min_mps) = refine(v, i_min);
     // The minimum may stay positive: the drop is a change of slope of the uplift, and the wave

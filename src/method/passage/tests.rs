@@ -585,3 +585,34 @@ fn ripple_peaks_as_high_as_the_approach_do_not_move_the_stage() {
         );
     }
 }
+
+/// The hysteresis walks through small reversals and leaves a clean stage as it is; its range
+/// is checked.
+#[test]
+fn drop_hysteresis_is_applied_and_checked() {
+    let with = |h: f64| PassageSettings {
+        drop_hysteresis_fraction: h,
+        ..PassageSettings::default()
+    };
+    let clean = Synthetic::support().analyse(&with(0.05)).expect("report");
+    check(&clean, T_PASS_S, 0.01, 0.05);
+    // The walks on a hand-made velocity: a drop through index 6, a small reversal on each
+    // side (0.02 before, 0.05 after) and a larger one beyond.
+    let v = [0.1, 1.0, 0.95, 0.97, 0.9, 0.5, 0.0, -0.5, -0.45, -0.6, -0.2];
+    assert_eq!(walk(&v, 6, 0, Direction::Back, 0.0), 3);
+    assert_eq!(walk(&v, 6, 0, Direction::Back, 0.03), 1);
+    assert_eq!(walk(&v, 6, 10, Direction::Forward, 0.0), 7);
+    assert_eq!(walk(&v, 6, 10, Direction::Forward, 0.1), 9);
+    // Bounds are inclusive, and a walk still rising there ends on them.
+    assert_eq!(walk(&v, 6, 4, Direction::Back, 0.0), 4);
+    assert_eq!(walk(&v, 6, 6, Direction::Forward, 0.0), 6);
+    for bad in [1.0, -0.1, f64::NAN] {
+        assert!(matches!(
+            with(bad).validate(),
+            Err(PassageError::InvalidValue {
+                name: "drop_hysteresis_fraction",
+                ..
+            })
+        ));
+    }
+}
