@@ -8,6 +8,7 @@
 //! * [`step`]: the allocation-free time step with pantographs, contact and slack droppers.
 //! * [`simulate`]: a complete run producing the full model's histories and statistics.
 //! * [`file`]: the versioned binary model file.
+//! * [`kernels`]: the dot products the step is bound by (bit-identical on every machine).
 //! * [`synthetic`]: a synthetic model of a given size for timing.
 //!
 //! ```no_run
@@ -23,6 +24,7 @@ pub mod discretise;
 pub mod eigen;
 pub mod error;
 pub mod file;
+pub mod kernels;
 pub mod line_modes;
 pub mod reduced;
 pub mod residual;

@@ -12,6 +12,7 @@
 //! docs/validation.md).
 
 use super::error::ModalError;
+pub use super::kernels::dot;
 use super::line_modes::LineModes;
 use super::residual::{InterfaceVector, NONE, Residual, residual_flexibility};
 use crate::fem::{Dof, Structure};
@@ -306,109 +307,6 @@ impl ReducedModel {
         let (r2, r3) = (self.cw_w_row(e + 1), self.cw_rot_row(e + 1));
         for k in 0..out.len() {
             out[k] = w[0] * r0[k] + w[1] * r1[k] + w[2] * r2[k] + w[3] * r3[k];
-        }
-    }
-}
-
-/// Dot product with eight independent accumulators (vectorises without fast-math).
-///
-/// On x86-64 with AVX (detected at run time) the same eight lanes run in 256-bit registers:
-/// the same operations in the same order, so the result is bit-identical on every machine
-/// (no FMA contraction), and a recording replays bit for bit anywhere.
-#[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: AVX is available on this CPU (checked just above).
-            return unsafe { dot_avx(a, b) };
-        }
-    }
-    dot_lanes(a, b)
-}
-
-/// [`dot_lanes`] with AVX intrinsics: lanes 0–3 of each chunk of eight in one register,
-/// lanes 4–7 in another, multiplied and added separately (no FMA), then reduced in
-/// [`dot_lanes`]' order.
-///
-/// # Safety
-/// The CPU must support AVX.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn dot_avx(a: &[f64], b: &[f64]) -> f64 {
-    use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
-    };
-    let n = a.len().min(b.len());
-    let chunks = n / 8;
-    let (pa, pb) = (a.as_ptr(), b.as_ptr());
-    let mut lo = _mm256_setzero_pd();
-    let mut hi = _mm256_setzero_pd();
-    for c in 0..chunks {
-        // SAFETY: 8·c + 7 < n ≤ a.len(), b.len(); unaligned loads.
-        unsafe {
-            let (xa, xb) = (pa.add(8 * c), pb.add(8 * c));
-            lo = _mm256_add_pd(lo, _mm256_mul_pd(_mm256_loadu_pd(xa), _mm256_loadu_pd(xb)));
-            hi = _mm256_add_pd(
-                hi,
-                _mm256_mul_pd(_mm256_loadu_pd(xa.add(4)), _mm256_loadu_pd(xb.add(4))),
-            );
-        }
-    }
-    let mut acc = [0.0f64; 8];
-    // SAFETY: `acc` holds eight f64; unaligned stores.
-    unsafe {
-        _mm256_storeu_pd(acc.as_mut_ptr(), lo);
-        _mm256_storeu_pd(acc.as_mut_ptr().add(4), hi);
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in a[8 * chunks..n].iter().zip(&b[8 * chunks..n]) {
-        s += x * y;
-    }
-    s
-}
-
-#[inline(always)]
-fn dot_lanes(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 8];
-    let ca = a.chunks_exact(8);
-    let cb = b.chunks_exact(8);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for i in 0..8 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
-#[cfg(test)]
-mod dot_tests {
-    use super::{dot, dot_lanes};
-
-    #[test]
-    fn the_dispatched_dot_is_bit_identical_to_the_portable_one() {
-        // A small LCG: values of mixed signs and magnitudes, lengths around the lane width.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((state % 7) as i32 - 3)
-        };
-        for n in [0, 1, 7, 8, 9, 15, 16, 17, 100, 1630, 2001] {
-            let a: Vec<f64> = (0..n).map(|_| next()).collect();
-            let b: Vec<f64> = (0..n).map(|_| next()).collect();
-            let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-            let d = dot(&a, &b);
-            assert_eq!(d.to_bits(), dot_lanes(&a, &b).to_bits(), "n = {n}");
-            assert!((d - naive).abs() <= 1e-12 * (1.0 + naive.abs()), "n = {n}");
         }
     }
 }

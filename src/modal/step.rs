@@ -14,13 +14,24 @@
 //! by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
 //! (offline runs call it periodically; it is not part of the cycle).
 //!
+//! # Cost
+//! The step is bound by the bytes of mode rows it reads, so it reads each as few times as it
+//! can: the entries of the interface system are formed once per step, not once per
+//! active-set iteration (dropper–dropper entries are constant and tabulated at set-up; those
+//! with a contact row are computed when a dropper first goes slack in the step), and the
+//! dropper checks, the one pass per iteration over every dropper in the windows, read the
+//! dropper rows in single precision (widened exactly; the check only takes the sign of a
+//! tension, and the rows' rounding, ≈ 6·10⁻⁸ relative, moves it by micronewtons). The forces
+//! themselves are solved from double-precision rows.
+//!
 //! # Real-time
 //! [`ModalStepper::step`] allocates nothing and its cost is independent of the line length
 //! for a given number of modes: O(modes × (pantographs + droppers in the windows)).
 
 use super::discretise::{ModalScheme, mode_step};
 use super::error::ModalError;
-use super::reduced::{ReducedModel, dot};
+use super::kernels::{dot, dot_f32};
+use super::reduced::ReducedModel;
 use super::residual::InterfaceVector;
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
 use crate::model::Pantograph;
@@ -150,10 +161,35 @@ pub struct ModalStepper<'a> {
     /// b₁q + (c/k)·b₁v, when the droppers share one c/k (else empty).
     b1z: Vec<f64>,
     row_tmp: Vec<f64>,
-    /// b₁q ∘ rⱼ and b₁v ∘ rⱼ of the active interface forces, `cap × m` (`yv` holds b₁z ∘ rⱼ
-    /// when the droppers share one c/k).
+    /// b₁q ∘ r_p of each pantograph's contact row, `pantographs × m`.
     yq: Vec<f64>,
+    /// b₁z ∘ r_p (droppers sharing one c/k) or b₁v ∘ r_p, `pantographs × m`.
     yv: Vec<f64>,
+    /// Dropper rows in single precision, `dropper × mode`: the checks read only these, which
+    /// halves the step's largest memory stream (their error, ≈ 10⁻⁷ of the elongation, moves
+    /// the slack threshold by micronewtons).
+    dropper_rows_f32: Vec<f32>,
+    /// The dropper–dropper entries of the interface system, constant for a run: for dropper d
+    /// the droppers `pair_lo[d]..pair_hi[d]` (within both windows' reach), values from
+    /// `pair_off[d]`; other pairs are computed when needed ([`ModalStepper::dropper_pair`]).
+    pair_lo: Vec<usize>,
+    pair_hi: Vec<usize>,
+    pair_off: Vec<usize>,
+    pair_val: Vec<f64>,
+    /// Per step: contact–contact entries r_p·(b₁q∘r_p') + R(p, p'), `pantographs²`, and the
+    /// contact rows' r_p·q̃.
+    cc: Vec<f64>,
+    c_free: Vec<f64>,
+    /// Per step, filled when first needed (stamped): contact row p × dropper column d
+    /// (r_d·(b₁q∘r_p) + R(p, d)) and dropper row d × contact column p (the dropper's force
+    /// per unit contact force), `pantographs × droppers`.
+    cd: Vec<f64>,
+    dc: Vec<f64>,
+    cd_stamp: Vec<u64>,
+    /// Per step, filled when first needed (stamped): the dropper's force under the free
+    /// response (k·r_d·z̃, or k·r_d·q̃ + c·r_d·ṽ).
+    d_free: Vec<f64>,
+    d_free_stamp: Vec<u64>,
     /// Active interface forces: index < pantographs = contact, else dropper + pantographs.
     active: Vec<usize>,
     /// Interface vectors of the active forces.
@@ -296,8 +332,20 @@ impl<'a> ModalStepper<'a> {
                 None => Vec::new(),
             },
             row_tmp: vec![0.0; m],
-            yq: vec![0.0; cap * m],
-            yv: vec![0.0; cap * m],
+            yq: vec![0.0; np * m],
+            yv: vec![0.0; np * m],
+            dropper_rows_f32: model.dropper_rows.iter().map(|&x| x as f32).collect(),
+            pair_lo: Vec::new(),
+            pair_hi: Vec::new(),
+            pair_off: Vec::new(),
+            pair_val: Vec::new(),
+            cc: vec![0.0; np * np],
+            c_free: vec![0.0; np],
+            cd: vec![0.0; np * nd],
+            dc: vec![0.0; np * nd],
+            cd_stamp: vec![0; np * nd],
+            d_free: vec![0.0; nd],
+            d_free_stamp: vec![0; nd],
             active: Vec::with_capacity(cap),
             active_vec: Vec::with_capacity(cap),
             mat: vec![0.0; cap * cap],
@@ -319,8 +367,65 @@ impl<'a> ModalStepper<'a> {
             pred_horizon_s: 0.0,
             counters: ModalCounters::default(),
         };
+        s.build_pair_table(settings.window_behind_m + settings.window_ahead_m);
         s.static_start()?;
         Ok(s)
+    }
+
+    /// Fills the dropper–dropper table for pairs closer than `reach` [m] (at construction: the
+    /// two windows together, the widest spread of the droppers one pantograph checks).
+    fn build_pair_table(&mut self, reach: f64) {
+        let nd = self.model.droppers.len();
+        let x = &self.dropper_x_m;
+        let (mut lo, mut hi, mut off, mut val) = (
+            Vec::with_capacity(nd),
+            Vec::with_capacity(nd),
+            Vec::with_capacity(nd),
+            Vec::new(),
+        );
+        for d in 0..nd {
+            let a = x.partition_point(|&xj| xj < x[d] - reach);
+            let b = x.partition_point(|&xj| xj <= x[d] + reach);
+            lo.push(a);
+            hi.push(b);
+            off.push(val.len());
+            for d2 in a..b {
+                val.push(self.dropper_pair_exact(d, d2));
+            }
+        }
+        (self.pair_lo, self.pair_hi, self.pair_off, self.pair_val) = (lo, hi, off, val);
+    }
+
+    /// Entry (dropper row d, dropper column d2) of the interface system without the identity:
+    /// the force of dropper d per unit force of dropper d2 through the step's b₁ and the
+    /// residual flexibility.
+    fn dropper_pair_exact(&self, d: usize, d2: usize) -> f64 {
+        let m = self.model.mode_count();
+        let e = self.model.droppers[d];
+        let (r, r2) = (
+            &self.model.dropper_row(d)[..m],
+            &self.model.dropper_row(d2)[..m],
+        );
+        let res = self.model.residual.between(
+            &self.model.dropper_vector(d),
+            &self.model.dropper_vector(d2),
+        );
+        if self.dropper_ratio_s.is_some() {
+            e.stiffness_n_per_m * (dot3(r, &self.b1z[..m], r2) + res)
+        } else {
+            e.stiffness_n_per_m * (dot3(r, &self.b1q[..m], r2) + res)
+                + e.damping_n_s_per_m * dot3(r, &self.b1v[..m], r2)
+        }
+    }
+
+    /// [`ModalStepper::dropper_pair_exact`] from the table, or computed outside its reach.
+    #[inline]
+    fn dropper_pair(&self, d: usize, d2: usize) -> f64 {
+        if (self.pair_lo[d]..self.pair_hi[d]).contains(&d2) {
+            self.pair_val[self.pair_off[d] + d2 - self.pair_lo[d]]
+        } else {
+            self.dropper_pair_exact(d, d2)
+        }
     }
 
     /// Static equilibrium with the pantographs' static forces: q = Ω⁻²(p + Σ r_d s_d), the
@@ -808,6 +913,7 @@ impl<'a> ModalStepper<'a> {
     pub fn step(&mut self) -> Result<usize, SimulationError> {
         let m = self.model.mode_count();
         let np = self.slots.len();
+        let nd = self.model.droppers.len();
         let step_index = self.counters.steps;
         let t_new = self.time_s + self.settings.dt_s;
         let length_m = self.model.length_m();
@@ -851,16 +957,26 @@ impl<'a> ModalStepper<'a> {
                 &self.b1v[..m],
             );
             let (q_pred, v_pred) = (&mut self.q_pred[..m], &mut self.v_pred[..m]);
-            for k in 0..m {
-                let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
-                q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
-                v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
-            }
-        }
-        if let Some(ratio) = self.dropper_ratio_s {
-            let (q, v) = (&self.q_pred[..m], &self.v_pred[..m]);
-            for ((z, q), v) in self.z_pred[..m].iter_mut().zip(q).zip(v) {
-                *z = q + ratio * v;
+            // z̃ = q̃ + (c/k)·ṽ in the same pass when the droppers share one c/k.
+            match self.dropper_ratio_s {
+                Some(ratio) => {
+                    let z_pred = &mut self.z_pred[..m];
+                    for k in 0..m {
+                        let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
+                        let qn = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
+                        let vn = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
+                        q_pred[k] = qn;
+                        v_pred[k] = vn;
+                        z_pred[k] = qn + ratio * vn;
+                    }
+                }
+                None => {
+                    for k in 0..m {
+                        let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
+                        q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
+                        v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
+                    }
+                }
             }
         }
         // Pantograph predictions and contact rows at the new position.
@@ -883,9 +999,44 @@ impl<'a> ModalStepper<'a> {
                 Coupling::Head => s.head_free_m = s.input,
                 Coupling::Force => s.in_contact = true,
             }
-            self.model.contact_row_into(x, &mut s.row);
+            // The contact row and its products with b₁ in one pass (the same sums as
+            // `ReducedModel::contact_row_into`).
+            {
+                let (e, w) = self.model.contact_weights(x);
+                let (r0, r1) = (&self.model.cw_w_row(e)[..m], &self.model.cw_rot_row(e)[..m]);
+                let (r2, r3) = (
+                    &self.model.cw_w_row(e + 1)[..m],
+                    &self.model.cw_rot_row(e + 1)[..m],
+                );
+                let b1q = &self.b1q[..m];
+                let b1d = if self.b1z.is_empty() {
+                    &self.b1v[..m]
+                } else {
+                    &self.b1z[..m]
+                };
+                let row = &mut s.row[..m];
+                let yq = &mut self.yq[i * m..(i + 1) * m];
+                let yv = &mut self.yv[i * m..(i + 1) * m];
+                for k in 0..m {
+                    let r = w[0] * r0[k] + w[1] * r1[k] + w[2] * r2[k] + w[3] * r3[k];
+                    row[k] = r;
+                    yq[k] = b1q[k] * r;
+                    yv[k] = b1d[k] * r;
+                }
+            }
             s.vec = self.model.contact_vector(x);
             s.static_cw_m = self.model.static_cw_height_m(x);
+        }
+        // The contact rows' products, constant over the step's active-set iterations.
+        {
+            let res = &self.model.residual;
+            for (p, s) in self.slots.iter().enumerate() {
+                self.c_free[p] = dot(&s.row, &self.q_pred);
+                for (p2, s2) in self.slots.iter().enumerate() {
+                    self.cc[p * np + p2] =
+                        dot(&s.row, &self.yq[p2 * m..(p2 + 1) * m]) + res.between(&s.vec, &s2.vec);
+                }
+            }
         }
         // Droppers to check: the windows, and every slack dropper.
         self.checked.clear();
@@ -947,30 +1098,9 @@ impl<'a> ModalStepper<'a> {
                 self.active_vec.push(self.model.dropper_vector(d));
             }
             let na = self.active.len();
+            self.fill_dropper_entries();
             let model: &'a ReducedModel = self.model;
             let res = &model.residual;
-            // yⱼ = b₁ ∘ rⱼ.
-            for (j, &a) in self.active.iter().enumerate() {
-                let r = if a < np {
-                    &self.slots[a].row[..]
-                } else {
-                    self.model.dropper_row(a - np)
-                };
-                let yq = &mut self.yq[j * m..(j + 1) * m];
-                let yv = &mut self.yv[j * m..(j + 1) * m];
-                let b1q = &self.b1q[..m];
-                // b₁z when the droppers share c/k (one dot per dropper row below), else b₁v.
-                let b1v = if self.b1z.is_empty() {
-                    &self.b1v[..m]
-                } else {
-                    &self.b1z[..m]
-                };
-                let r = &r[..m];
-                for k in 0..m {
-                    yq[k] = b1q[k] * r[k];
-                    yv[k] = b1v[k] * r[k];
-                }
-            }
             for i in 0..na {
                 let a = self.active[i];
                 for j in 0..na {
@@ -989,39 +1119,29 @@ impl<'a> ModalStepper<'a> {
                     };
                     self.mat[i * na + i] += 1.0 + kc * flex;
                     for j in 0..na {
-                        self.mat[i * na + j] += kc
-                            * (dot(&s.row, &self.yq[j * m..(j + 1) * m])
-                                + res.between(&s.vec, &self.active_vec[j]));
+                        let b = self.active[j];
+                        let c = if b < np {
+                            self.cc[a * np + b]
+                        } else {
+                            self.cd[a * nd + b - np]
+                        };
+                        self.mat[i * na + j] += kc * c;
                     }
                     self.rhs[i] = kc
-                        * (s.head_static_height_m + s.head_free_m
-                            - s.static_cw_m
-                            - dot(&s.row, &self.q_pred));
+                        * (s.head_static_height_m + s.head_free_m - s.static_cw_m - self.c_free[a]);
                 } else {
                     let d = a - np;
-                    let e = self.model.droppers[d];
-                    let r = self.model.dropper_row(d);
-                    let vd = self.active_vec[i];
                     self.mat[i * na + i] += 1.0;
-                    if self.dropper_ratio_s.is_some() {
-                        // k·(r·(b₁q∘rⱼ) + c/k·r·(b₁v∘rⱼ)) = k·r·(b₁z∘rⱼ): one dot per entry.
-                        for j in 0..na {
-                            self.mat[i * na + j] -= e.stiffness_n_per_m
-                                * (dot(r, &self.yv[j * m..(j + 1) * m])
-                                    + res.between(&vd, &self.active_vec[j]));
-                        }
-                        self.rhs[i] = -e.tension_n + e.stiffness_n_per_m * dot(r, &self.z_pred);
-                    } else {
-                        for j in 0..na {
-                            self.mat[i * na + j] -= e.stiffness_n_per_m
-                                * (dot(r, &self.yq[j * m..(j + 1) * m])
-                                    + res.between(&vd, &self.active_vec[j]))
-                                + e.damping_n_s_per_m * dot(r, &self.yv[j * m..(j + 1) * m]);
-                        }
-                        self.rhs[i] = -e.tension_n
-                            + e.stiffness_n_per_m * dot(r, &self.q_pred)
-                            + e.damping_n_s_per_m * dot(r, &self.v_pred);
+                    for j in 0..na {
+                        let b = self.active[j];
+                        let c = if b < np {
+                            self.dc[b * nd + d]
+                        } else {
+                            self.dropper_pair(d, b - np)
+                        };
+                        self.mat[i * na + j] -= c;
                     }
+                    self.rhs[i] = -self.model.droppers[d].tension_n + self.d_free[d];
                 }
             }
             if na > 0 && !lu_solve_in_place(&mut self.mat[..na * na], na, &mut self.rhs[..na]) {
@@ -1044,9 +1164,24 @@ impl<'a> ModalStepper<'a> {
                 let (q_pred, v_pred, g) = (&self.q_pred[..m], &self.v_pred[..m], &self.g[..m]);
                 let (b1q, b1v) = (&self.b1q[..m], &self.b1v[..m]);
                 let (q, v) = (&mut self.q[..m], &mut self.v[..m]);
-                for k in 0..m {
-                    q[k] = q_pred[k] + b1q[k] * g[k];
-                    v[k] = v_pred[k] + b1v[k] * g[k];
+                match self.dropper_ratio_s {
+                    // z = q + (c/k)·q̇ for the fused dropper checks, in the same pass.
+                    Some(ratio) => {
+                        let z = &mut self.z[..m];
+                        for k in 0..m {
+                            let qn = q_pred[k] + b1q[k] * g[k];
+                            let vn = v_pred[k] + b1v[k] * g[k];
+                            q[k] = qn;
+                            v[k] = vn;
+                            z[k] = qn + ratio * vn;
+                        }
+                    }
+                    None => {
+                        for k in 0..m {
+                            q[k] = q_pred[k] + b1q[k] * g[k];
+                            v[k] = v_pred[k] + b1v[k] * g[k];
+                        }
+                    }
                 }
             }
             for (j, &a) in self.active.iter().enumerate() {
@@ -1087,17 +1222,12 @@ impl<'a> ModalStepper<'a> {
                     }
                 }
             }
-            if let Some(ratio) = self.dropper_ratio_s {
-                for ((z, q), v) in self.z[..m].iter_mut().zip(&self.q[..m]).zip(&self.v[..m]) {
-                    *z = q + ratio * v;
-                }
-            }
             for &d in &self.checked {
                 if single && changed {
                     break;
                 }
                 let e = self.model.droppers[d];
-                let r = self.model.dropper_row(d);
+                let r = &self.dropper_rows_f32[d * m..(d + 1) * m];
                 let vd = self.model.dropper_vector(d);
                 let ures: f64 = self
                     .active_vec
@@ -1106,11 +1236,11 @@ impl<'a> ModalStepper<'a> {
                     .map(|(a, f)| f * res.between(&vd, a))
                     .sum();
                 let t = match self.dropper_ratio_s {
-                    Some(_) => e.tension_n - e.stiffness_n_per_m * (dot(r, &self.z) + ures),
+                    Some(_) => e.tension_n - e.stiffness_n_per_m * (dot_f32(r, &self.z) + ures),
                     None => {
                         e.tension_n
-                            - e.stiffness_n_per_m * (dot(r, &self.q) + ures)
-                            - e.damping_n_s_per_m * dot(r, &self.v)
+                            - e.stiffness_n_per_m * (dot_f32(r, &self.q) + ures)
+                            - e.damping_n_s_per_m * dot_f32(r, &self.v)
                     }
                 };
                 let want = t < 0.0;
@@ -1163,6 +1293,64 @@ impl<'a> ModalStepper<'a> {
         c.max_checked_droppers = c.max_checked_droppers.max(self.checked.len());
         Ok(iterations)
     }
+}
+
+impl ModalStepper<'_> {
+    /// Fills, once per step, the entries of the interface system that involve a slack
+    /// dropper and a pantograph, and the slack droppers' free-response forces.
+    fn fill_dropper_entries(&mut self) {
+        let m = self.model.mode_count();
+        let nd = self.model.droppers.len();
+        let res = &self.model.residual;
+        for &d in &self.slack_list {
+            let e = self.model.droppers[d];
+            let r = &self.model.dropper_row(d)[..m];
+            if self.d_free_stamp[d] != self.stamp {
+                self.d_free_stamp[d] = self.stamp;
+                self.d_free[d] = match self.dropper_ratio_s {
+                    Some(_) => e.stiffness_n_per_m * dot(r, &self.z_pred),
+                    None => {
+                        e.stiffness_n_per_m * dot(r, &self.q_pred)
+                            + e.damping_n_s_per_m * dot(r, &self.v_pred)
+                    }
+                };
+            }
+            let vd = self.model.dropper_vector(d);
+            for (p, s) in self.slots.iter().enumerate() {
+                let i = p * nd + d;
+                if self.cd_stamp[i] == self.stamp {
+                    continue;
+                }
+                self.cd_stamp[i] = self.stamp;
+                let (yq, yv) = (&self.yq[p * m..(p + 1) * m], &self.yv[p * m..(p + 1) * m]);
+                let rq = dot(r, yq);
+                let rr = res.between(&s.vec, &vd);
+                self.cd[i] = rq + rr;
+                self.dc[i] = match self.dropper_ratio_s {
+                    Some(_) => e.stiffness_n_per_m * (dot(r, yv) + rr),
+                    None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * dot(r, yv),
+                };
+            }
+        }
+    }
+}
+
+/// Σₖ aₖ wₖ bₖ (set-up and the rare dropper pairs outside the table).
+fn dot3(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let n = a.len().min(w.len()).min(b.len());
+    let mut k = 0;
+    while k + 4 <= n {
+        for l in 0..4 {
+            acc[l] += a[k + l] * w[k + l] * b[k + l];
+        }
+        k += 4;
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for k in k..n {
+        s += a[k] * w[k] * b[k];
+    }
+    s
 }
 
 /// Active-set passes that flip every violated constraint at once (as the full model).
@@ -1240,3 +1428,7 @@ fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     }
     true
 }
+
+#[cfg(test)]
+#[path = "step_tests.rs"]
+mod tests;
