@@ -40,6 +40,21 @@ pub struct InterfaceVector {
     pub w: [f64; 4],
 }
 
+impl InterfaceVector {
+    /// Smallest and largest interface index with a non-zero weight (`(NONE, 0)` when none).
+    #[inline]
+    fn index_range(&self) -> (u32, u32) {
+        let (mut lo, mut hi) = (NONE, 0);
+        for p in 0..4 {
+            if self.w[p] != 0.0 && self.idx[p] != NONE {
+                lo = lo.min(self.idx[p]);
+                hi = hi.max(self.idx[p]);
+            }
+        }
+        (lo, hi)
+    }
+}
+
 impl Residual {
     /// Entry (i, j) [m/N] (0 outside the band or for absent DOFs).
     #[inline]
@@ -58,6 +73,18 @@ impl Residual {
     /// aᵀ R b.
     #[inline]
     pub fn between(&self, a: &InterfaceVector, b: &InterfaceVector) -> f64 {
+        // Most pairs the step asks for are farther apart than the band: reject them from the
+        // index ranges before looking at any entry.
+        let (alo, ahi) = a.index_range();
+        let (blo, bhi) = b.index_range();
+        let band = u32::try_from(self.band).unwrap_or(u32::MAX);
+        if alo > ahi
+            || blo > bhi
+            || alo > bhi.saturating_add(band)
+            || blo > ahi.saturating_add(band)
+        {
+            return 0.0;
+        }
         let mut s = 0.0;
         for p in 0..4 {
             if a.w[p] == 0.0 {
