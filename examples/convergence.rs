@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example convergence -- configs/runs/en50318-double-320.toml`
 //! (`… sensitivity` for line length and section, `… parameters` for the unconfirmed line
-//! parameters: clamp masses, steady arm, messenger-support damper, Rayleigh damping).
+//! parameters: clamp masses, steady arm, messenger-support damper, Rayleigh damping; `… fine`
+//! for a quarter of the time step and of the element length, to see where F_min converges).
 use catenary::dynamics::run::{PantographStats, RecordOptions, simulate};
 use catenary::spec::{Run, RunSpec};
 use rayon::prelude::*;
@@ -17,6 +18,12 @@ fn variant(base: &Run, label: &str) -> (String, Run) {
         "dt/2, h/2" => {
             r.time_step_s *= 0.5;
             r.line = r.line.with_element_length(r.line.element_length_m * 0.5);
+        }
+        "dt/4" => r.time_step_s *= 0.25,
+        "h/4" => r.line = r.line.with_element_length(r.line.element_length_m * 0.25),
+        "dt/4, h/4" => {
+            r.time_step_s *= 0.25;
+            r.line = r.line.with_element_length(r.line.element_length_m * 0.25);
         }
         "+4 spans" => r.line = r.line.with_span_count(r.line.span_count() + 4),
         "section -1 span at its end" => r.section_m.1 -= r.line.span_lengths_m[0],
@@ -100,6 +107,8 @@ fn main() -> anyhow::Result<()> {
             "start +half span",
             "section shifted -1 span",
         ]
+    } else if which == "fine" {
+        vec!["base", "dt/2, h/2", "dt/4", "h/4", "dt/4, h/4"]
     } else {
         vec!["base", "dt/2", "h/2", "dt/2, h/2"]
     };
