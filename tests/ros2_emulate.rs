@@ -75,14 +75,27 @@ fn report(child: Child, what: &str) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{what}: not JSON ({e}): {text}"))
 }
 
-/// The emulator's report shows a normal stop and a clean link.
+/// Samples the sensor-data QoS (best effort, keep last) may lose, per cent of those sent: DDS
+/// drops a sample when a descheduled reader's history overflows, which a loaded CI machine
+/// provokes about once in a few thousand. Every loss must still be accounted for.
+const LOSS_BUDGET_PERCENT: u64 = 1;
+
+/// The emulator's report shows a normal stop and a clean link: no duplicates, reorderings or
+/// rejects, and losses (sequence numbers never seen) within [`LOSS_BUDGET_PERCENT`].
 fn check_emulator(r: &Value) {
     assert_eq!(r["final_state"], "stopped", "{r:#}");
     assert_eq!(r["final_reason"], "end_of_run", "{r:#}");
     let l = &r["links"][0];
-    for k in ["gaps", "dropped", "duplicates", "out_of_order"] {
+    for k in ["duplicates", "out_of_order"] {
         assert_eq!(l[k], 0, "links[0].{k}: {l:#}");
     }
+    let (gaps, lost) = (l["gaps"].as_u64().unwrap(), l["dropped"].as_u64().unwrap());
+    assert!(gaps <= lost, "{l:#}");
+    let received = l["received"].as_u64().unwrap() + l["superseded"].as_u64().unwrap();
+    assert!(
+        100 * lost <= LOSS_BUDGET_PERCENT * (received + lost),
+        "{lost} measurements lost: {l:#}"
+    );
     let rejected: u64 = l["rejected"]
         .as_object()
         .expect("rejected counts")
@@ -128,11 +141,22 @@ fn emulate_against_a_cyclone_dds_rig() {
         .filter_map(|l| serde_json::from_str::<Value>(l).ok())
         .find(|v| v.get("channel").is_some())
         .expect("rig counters");
-    assert_eq!(counts["gaps"], 0, "{counts}");
     assert_eq!(counts["duplicates_or_late"], 0, "{counts}");
     assert_eq!(counts["bad"], 0, "{counts}");
     assert_eq!(counts["commands"], counts["measurements"], "{counts}");
-    assert!(counts["commands"].as_u64().unwrap() >= 1_000, "{counts}");
+    let n = |k: &str| counts[k].as_u64().unwrap();
+    assert!(n("commands") >= 1_000, "{counts}");
+    // Every command between the first and the last the rig saw is either answered or lost.
+    assert_eq!(
+        n("commands") + n("lost"),
+        n("last_seq") - n("first_seq") + 1,
+        "{counts}"
+    );
+    assert!(n("gaps") <= n("lost"), "{counts}");
+    assert!(
+        100 * n("lost") <= LOSS_BUDGET_PERCENT * (n("commands") + n("lost")),
+        "{counts}"
+    );
 }
 
 #[test]

@@ -123,7 +123,7 @@ class Channel:
         self.head = Head()
         self.seq = 0
         self.last_cmd_seq = None
-        self.counts = {"channel": index, "commands": 0, "measurements": 0, "gaps": 0,
+        self.counts = {"channel": index, "commands": 0, "measurements": 0, "gaps": 0, "lost": 0,
                        "duplicates_or_late": 0, "bad": 0, "first_seq": None, "last_seq": None}
 
     def serve(self, dt_s):
@@ -142,6 +142,7 @@ class Channel:
                     continue
                 if cmd.seq > self.last_cmd_seq + 1:
                     c["gaps"] += 1
+                    c["lost"] += cmd.seq - self.last_cmd_seq - 1
             self.last_cmd_seq = cmd.seq
             c["last_seq"] = cmd.seq
             finite = all(math.isfinite(v) for v in (cmd.cw_height_m, cmd.cw_velocity_mps, cmd.contact_force_n))
