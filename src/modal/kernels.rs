@@ -133,17 +133,24 @@ fn dot_lanes<T: RowElement>(a: &[T], b: &[f64]) -> f64 {
 mod dot_tests {
     use super::{dot, dot_f32, dot_lanes};
 
-    #[test]
-    fn the_dispatched_dot_is_bit_identical_to_the_portable_one() {
-        // A small LCG: values of mixed signs and magnitudes, lengths around the lane width.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
+    /// Lengths around the lane width, and the model sizes the step runs.
+    const LENGTHS: [usize; 11] = [0, 1, 7, 8, 9, 15, 16, 17, 100, 1630, 2001];
+
+    /// A small LCG: values of mixed signs and magnitudes.
+    fn values(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1);
             ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((state % 7) as i32 - 3)
-        };
-        for n in [0, 1, 7, 8, 9, 15, 16, 17, 100, 1630, 2001] {
+        }
+    }
+
+    #[test]
+    fn the_dispatched_dot_is_bit_identical_to_the_portable_one() {
+        let mut next = values(0x2545_f491_4f6c_dd1d);
+        for n in LENGTHS {
             let a: Vec<f64> = (0..n).map(|_| next()).collect();
             let b: Vec<f64> = (0..n).map(|_| next()).collect();
             let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
@@ -155,14 +162,8 @@ mod dot_tests {
 
     #[test]
     fn the_single_precision_row_dot_is_bit_identical_to_the_portable_one_and_to_the_widened_dot() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((state % 7) as i32 - 3)
-        };
-        for n in [0, 1, 7, 8, 9, 15, 16, 17, 100, 1630, 2001] {
+        let mut next = values(0x9e37_79b9_7f4a_7c15);
+        for n in LENGTHS {
             let a: Vec<f32> = (0..n).map(|_| next() as f32).collect();
             let b: Vec<f64> = (0..n).map(|_| next()).collect();
             let wide: Vec<f64> = a.iter().map(|x| f64::from(*x)).collect();
