@@ -2,10 +2,11 @@
 //! case and cut-off, the relative difference of F_m, σ, σ(0–5 Hz), σ(5–20 Hz), F_max, F_min.
 //!
 //! `cargo run --release --example modal_accuracy -- [--cases a,b] [--cutoffs 20,40]
-//!  [--spans N] [--element M] [--newmark] [--no-dampers] [--window SPANS]`
+//!  [--spans N] [--element M] [--newmark] [--no-dampers] [--window SPANS] [--augment]`
 //!
 //! `--spans`/`--element` shorten the line (development aid); `--newmark` steps the modes with
-//! the full model's Newmark rule instead of the exact scheme.
+//! the full model's Newmark rule instead of the exact scheme; `--augment` adds one pseudo-mode
+//! per dropper (`catenary::modal::augment`).
 use catenary::dynamics::Newmark;
 use catenary::dynamics::run::{RecordOptions, simulate_on};
 use catenary::modal::ReducedModel;
@@ -148,6 +149,20 @@ fn main() -> anyhow::Result<()> {
                 omega2: modes.omega2[..keep].to_vec(),
                 shapes: modes.shapes[..keep * modes.dof_count].to_vec(),
                 dof_count: modes.dof_count,
+            };
+            let sub = if flag("--augment") {
+                let (aug, info) =
+                    catenary::modal::augment::augment_with_droppers(&prepared.structure, &sub)?;
+                println!(
+                    "  (augmented: {} pseudo-modes, {:.0}–{:.0} Hz, coupling {:.1e})",
+                    info.added,
+                    info.min_frequency_hz,
+                    info.max_frequency_hz,
+                    info.max_coupling_to_kept
+                );
+                aug
+            } else {
+                sub
             };
             let model = ReducedModel::new(&line, &prepared.structure, &sub, cut)?;
             let mut opts = ModalRunOptions {

@@ -72,6 +72,10 @@ enum Command {
         /// Output file.
         #[arg(short, long)]
         out: PathBuf,
+        /// Leave out the dropper pseudo-modes (modal truncation augmentation): the eigenmodes
+        /// only, as before 15 Dec 2026 (docs/validation.md compares both).
+        #[arg(long)]
+        no_augment: bool,
     },
     /// Natural frequencies and mode shapes of a line (sparse eigensolver).
     Modes(modes::ModesArgs),
@@ -151,7 +155,8 @@ pub fn main() -> ExitCode {
             max_hz,
             element_length_m,
             out,
-        }) => reduce::run(&line, max_hz, element_length_m, &out),
+            no_augment,
+        }) => reduce::run(&line, max_hz, element_length_m, &out, !no_augment),
         Some(Command::Validate {
             target: ValidateTarget::En50318 { static_only, json },
         }) => validate::run(static_only, json),

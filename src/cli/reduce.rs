@@ -1,5 +1,6 @@
 //! `catenary reduce <line.toml> --max-hz F -o FILE`: computes the modes of the line (every
-//! dropper taut) below the cut-off and writes the reduced modal model file.
+//! dropper taut) below the cut-off, adds one pseudo-mode per dropper (modal truncation
+//! augmentation, unless `--no-augment`) and writes the reduced modal model file.
 
 use anyhow::{Context, Result};
 use catenary::modal::file::encode;
@@ -16,6 +17,7 @@ pub fn run(
     max_hz: f64,
     element_length_m: Option<f64>,
     out: &Path,
+    augment_droppers: bool,
 ) -> Result<ExitCode> {
     let mut line = LineSpec::load(line_path)?;
     if let Some(h) = element_length_m {
@@ -23,16 +25,28 @@ pub fn run(
         line = line.with_element_length(h);
     }
     let t0 = Instant::now();
-    let model = catenary::modal::reduce(&line, max_hz)
+    let model = catenary::modal::reduce_with(&line, max_hz, augment_droppers)
         .with_context(|| format!("reducing {}", line_path.display()))?;
     let bytes = encode(&model);
     std::fs::write(out, &bytes).with_context(|| format!("writing {}", out.display()))?;
+    let hz = |k: usize| model.omega2[k].sqrt() / (2.0 * std::f64::consts::PI);
+    let eig = model.eigenmode_count();
+    let pseudo = if model.pseudo_mode_count > 0 {
+        format!(
+            " and {} dropper pseudo-modes ({:.1}–{:.1} Hz)",
+            model.pseudo_mode_count,
+            hz(eig),
+            hz(model.mode_count() - 1)
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "{}: {} modes below {max_hz} Hz ({:.2}–{:.2} Hz), {} stations, {} droppers, residual flexibility within {:.1} m; {:.1} MB written to {} in {:.1} s",
+        "{}: {} modes below {max_hz} Hz ({:.2}–{:.2} Hz){pseudo}, {} stations, {} droppers, residual flexibility within {:.1} m; {:.1} MB written to {} in {:.1} s",
         line.name,
-        model.mode_count(),
-        model.omega2[0].sqrt() / (2.0 * std::f64::consts::PI),
-        model.omega2[model.mode_count() - 1].sqrt() / (2.0 * std::f64::consts::PI),
+        eig,
+        hz(0),
+        hz(eig - 1),
         model.station_x_m.len(),
         model.droppers.len(),
         model.residual_reach_m,

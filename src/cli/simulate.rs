@@ -38,13 +38,19 @@ pub struct ModelArgs {
     /// Modal model file written by `catenary reduce` (checked against the run's line).
     #[arg(long)]
     pub modes_file: Option<std::path::PathBuf>,
+    /// Leave out the dropper pseudo-modes when the modal model is computed for this run
+    /// (the eigenmodes only; for comparisons, docs/validation.md).
+    #[arg(long)]
+    pub no_augment: bool,
 }
 
 /// What the report says about a modal run.
 #[derive(Debug, Serialize)]
 pub struct ModalInfo {
-    /// Modes of the model.
+    /// Modes of the model (eigenmodes and pseudo-modes).
     pub modes: usize,
+    /// Of those, dropper pseudo-modes (modal truncation augmentation).
+    pub pseudo_modes: usize,
     /// Cut-off of the model [Hz].
     pub max_frequency_hz: f64,
     /// Where the model came from.
@@ -117,6 +123,7 @@ pub fn run(path: &Path, out_dir: &Path, model: &ModelArgs) -> Result<ExitCode> {
                 .with_context(|| format!("simulating {} (modal model)", path.display()))?;
             let info = ModalInfo {
                 modes: o.modes,
+                pseudo_modes: m.pseudo_mode_count,
                 max_frequency_hz: m.max_frequency_hz,
                 source: source.clone(),
                 counters: o.modal,
@@ -162,12 +169,13 @@ fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)>
         }
         None => {
             let t0 = Instant::now();
-            let m = catenary::modal::reduce(&run.line, args.max_hz)
+            let m = catenary::modal::reduce_with(&run.line, args.max_hz, !args.no_augment)
                 .context("computing the modal model")?;
             println!(
-                "modal model: {} modes below {} Hz computed in {:.1} s (save it with `catenary reduce`)",
-                m.mode_count(),
+                "modal model: {} modes below {} Hz and {} dropper pseudo-modes computed in {:.1} s (save it with `catenary reduce`)",
+                m.eigenmode_count(),
                 args.max_hz,
+                m.pseudo_mode_count,
                 t0.elapsed().as_secs_f64()
             );
             Ok((m, format!("computed for this run at {} Hz", args.max_hz)))
@@ -178,10 +186,11 @@ fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)>
 fn print_summary(r: &SimulateReport<'_>) {
     if let Some(m) = &r.modal {
         println!(
-            "modal model ({}): {} modes below {} Hz, max {} droppers checked per step, {} slack outside the windows",
+            "modal model ({}): {} modes below {} Hz and {} dropper pseudo-modes, max {} droppers checked per step, {} slack outside the windows",
             m.source,
-            m.modes,
+            m.modes - m.pseudo_modes,
             m.max_frequency_hz,
+            m.pseudo_modes,
             m.counters.max_checked_droppers,
             m.slack_outside_window
         );

@@ -3,7 +3,7 @@
 //! decoding work on byte slices; the command line does the file I/O.
 //!
 //! Layout: `b"CATMODAL"`, format version (u32), line hash (32 bytes), cut-off (f64), counts
-//! (modes, stations, supports, droppers: u64), then the arrays in the order of the
+//! (modes, stations, supports, droppers, pseudo-modes among the modes: u64), then the arrays in the order of the
 //! [`ReducedModel`] fields, the residual flexibility (reach, band, interface count, station
 //! index table, band values), and finally the SHA-256 of everything before it.
 
@@ -12,8 +12,9 @@ use sha2::{Digest, Sha256};
 
 /// Magic bytes at the start of a model file.
 pub const MAGIC: &[u8; 8] = b"CATMODAL";
-/// Format version written by this build (the only one it reads).
-pub const FORMAT_VERSION: u32 = 1;
+/// Format version written by this build (the only one it reads). Version 2 added the count
+/// of dropper pseudo-modes (modal truncation augmentation).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Errors reading a model file. `source` names the file (or other origin) of the bytes.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -80,6 +81,7 @@ pub fn encode(model: &ReducedModel) -> Vec<u8> {
         model.station_x_m.len(),
         model.support_stations.len(),
         model.droppers.len(),
+        model.pseudo_mode_count,
     ] {
         b.extend_from_slice(&(n as u64).to_le_bytes());
     }
@@ -202,6 +204,7 @@ pub fn decode(bytes: &[u8], source: &str) -> Result<ReducedModel, ModelFileError
     let ns = r.count()?;
     let nsup = r.count()?;
     let nd = r.count()?;
+    let pseudo_mode_count = r.count()?;
     let big = |a: usize, b: usize| {
         a.checked_mul(b).ok_or_else(|| ModelFileError::Corrupt {
             origin: source.into(),
@@ -260,6 +263,7 @@ pub fn decode(bytes: &[u8], source: &str) -> Result<ReducedModel, ModelFileError
     }
     if ns < 2
         || m == 0
+        || pseudo_mode_count >= m
         || support_stations.iter().any(|&s| s >= ns)
         || droppers.iter().any(|d| d.station >= ns)
         || omega2.iter().any(|w| w.is_nan() || *w <= 0.0)
@@ -274,6 +278,7 @@ pub fn decode(bytes: &[u8], source: &str) -> Result<ReducedModel, ModelFileError
     Ok(ReducedModel {
         line_hash,
         max_frequency_hz,
+        pseudo_mode_count,
         omega2,
         damping_per_s,
         station_x_m,

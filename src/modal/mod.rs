@@ -4,6 +4,7 @@
 //! * [`line_modes`]: the modes of a [`crate::fem::Structure`] with every dropper taut.
 //! * [`reduced`]: the reduced model data (modal frequencies and damping, mode-shape rows).
 //! * [`residual`]: the residual (static) flexibility of the truncated modes at the interface.
+//! * [`augment`]: modal truncation augmentation (one pseudo-mode per dropper).
 //! * [`discretise`]: exact (first-order hold) or Newmark discretisation of one mode.
 //! * [`step`]: the allocation-free time step with pantographs, contact and slack droppers.
 //! * [`simulate`]: a complete run producing the full model's histories and statistics.
@@ -20,6 +21,7 @@
 //! println!("{} modes", model.mode_count());
 //! ```
 
+pub mod augment;
 pub mod discretise;
 pub mod eigen;
 pub mod error;
@@ -38,7 +40,8 @@ pub use error::ModalError;
 pub const DEFAULT_MAX_FREQUENCY_HZ: f64 = 80.0;
 pub use reduced::ReducedModel;
 
-/// Builds the reduced model of `line` with every mode below `max_frequency_hz`.
+/// Builds the reduced model of `line` with every mode below `max_frequency_hz` and one
+/// dropper pseudo-mode per dropper ([`augment`]): the default model.
 ///
 /// # Errors
 /// [`ModalError`] when the line cannot be prepared or the eigensolver fails.
@@ -46,7 +49,26 @@ pub fn reduce(
     line: &crate::model::Line,
     max_frequency_hz: f64,
 ) -> Result<ReducedModel, ModalError> {
+    reduce_with(line, max_frequency_hz, true)
+}
+
+/// As [`reduce`]; `augment_droppers = false` keeps the eigenmodes only (the model before
+/// the augmentation, for comparisons: docs/validation.md).
+///
+/// # Errors
+/// [`ModalError`] when the line cannot be prepared or the eigensolver fails.
+pub fn reduce_with(
+    line: &crate::model::Line,
+    max_frequency_hz: f64,
+    augment_droppers: bool,
+) -> Result<ReducedModel, ModalError> {
     let prepared = crate::statics::prepare(line)?;
     let modes = line_modes::line_modes(&prepared.structure, max_frequency_hz)?;
-    ReducedModel::new(line, &prepared.structure, &modes, max_frequency_hz)
+    if !augment_droppers {
+        return ReducedModel::new(line, &prepared.structure, &modes, max_frequency_hz);
+    }
+    let (modes, info) = augment::augment_with_droppers(&prepared.structure, &modes)?;
+    let mut model = ReducedModel::new(line, &prepared.structure, &modes, max_frequency_hz)?;
+    model.pseudo_mode_count = info.added;
+    Ok(model)
 }

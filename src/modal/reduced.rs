@@ -39,6 +39,9 @@ pub struct ReducedModel {
     pub line_hash: [u8; 32],
     /// Cut-off frequency used to select the modes [Hz].
     pub max_frequency_hz: f64,
+    /// How many of the modes, at the end, are dropper pseudo-modes (modal truncation
+    /// augmentation, [`super::augment`]) rather than eigenmodes below the cut-off.
+    pub pseudo_mode_count: usize,
     /// Eigenvalues ω² [rad²/s²].
     pub omega2: Vec<f64>,
     /// Modal damping cₖ = 2ζₖωₖ [1/s].
@@ -176,6 +179,7 @@ impl ReducedModel {
         Ok(ReducedModel {
             line_hash: line_hash(line),
             max_frequency_hz,
+            pseudo_mode_count: 0,
             omega2: modes.omega2.clone(),
             damping_per_s,
             station_x_m: mesh.x_m.clone(),
@@ -236,9 +240,14 @@ impl ReducedModel {
             .unwrap_or([NONE; 3])
     }
 
-    /// Number of modes.
+    /// Number of modes (eigenmodes and pseudo-modes).
     pub fn mode_count(&self) -> usize {
         self.omega2.len()
+    }
+
+    /// Number of eigenmodes below the cut-off (the modes without the pseudo-modes).
+    pub fn eigenmode_count(&self) -> usize {
+        self.omega2.len() - self.pseudo_mode_count.min(self.omega2.len())
     }
 
     /// Length of the line [m].

@@ -65,6 +65,7 @@ pub fn synthetic_model(
     ReducedModel {
         line_hash: [0; 32],
         max_frequency_hz: 100.0,
+        pseudo_mode_count: 0,
         omega2,
         damping_per_s,
         station_x_m: mesh.x_m.clone(),
