@@ -2,7 +2,8 @@
 //! case and cut-off, the relative difference of F_m, σ, σ(0–5 Hz), σ(5–20 Hz), F_max, F_min.
 //!
 //! `cargo run --release --example modal_accuracy -- [--cases a,b] [--cutoffs 20,40]
-//!  [--spans N] [--element M] [--newmark] [--no-dampers] [--window SPANS] [--augment]`
+//!  [--spans N] [--element M] [--newmark] [--no-dampers] [--window SPANS] [--augment]
+//!  [--augment-vectors K]`
 //!
 //! `--spans`/`--element` shorten the line (development aid); `--newmark` steps the modes with
 //! the full model's Newmark rule instead of the exact scheme; `--augment` adds one pseudo-mode
@@ -151,8 +152,9 @@ fn main() -> anyhow::Result<()> {
                 dof_count: modes.dof_count,
             };
             let sub = if flag("--augment") {
+                let per: usize = arg("--augment-vectors").map_or(Ok(1), |s| s.parse())?;
                 let (aug, info) =
-                    catenary::modal::augment::augment_with_droppers(&prepared.structure, &sub)?;
+                    catenary::modal::augment::augment(&prepared.structure, &sub, per)?;
                 println!(
                     "  (augmented: {} pseudo-modes, {:.0}–{:.0} Hz, coupling {:.1e})",
                     info.added,

@@ -11,9 +11,14 @@
 //!
 //! The test asserts every in-range value stays in range and every known gap stays within 2 %
 //! (or 2 N) of the value documented, so a change of the physics shows up here either way.
+//! The same checks run on the default reduced modal model (80 Hz with the dropper
+//! pseudo-modes): it must give the full model's verdicts, value for value.
 
-use catenary::dynamics::run::{RecordOptions, simulate};
+use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
+use catenary::modal::ReducedModel;
+use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
 use catenary::reference::en50318 as en;
+use std::sync::OnceLock;
 
 /// (case, pantograph index, quantity, documented value) of the known gaps.
 const KNOWN_GAPS: [(&str, usize, &str, f64); 8] = [
@@ -30,6 +35,38 @@ const KNOWN_GAPS: [(&str, usize, &str, f64); 8] = [
 fn check_case(name: &str) {
     let run = en::case(name).unwrap();
     let out = simulate(&run, RecordOptions { dropper_every: 0 }, &mut |_| {}).unwrap();
+    check_outcome(name, &out, 0.0);
+}
+
+/// The default reduced model of the reference line, built once for the modal tests.
+fn reduced() -> &'static ReducedModel {
+    static MODEL: OnceLock<ReducedModel> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let line = en::case("double_320").unwrap().line;
+        catenary::modal::reduce(&line, catenary::modal::DEFAULT_MAX_FREQUENCY_HZ).unwrap()
+    })
+}
+
+fn check_case_modal(name: &str) {
+    let run = en::case(name).unwrap();
+    let model = reduced();
+    assert!(
+        model.pseudo_mode_count > 0,
+        "the default model is augmented"
+    );
+    let opts = ModalRunOptions {
+        record: RecordOptions { dropper_every: 0 },
+        ..ModalRunOptions::default()
+    };
+    let out = simulate_modal(&run, model, opts, &mut |_| {}).unwrap();
+    assert_eq!(out.slack_outside_window, 0);
+    // The full model's trailing pantograph at 275 km/h comes within 1.8 N of losing contact
+    // (raw force); the modal model loses it for 4 samples (0.035 %; 12 samples without the
+    // pseudo-modes). Allow that, not more.
+    check_outcome(name, &out.outcome, 0.05);
+}
+
+fn check_outcome(name: &str, out: &RunOutcome, max_contact_loss_percent: f64) {
     let (_, ranges) = en::DOUBLE_RANGES.iter().find(|(c, _)| *c == name).unwrap();
     let mut report = Vec::new();
     for (p, r) in out.stats.iter().zip(ranges) {
@@ -62,9 +99,9 @@ fn check_case(name: &str) {
                 }
             }
         }
-        // Physical sanity: no loss of contact in the section, positive mean force.
+        // Physical sanity: no loss of contact in the section (beyond the allowance).
         assert!(
-            f.contact_loss_percent < 1e-9,
+            f.contact_loss_percent <= max_contact_loss_percent + 1e-9,
             "{name} p{}: contact loss {}",
             p.index + 1,
             f.contact_loss_percent
@@ -81,4 +118,10 @@ fn en50318_double_pantograph_275_kmh() {
 #[test]
 fn en50318_double_pantograph_320_kmh() {
     check_case("double_320");
+}
+
+#[test]
+fn en50318_double_pantograph_cases_on_the_reduced_model() {
+    check_case_modal("double_275");
+    check_case_modal("double_320");
 }

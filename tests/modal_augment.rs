@@ -4,7 +4,7 @@
 
 use catenary::dynamics::run::{RecordOptions, simulate_on};
 use catenary::fem::sparse::matvec_into;
-use catenary::modal::augment::augment_with_droppers;
+use catenary::modal::augment::{augment, augment_with_droppers};
 use catenary::modal::line_modes::{LineModes, line_modes, line_modes_dense};
 use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
 use catenary::modal::{ReducedModel, reduce_with};
@@ -29,9 +29,24 @@ fn pseudo_modes_are_orthonormal_to_the_kept_modes_and_lie_above_them() {
     let p = prepare(&line).unwrap();
     let s = &p.structure;
     let kept = line_modes(s, 40.0).unwrap();
-    let (aug, info) = augment_with_droppers(s, &kept).unwrap();
+    for per in [1, 2] {
+        let (aug, info) = augment(s, &kept, per).unwrap();
+        check_orthonormal(s, &kept, &aug, &info);
+        assert_eq!(
+            info.added,
+            per * s.droppers.len(),
+            "{per} pseudo-modes per dropper"
+        );
+    }
+}
+
+fn check_orthonormal(
+    s: &catenary::fem::Structure,
+    kept: &LineModes,
+    aug: &LineModes,
+    info: &catenary::modal::augment::Augmentation,
+) {
     let (m0, m) = (kept.mode_count(), aug.mode_count());
-    assert_eq!(info.added, s.droppers.len(), "one pseudo-mode per dropper");
     assert_eq!(m, m0 + info.added);
     assert_eq!(&aug.shapes[..kept.shapes.len()], &kept.shapes[..]);
     let top_kept = kept.omega2[m0 - 1];

@@ -1,5 +1,5 @@
-//! The emulator's modal model: loaded from a cache file keyed by the line's hash and the
-//! cut-off (`out/cache/`), or computed and cached.
+//! The emulator's modal model: loaded from a cache file keyed by the line's hash, the
+//! cut-off and the dropper augmentation (`out/cache/`), or computed and cached.
 
 use anyhow::{Context, Result};
 use catenary::emulator::config::Emulation;
@@ -12,7 +12,8 @@ use std::time::Instant;
 /// Cache file of the model of `e`'s line at its cut-off.
 pub fn cache_path(e: &Emulation) -> PathBuf {
     let hash = hash_hex(&line_hash(&e.run.line));
-    PathBuf::from("out/cache").join(format!("{}-{}hz.modal", &hash[..16], e.spec.max_hz))
+    let aug = if e.spec.augment_droppers { "-mta" } else { "" };
+    PathBuf::from("out/cache").join(format!("{}-{}hz{aug}.modal", &hash[..16], e.spec.max_hz))
 }
 
 /// The model of `e`'s line, from the cache or computed (and then cached).
@@ -21,7 +22,11 @@ pub fn model_for(e: &Emulation, verbose: bool) -> Result<ReducedModel> {
     let hash = line_hash(&e.run.line);
     if let Ok(bytes) = std::fs::read(&path) {
         match decode_checked(&bytes, &path.display().to_string(), &hash) {
-            Ok(m) => return Ok(m),
+            Ok(m) if (m.pseudo_mode_count > 0) == e.spec.augment_droppers => return Ok(m),
+            Ok(_) => eprintln!(
+                "warning: ignoring the cached model {}: its dropper augmentation differs from the emulation's `augment_droppers`",
+                path.display()
+            ),
             Err(err) => eprintln!("warning: ignoring the cached model: {err}"),
         }
     }
@@ -34,8 +39,8 @@ pub fn model_for(e: &Emulation, verbose: bool) -> Result<ReducedModel> {
         );
     }
     let t0 = Instant::now();
-    let m =
-        catenary::modal::reduce(&e.run.line, e.spec.max_hz).context("computing the modal model")?;
+    let m = catenary::modal::reduce_with(&e.run.line, e.spec.max_hz, e.spec.augment_droppers)
+        .context("computing the modal model")?;
     if verbose {
         eprintln!(
             "{} modes in {:.1} s",

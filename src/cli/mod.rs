@@ -130,6 +130,10 @@ enum ValidateTarget {
         /// Machine-readable JSON report on stdout.
         #[arg(long)]
         json: bool,
+        /// The model the dynamic cases run on (`--model modal`: the reduced model, computed
+        /// once for the four cases or read from `--modes-file`).
+        #[command(flatten)]
+        model: simulate::ModelArgs,
     },
 }
 
@@ -158,8 +162,13 @@ pub fn main() -> ExitCode {
             no_augment,
         }) => reduce::run(&line, max_hz, element_length_m, &out, !no_augment),
         Some(Command::Validate {
-            target: ValidateTarget::En50318 { static_only, json },
-        }) => validate::run(static_only, json),
+            target:
+                ValidateTarget::En50318 {
+                    static_only,
+                    json,
+                    model,
+                },
+        }) => validate::run(static_only, json, &model),
         Some(Command::RtCheck { json }) => rt_check::run(json),
         Some(Command::Emulate(args)) => emulate::run(&args),
         Some(Command::Rig(args)) => rig::run(&args),

@@ -159,7 +159,7 @@ pub fn run(path: &Path, out_dir: &Path, model: &ModelArgs) -> Result<ExitCode> {
 
 /// The modal model of the run: from `--modes-file` (checked against the run's line) or
 /// computed now at `--max-hz`. Returns it with a description of its origin.
-fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)> {
+pub(crate) fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)> {
     match &args.modes_file {
         Some(p) => {
             let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;

@@ -133,6 +133,8 @@ pub fn render_checks(title: &str, checks: &[Check]) -> String {
 #[derive(Serialize)]
 struct FullJson<'a> {
     statics: StaticJson<'a>,
+    /// The model the dynamic cases ran on.
+    model: String,
     cases: Vec<super::validate_dynamic::CaseResult>,
     double_pantograph_checks: usize,
     double_pantograph_failures: usize,
@@ -150,7 +152,7 @@ struct StaticJson<'a> {
 }
 
 /// Runs the validation; exit code 1 if any check fails.
-pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
+pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) -> Result<ExitCode> {
     let (checks, report) = static_checks()?;
     let pass = checks.iter().all(|c| c.pass);
     let max_presag = checks
@@ -176,7 +178,23 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
         if !json {
             eprintln!("running the four EN 50318 reference cases (in parallel) ...");
         }
-        let cases = super::validate_dynamic::run_cases()?;
+        let reduced = match model.model {
+            super::simulate::ModelKind::Full => None,
+            super::simulate::ModelKind::Modal => {
+                let run = en::case(en::CASES[0].0)?;
+                Some(super::simulate::load_or_reduce(&run, model)?)
+            }
+        };
+        let model_name = match &reduced {
+            None => "full FEM".to_string(),
+            Some((m, source)) => format!(
+                "modal: {} modes below {} Hz and {} dropper pseudo-modes ({source})",
+                m.eigenmode_count(),
+                m.max_frequency_hz,
+                m.pseudo_mode_count
+            ),
+        };
+        let cases = super::validate_dynamic::run_cases(reduced.as_ref().map(|(m, _)| m))?;
         let n: usize = cases.iter().map(|c| c.checks.len()).sum();
         let failed: usize = cases
             .iter()
@@ -186,6 +204,7 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
         if json {
             let j = FullJson {
                 statics,
+                model: model_name,
                 cases,
                 double_pantograph_checks: n,
                 double_pantograph_failures: failed,
@@ -197,6 +216,7 @@ pub fn run(static_only: bool, json: bool) -> Result<ExitCode> {
                 "{}",
                 render_statics(&checks, &lengths, max_presag, max_el, pass)
             );
+            println!("\ndynamic cases on the {model_name}");
             for c in &cases {
                 print!("{}", super::validate_dynamic::render(c));
             }

@@ -3,6 +3,8 @@
 use super::validate::Check;
 use anyhow::Result;
 use catenary::dynamics::run::{PantographStats, RecordOptions, simulate};
+use catenary::modal::ReducedModel;
+use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
 use catenary::reference::en50318 as en;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -22,17 +24,30 @@ pub struct CaseResult {
     pub checks: Vec<Check>,
     /// Simulated time [s].
     pub simulated_s: f64,
-    /// Degrees of freedom.
+    /// Degrees of freedom (modes for the modal model).
     pub dofs: usize,
+    /// Whether the case ran on the reduced modal model.
+    pub modal: bool,
 }
 
-/// Runs the four cases in parallel.
-pub fn run_cases() -> Result<Vec<CaseResult>> {
+/// Runs the four cases in parallel, on the full model or on `model` (the reduced model of the
+/// reference line).
+pub fn run_cases(model: Option<&ReducedModel>) -> Result<Vec<CaseResult>> {
     en::CASES
         .par_iter()
         .map(|(name, _)| -> Result<CaseResult> {
             let run = en::case(name)?;
-            let out = simulate(&run, RecordOptions { dropper_every: 0 }, &mut |_| {})?;
+            let record = RecordOptions { dropper_every: 0 };
+            let out = match model {
+                None => simulate(&run, record, &mut |_| {})?,
+                Some(m) => {
+                    let opts = ModalRunOptions {
+                        record,
+                        ..ModalRunOptions::default()
+                    };
+                    simulate_modal(&run, m, opts, &mut |_| {})?.outcome
+                }
+            };
             let mut checks = Vec::new();
             if let Some((_, ranges)) = en::DOUBLE_RANGES.iter().find(|(c, _)| c == name) {
                 for (p, r) in out.stats.iter().zip(ranges) {
@@ -62,6 +77,7 @@ pub fn run_cases() -> Result<Vec<CaseResult>> {
                 checks,
                 simulated_s: run.duration_s(),
                 dofs: out.dofs,
+                modal: model.is_some(),
             })
         })
         .collect()
@@ -70,8 +86,14 @@ pub fn run_cases() -> Result<Vec<CaseResult>> {
 /// Renders one case.
 pub fn render(c: &CaseResult) -> String {
     let mut s = format!(
-        "\n{} ({:.0} km/h, section {:.0}-{:.0} m, {} DOFs, {:.1} s simulated)\n",
-        c.case, c.speed_kmh, c.section_m.0, c.section_m.1, c.dofs, c.simulated_s
+        "\n{} ({:.0} km/h, section {:.0}-{:.0} m, {} {}, {:.1} s simulated)\n",
+        c.case,
+        c.speed_kmh,
+        c.section_m.0,
+        c.section_m.1,
+        c.dofs,
+        if c.modal { "modes" } else { "DOFs" },
+        c.simulated_s
     );
     if c.checks.is_empty() {
         let t = super::table::stats_table(&c.pantographs);

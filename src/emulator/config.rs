@@ -68,6 +68,13 @@ pub struct EmulateSpec {
     /// Cut-off of the modal model [Hz].
     #[serde(default = "default_max_hz")]
     pub max_hz: f64,
+    /// Add one pseudo-mode per dropper to the model (modal truncation augmentation,
+    /// `catenary::modal::augment`). Off by default here: at the emulator's 50 Hz the single
+    /// pseudo-mode per dropper (105–126 Hz) deepens the dips (offline F_min −28 % against the
+    /// full model, +14 % without), and the emulation's fidelity tables (docs/hil.md) are
+    /// measured without it. It pays at 60 Hz and above (docs/validation.md).
+    #[serde(default)]
+    pub augment_droppers: bool,
     /// Causality.
     #[serde(default)]
     pub causality: Causality,
@@ -117,6 +124,7 @@ impl Default for EmulateSpec {
             rate_hz: default_rate_hz(),
             duration_s: None,
             max_hz: default_max_hz(),
+            augment_droppers: false,
             causality: Causality::default(),
             compensation: CompensationSpec::default(),
             limits: None,

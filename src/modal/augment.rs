@@ -41,19 +41,38 @@ pub struct Augmentation {
     pub max_coupling_to_kept: f64,
 }
 
-/// Relative M-norm below which an added vector counts as already spanned by the kept modes
-/// (a dropper whose both ends are constrained, or a basis that is already complete).
+/// Relative size below which an added direction counts as already spanned (by the kept modes
+/// or by the other added vectors): a dropper whose both ends are constrained, or a basis that
+/// is already complete.
 const SPANNED_TOLERANCE: f64 = 1e-10;
 
 /// `modes` followed by one pseudo-mode per dropper of `structure` (fewer where a dropper's
-/// static response is already spanned), M-orthonormal, ascending in ω².
+/// static response is already spanned), M-orthonormal, ascending in ω²: [`augment`] with one
+/// vector per dropper.
 ///
 /// # Errors
-/// [`ModalError::Fem`] when K cannot be factorised; [`ModalError::Eigen`] when the added
-/// vectors are linearly dependent beyond repair.
+/// As [`augment`].
 pub fn augment_with_droppers(
     structure: &Structure,
     modes: &LineModes,
+) -> Result<(LineModes, Augmentation), ModalError> {
+    augment(structure, modes, 1)
+}
+
+/// `modes` followed by up to `vectors_per_dropper` pseudo-modes per dropper: the residual
+/// static response ψ₁ = K⁻¹b − ΦΩ⁻²Φᵀb and its Krylov successors ψⱼ₊₁ = K⁻¹Mψⱼ (the
+/// load-dependent Ritz vectors of the truncated part), M-orthogonalised against the kept modes
+/// and turned into pseudo-modes by a Rayleigh–Ritz step; directions the others already span
+/// are dropped. More vectors per dropper spread the dropped modes' inertia over more
+/// frequencies.
+///
+/// # Errors
+/// [`ModalError::Fem`] when K cannot be factorised; [`ModalError::Eigen`] when the Ritz
+/// step fails.
+pub fn augment(
+    structure: &Structure,
+    modes: &LineModes,
+    vectors_per_dropper: usize,
 ) -> Result<(LineModes, Augmentation), ModalError> {
     let n = structure.dof_count();
     let m = modes.mode_count();
@@ -75,14 +94,17 @@ pub fn augment_with_droppers(
             },
         )
     };
-    if nd == 0 {
+    if nd == 0 || vectors_per_dropper == 0 {
         return Ok(unchanged());
     }
-    // Static responses K⁻¹b, column-major n × nd.
     let chol = BandedCholesky::new(&structure.stiffness)?;
-    let mut psi = vec![0.0; n * nd];
+    let phi = MatRef::from_column_major_slice(&modes.shapes, n, m);
+    let euclid = |col: &[f64]| col.iter().map(|v| v * v).sum::<f64>().sqrt();
+    // First block: static responses K⁻¹b minus the kept modes' static part Φ (Ω⁻² Φᵀ b)
+    // (Φᵀb is a difference of two entries).
+    let mut block = vec![0.0; n * nd];
     for (j, load) in loads.iter().enumerate() {
-        let col = &mut psi[j * n..(j + 1) * n];
+        let col = &mut block[j * n..(j + 1) * n];
         for &(dof, w) in load {
             if let Some(i) = dof {
                 col[i] += w;
@@ -90,7 +112,9 @@ pub fn augment_with_droppers(
         }
         chol.solve_in_place(col);
     }
-    // Minus the kept modes' static part: Φ (Ω⁻² Φᵀ B); Φᵀb is a difference of two entries.
+    let static_norm: Vec<f64> = (0..nd)
+        .map(|j| euclid(&block[j * n..(j + 1) * n]))
+        .collect();
     let mut coef = vec![0.0; m * nd];
     for (j, load) in loads.iter().enumerate() {
         for k in 0..m {
@@ -102,49 +126,51 @@ pub fn augment_with_droppers(
             coef[j * m + k] = phib / modes.omega2[k];
         }
     }
-    let euclid = |col: &[f64]| col.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let static_norm: Vec<f64> = (0..nd).map(|j| euclid(&psi[j * n..(j + 1) * n])).collect();
-    let phi = MatRef::from_column_major_slice(&modes.shapes, n, m);
     {
         let c = MatRef::from_column_major_slice(&coef, m, nd);
-        let p = MatMut::from_column_major_slice_mut(&mut psi, n, nd);
+        let p = MatMut::from_column_major_slice_mut(&mut block, n, nd);
         matmul(p, Accum::Add, phi, c, -1.0, Par::Seq);
     }
-    // M-normalise, drop what is already spanned, and measure (then remove) what is left of the
-    // coupling to the kept modes.
-    let mut mpsi = vec![0.0; n * nd];
+    drop(coef);
+    // Keep the columns the kept modes do not already span, M-normalised; each further block
+    // is K⁻¹M of the previous one, M-normalised.
+    let mut basis: Vec<f64> = Vec::new();
+    let mut mx = vec![0.0; n];
+    let mut current: Vec<Vec<f64>> = Vec::new();
     for j in 0..nd {
-        matvec_into(
-            &structure.mass,
-            &psi[j * n..(j + 1) * n],
-            &mut mpsi[j * n..(j + 1) * n],
-            0.0,
-            1.0,
-        );
-    }
-    let mut keep = Vec::with_capacity(nd);
-    for j in 0..nd {
-        let col = &psi[j * n..(j + 1) * n];
-        let mcol = &mpsi[j * n..(j + 1) * n];
-        let norm2: f64 = col.iter().zip(mcol).map(|(a, b)| a * b).sum();
-        if norm2 > 0.0 && norm2.is_finite() && euclid(col) > SPANNED_TOLERANCE * static_norm[j] {
-            keep.push(j);
+        let col = &block[j * n..(j + 1) * n];
+        if euclid(col) > SPANNED_TOLERANCE * static_norm[j] {
+            current.push(col.to_vec());
         }
     }
-    let mut basis = Vec::with_capacity(n * keep.len());
-    for &j in &keep {
-        let col = &psi[j * n..(j + 1) * n];
-        let mcol = &mpsi[j * n..(j + 1) * n];
-        let s = 1.0 / col.iter().zip(mcol).map(|(a, b)| a * b).sum::<f64>().sqrt();
-        basis.extend(col.iter().map(|v| v * s));
+    drop(block);
+    for level in 0..vectors_per_dropper {
+        if level > 0 {
+            for col in current.iter_mut() {
+                matvec_into(&structure.mass, col, &mut mx, 0.0, 1.0);
+                col.copy_from_slice(&mx);
+                chol.solve_in_place(col);
+            }
+        }
+        for col in current.iter_mut() {
+            matvec_into(&structure.mass, col, &mut mx, 0.0, 1.0);
+            let norm2 = dot_plain(col, &mx);
+            if norm2 > 0.0 && norm2.is_finite() {
+                let s = 1.0 / norm2.sqrt();
+                col.iter_mut().for_each(|v| *v *= s);
+                basis.extend_from_slice(col);
+            }
+        }
     }
-    drop(psi);
-    let na = keep.len();
-    if na == 0 {
+    drop(current);
+    let nb = basis.len() / n;
+    if nb == 0 {
         return Ok(unchanged());
     }
-    let mut mb = vec![0.0; n * na];
-    for j in 0..na {
+    // Remove what is left of the coupling to the kept modes (rounding, and the kept modes'
+    // own eigen-residuals): basis −= Φ (ΦᵀM basis).
+    let mut mb = vec![0.0; n * nb];
+    for j in 0..nb {
         matvec_into(
             &structure.mass,
             &basis[j * n..(j + 1) * n],
@@ -153,21 +179,24 @@ pub fn augment_with_droppers(
             1.0,
         );
     }
-    let mut g = vec![0.0; m * na];
+    let mut g = vec![0.0; m * nb];
     {
-        let gm = MatMut::from_column_major_slice_mut(&mut g, m, na);
-        let mbr = MatRef::from_column_major_slice(&mb, n, na);
+        let gm = MatMut::from_column_major_slice_mut(&mut g, m, nb);
+        let mbr = MatRef::from_column_major_slice(&mb, n, nb);
         matmul(gm, Accum::Replace, phi.transpose(), mbr, 1.0, Par::Seq);
     }
-    let max_coupling_to_kept = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let max_coupling_to_kept = g[..m * nd.min(nb)]
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
     {
-        let gr = MatRef::from_column_major_slice(&g, m, na);
-        let b = MatMut::from_column_major_slice_mut(&mut basis, n, na);
+        let gr = MatRef::from_column_major_slice(&g, m, nb);
+        let b = MatMut::from_column_major_slice_mut(&mut basis, n, nb);
         matmul(b, Accum::Add, phi, gr, -1.0, Par::Seq);
     }
-    // Rayleigh–Ritz on the span: K̂ = ΨᵀKΨ, M̂ = ΨᵀMΨ.
-    let mut kb = vec![0.0; n * na];
-    for j in 0..na {
+    drop(g);
+    // Rayleigh–Ritz on the span: K̂ = BᵀKB, M̂ = BᵀMB.
+    let mut kb = vec![0.0; n * nb];
+    for j in 0..nb {
         let col = &basis[j * n..(j + 1) * n];
         matvec_into(
             &structure.stiffness,
@@ -179,47 +208,51 @@ pub fn augment_with_droppers(
         matvec_into(&structure.mass, col, &mut mb[j * n..(j + 1) * n], 0.0, 1.0);
     }
     let gram = |other: &[f64]| {
-        let mut out = vec![0.0; na * na];
-        let o = MatMut::from_column_major_slice_mut(&mut out, na, na);
-        let b = MatRef::from_column_major_slice(&basis, n, na);
-        let x = MatRef::from_column_major_slice(other, n, na);
+        let mut out = vec![0.0; nb * nb];
+        let o = MatMut::from_column_major_slice_mut(&mut out, nb, nb);
+        let b = MatRef::from_column_major_slice(&basis, n, nb);
+        let x = MatRef::from_column_major_slice(other, n, nb);
         matmul(o, Accum::Replace, b.transpose(), x, 1.0, Par::Seq);
-        let mut d = DMatrix::from_column_slice(na, na, &out);
-        d = (&d + d.transpose()) * 0.5;
-        d
+        let d = DMatrix::from_column_slice(nb, nb, &out);
+        (&d + d.transpose()) * 0.5
     };
     let khat = gram(&kb);
     let mhat = gram(&mb);
     drop(kb);
     drop(mb);
-    let mhat_eig = SymmetricEigen::new(mhat.clone());
-    let mmax = mhat_eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(*v));
-    let mmin = mhat_eig
-        .eigenvalues
-        .iter()
-        .fold(f64::INFINITY, |a, v| a.min(*v));
-    if mmin.is_nan() || mmin <= SPANNED_TOLERANCE * mmax {
-        return Err(ModalError::Eigen(format!(
-            "the dropper augmentation vectors are linearly dependent (Gram eigenvalues {mmin:.3e} … {mmax:.3e})"
-        )));
+    // M̂ = U Λ Uᵀ; keep the directions with Λ above the tolerance (the others are spanned
+    // already), T = U Λ^(−1/2): TᵀM̂T = I, then the symmetric eigenproblem of TᵀK̂T.
+    let me = SymmetricEigen::new(mhat);
+    let lmax = me.eigenvalues.iter().fold(0.0f64, |a, v| a.max(*v));
+    let kept_dirs: Vec<usize> = (0..nb)
+        .filter(|&i| me.eigenvalues[i] > SPANNED_TOLERANCE * lmax)
+        .collect();
+    let na = kept_dirs.len();
+    if na == 0 {
+        return Ok(unchanged());
     }
-    let chol_m = mhat.cholesky().ok_or_else(|| {
-        ModalError::Eigen("augmentation Gram matrix not positive definite".into())
-    })?;
-    let linv = chol_m
-        .l()
-        .try_inverse()
-        .ok_or_else(|| ModalError::Eigen("singular augmentation Gram factor".into()))?;
-    let a = &linv * khat * linv.transpose();
+    let mut t = DMatrix::<f64>::zeros(nb, na);
+    for (c, &i) in kept_dirs.iter().enumerate() {
+        let s = 1.0 / me.eigenvalues[i].sqrt();
+        for r in 0..nb {
+            t[(r, c)] = me.eigenvectors[(r, i)] * s;
+        }
+    }
+    let a = t.transpose() * khat * &t;
     let a = (&a + a.transpose()) * 0.5;
     let eig = SymmetricEigen::new(a);
+    if eig.eigenvalues.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+        return Err(ModalError::Eigen(
+            "the dropper augmentation gave a non-positive pseudo-frequency".into(),
+        ));
+    }
     let mut order: Vec<usize> = (0..na).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let x = linv.transpose() * &eig.eigenvectors;
-    let mut xs = vec![0.0; na * na];
+    let x = t * &eig.eigenvectors;
+    let mut xs = vec![0.0; nb * na];
     for (jj, &j) in order.iter().enumerate() {
-        for i in 0..na {
-            xs[jj * na + i] = x[(i, j)];
+        for i in 0..nb {
+            xs[jj * nb + i] = x[(i, j)];
         }
     }
     let mut shapes = Vec::with_capacity(n * (m + na));
@@ -227,8 +260,8 @@ pub fn augment_with_droppers(
     shapes.resize(n * (m + na), 0.0);
     {
         let out = MatMut::from_column_major_slice_mut(&mut shapes[n * m..], n, na);
-        let b = MatRef::from_column_major_slice(&basis, n, na);
-        let xr = MatRef::from_column_major_slice(&xs, na, na);
+        let b = MatRef::from_column_major_slice(&basis, n, nb);
+        let xr = MatRef::from_column_major_slice(&xs, nb, na);
         matmul(out, Accum::Replace, b, xr, 1.0, Par::Seq);
     }
     let mut omega2 = modes.omega2.clone();
@@ -248,4 +281,8 @@ pub fn augment_with_droppers(
         },
         info,
     ))
+}
+
+fn dot_plain(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

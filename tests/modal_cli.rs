@@ -1,0 +1,95 @@
+//! `catenary reduce` and `catenary simulate --model modal` end to end on the small run
+//! (8 spans of the Beijing–Tianjin line, common): the default model carries one pseudo-mode
+//! per dropper, `--no-augment` none; the file records it; a simulation on the file says so and
+//! matches one that computes the same model itself.
+
+mod common;
+
+use common::{scratch, small_run};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn catenary(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "catenary {args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
+    let dir = scratch("modal_cli");
+    let run = small_run(&dir);
+    let line = dir.join("line-8.toml");
+    let (aug, plain) = (dir.join("aug.modal"), dir.join("plain.modal"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let out = catenary(&["reduce", &s(&line), "--max-hz", "30", "-o", &s(&aug)]);
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(text.contains("dropper pseudo-modes"), "{text}");
+    let out = catenary(&[
+        "reduce",
+        &s(&line),
+        "--max-hz",
+        "30",
+        "--no-augment",
+        "-o",
+        &s(&plain),
+    ]);
+    let text_plain = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(!text_plain.contains("pseudo-modes"), "{text_plain}");
+
+    let sim = |file: Option<&Path>, extra: &[&str], out: &Path| -> serde_json::Value {
+        let mut args = vec![
+            "simulate".to_string(),
+            s(&run),
+            "--model".into(),
+            "modal".into(),
+        ];
+        if let Some(f) = file {
+            args.extend(["--modes-file".into(), s(f)]);
+        } else {
+            args.extend(["--max-hz".into(), "30".into()]);
+        }
+        args.extend(extra.iter().map(|a| a.to_string()));
+        args.extend(["--out".into(), s(out)]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        catenary(&refs);
+        report(out)
+    };
+    let from_file = sim(Some(&aug), &[], &dir.join("file"));
+    let computed = sim(None, &[], &dir.join("computed"));
+    let without = sim(Some(&plain), &[], &dir.join("plain"));
+    let computed_plain = sim(None, &["--no-augment"], &dir.join("computed-plain"));
+    let modal = &from_file["modal"];
+    let pseudo = modal["pseudo_modes"].as_u64().unwrap();
+    // 8 spans of 5 droppers (configs/lines/beijing-tianjin.toml).
+    assert_eq!(pseudo, 8 * 5, "one pseudo-mode per dropper: {modal}");
+    assert_eq!(without["modal"]["pseudo_modes"].as_u64(), Some(0));
+    assert_eq!(
+        modal["modes"].as_u64().unwrap() - pseudo,
+        without["modal"]["modes"].as_u64().unwrap(),
+        "the same eigenmodes"
+    );
+    // The file and a model computed for the run are the same model: same statistics.
+    let sigma = |r: &serde_json::Value, p: usize| r["pantographs"][p]["force"]["std_n"].as_f64();
+    for p in 0..2 {
+        assert_eq!(sigma(&from_file, p), sigma(&computed, p));
+        assert_eq!(sigma(&without, p), sigma(&computed_plain, p));
+        assert_ne!(
+            sigma(&from_file, p),
+            sigma(&without, p),
+            "the pseudo-modes act"
+        );
+    }
+}
