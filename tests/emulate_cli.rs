@@ -201,3 +201,58 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
         "{err}"
     );
 }
+
+/// `augment_droppers = true` gives the emulator a model with one pseudo-mode per dropper (its
+/// own cache file), and a recording of such a run replays bit-exactly.
+#[test]
+fn emulate_with_dropper_pseudo_modes_records_and_replays() {
+    let dir = common::scratch("emulate-cli-mta");
+    let cfg = config(&dir);
+    let text = std::fs::read_to_string(&cfg).unwrap() + "augment_droppers = true\n";
+    let aug_cfg = dir.join("emulate-mta.toml");
+    std::fs::write(&aug_cfg, text).unwrap();
+    let run = |cfg: &Path, record: Option<&Path>| -> serde_json::Value {
+        let mut c = catenary();
+        c.current_dir(&dir)
+            .args(["emulate", cfg.to_str().unwrap(), "--sim-clock", "--json"]);
+        if let Some(r) = record {
+            c.arg("--record").arg(r);
+        }
+        let out = c.output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let mcap = dir.join("mta.mcap");
+    let plain = run(&cfg, None);
+    let aug = run(&aug_cfg, Some(&mcap));
+    let modes = |r: &serde_json::Value| r["modes"].as_u64().unwrap();
+    // 8 spans of 5 droppers (configs/lines/beijing-tianjin.toml).
+    assert_eq!(
+        modes(&aug),
+        modes(&plain) + 40,
+        "one pseudo-mode per dropper"
+    );
+    assert_eq!(aug["final_reason"], "end_of_run");
+    let cache: Vec<String> = std::fs::read_dir(dir.join("out/cache"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        cache.iter().any(|n| n.ends_with("hz-mta.modal")),
+        "{cache:?}"
+    );
+    assert!(cache.iter().any(|n| n.ends_with("hz.modal")), "{cache:?}");
+    let out = catenary()
+        .current_dir(&dir)
+        .args(["replay", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains(" 0 differ"), "{text}");
+}
