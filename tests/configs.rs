@@ -77,6 +77,13 @@ fn every_config_of_a_known_kind_loads_and_others_are_skipped() {
                     catenary::spec::RunSpec::load(&f).unwrap_or_else(|e| panic!("{e}"));
                     loaded += 1;
                 }
+                "emulate" => {
+                    // Parsed and resolved: its run and rig load too.
+                    let spec = catenary::emulator::config::EmulateSpec::load(&f)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    spec.resolve(&f).unwrap_or_else(|e| panic!("{e}"));
+                    loaded += 1;
+                }
                 _ => skipped.push(f),
             }
         }

@@ -304,10 +304,18 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
     let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
     let raw = |s: &Option<RawForceStats>, f: fn(&RawForceStats) -> f64| s.as_ref().map(f);
     for (i, p) in r.pantographs.iter().enumerate() {
-        println!(
-            "\npantograph {i}: contact force, section {:.0}–{:.0} m     HIL   offline",
-            p.section_m.0, p.section_m.1
-        );
+        if p.section_m.1 > p.section_m.0 {
+            println!(
+                "\npantograph {i}: contact force, section {:.0}–{:.0} m     HIL   offline",
+                p.section_m.0, p.section_m.1
+            );
+        } else {
+            // The run ended (or faulted) before this pantograph reached the section.
+            println!(
+                "\npantograph {i}: contact force: the run's section, from {:.0} m, was not reached (this pantograph's emulation ended at {:.0} m)",
+                p.section_m.0, p.section_m.1
+            );
+        }
         for (name, f) in [
             (
                 "F_m [N]",
