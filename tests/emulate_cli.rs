@@ -75,7 +75,7 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
         .expect("per-pantograph forces");
     assert_eq!(pantographs.len(), 2);
     for (i, p) in pantographs.iter().enumerate() {
-        for side in ["hil", "offline"] {
+        for side in ["hil", "offline", "full"] {
             let std = p[side]["std_n"].as_f64().expect("0–20 Hz σ");
             let raw = &p[format!("{side}_raw")];
             let raw_std = raw["std_n"].as_f64().expect("raw σ");
@@ -85,6 +85,15 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
                 "pantograph {i} {side}: {p}"
             );
         }
+        // The full FEM ran the same case: its σ is that of the same pantograph over the same
+        // section, within what the 30 Hz model's truncation moves it (measured: offline
+        // +14 % and +27 % against the full FEM).
+        let (off, full) = (
+            p["offline"]["std_n"].as_f64().unwrap(),
+            p["full"]["std_n"].as_f64().unwrap(),
+        );
+        println!("pantograph {i}: σ offline {off:.2} N, full FEM {full:.2} N");
+        assert!((off - full).abs() < 0.4 * full, "pantograph {i}: {p}");
         let running = report["running_cycles"].as_u64().unwrap();
         for limit in ["range", "rate", "acceleration"] {
             let n = p["command_clipped"][limit]

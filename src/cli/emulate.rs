@@ -90,9 +90,12 @@ pub struct EmulateArgs {
     /// Record every cycle to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Skip the offline reference simulation.
+    /// Skip the offline reference simulations (the modal one and the full FEM).
     #[arg(long)]
     pub no_offline: bool,
+    /// Skip only the full-FEM reference (the run on the line the modal model stands for).
+    #[arg(long)]
+    pub no_full_reference: bool,
     /// Machine-readable JSON report on stdout.
     #[arg(long)]
     pub json: bool,
@@ -368,6 +371,11 @@ fn emulate<C: Clock + Clone>(
     } else {
         Some(super::emulate_report::offline_stats(e, model)?)
     };
+    let full = if args.no_offline || args.no_full_reference {
+        None
+    } else {
+        Some(super::emulate_report::full_reference(e)?)
+    };
     EmulateReport::build(
         e,
         model,
@@ -377,6 +385,7 @@ fn emulate<C: Clock + Clone>(
         history,
         &clipped,
         offline,
+        full,
         dropped,
         recording,
         rt_warnings,

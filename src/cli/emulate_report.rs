@@ -4,6 +4,7 @@
 use anyhow::Result;
 use catenary::analysis::raw::{RawForceStats, raw_force_stats};
 use catenary::analysis::stats::{ForceStats, StatsConfig, contact_force_stats};
+use catenary::dynamics::run::{RecordOptions, RunHistory, simulate};
 use catenary::emulator::config::Emulation;
 use catenary::emulator::session::SessionOutcome;
 use catenary::emulator::{Emulator, Reason, State};
@@ -23,21 +24,32 @@ pub struct Offline {
 /// Runs the offline modal simulation of `e`'s run (same model, same time step).
 pub fn offline_stats(e: &Emulation, model: &ReducedModel) -> Result<Offline> {
     let out = simulate_modal(&e.run, model, ModalRunOptions::default(), &mut |_| {})?;
-    Ok(Offline {
-        histories: out
-            .outcome
-            .history
-            .pantographs
-            .iter()
-            .map(|p| {
-                p.x_m
-                    .iter()
-                    .copied()
-                    .zip(p.contact_force_n.iter().copied())
-                    .collect()
-            })
-            .collect(),
-    })
+    Ok(Offline::of(&out.outcome.history))
+}
+
+/// Runs `e`'s run on the full nonlinear FEM (same pantographs, same time step): the line the
+/// reduced model stands for.
+pub fn full_reference(e: &Emulation) -> Result<Offline> {
+    let out = simulate(&e.run, RecordOptions { dropper_every: 0 }, &mut |_| {})?;
+    Ok(Offline::of(&out.history))
+}
+
+impl Offline {
+    fn of(h: &RunHistory) -> Self {
+        Offline {
+            histories: h
+                .pantographs
+                .iter()
+                .map(|p| {
+                    p.x_m
+                        .iter()
+                        .copied()
+                        .zip(p.contact_force_n.iter().copied())
+                        .collect()
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The samples of `h` inside `section`, as a range.
@@ -81,6 +93,12 @@ pub struct PantographForces {
     pub hil_raw: Option<RawForceStats>,
     /// The same of the offline simulation.
     pub offline_raw: Option<RawForceStats>,
+    /// EN 50318 statistics of the same run on the full FEM (the line the model stands for).
+    pub full: Option<ForceStats>,
+    /// σ difference HIL vs the full FEM [%].
+    pub std_difference_full_percent: Option<f64>,
+    /// The unfiltered force of the full FEM run.
+    pub full_raw: Option<RawForceStats>,
     /// Running cycles whose command the limiter clipped.
     pub command_clipped: ClippedCycles,
 }
@@ -132,6 +150,8 @@ pub struct EmulateReport {
     pub misses_percent: f64,
     /// Section of the leading pantograph's statistics (the run's, as far as covered) [m].
     pub section_m: (f64, f64),
+    /// Whether the run was also simulated on the full FEM (the `full` columns).
+    pub full_reference: bool,
     /// Contact force per pantograph (leading first), emulation against offline.
     pub pantographs: Vec<PantographForces>,
     /// Interface energy (rig − model) at the end, and the largest magnitude [J].
@@ -161,6 +181,7 @@ impl EmulateReport {
         histories: Vec<Vec<(f64, f64)>>,
         clipped: &[[u64; 3]],
         offline: Option<Offline>,
+        full: Option<Offline>,
         telemetry_dropped: u64,
         recording: Option<RecordingCounts>,
         rt_warnings: Vec<String>,
@@ -185,10 +206,16 @@ impl EmulateReport {
                     .as_ref()
                     .and_then(|o| o.histories.get(i))
                     .map_or((None, None), |o| stats_over(o, fs, section));
-                let std_difference_percent = match (hil, off) {
+                let (full_stats, full_raw) = full
+                    .as_ref()
+                    .and_then(|o| o.histories.get(i))
+                    .map_or((None, None), |o| stats_over(o, fs, section));
+                let diff = |o: Option<ForceStats>| match (hil, o) {
                     (Some(h), Some(o)) => Some(100.0 * (h.std_n - o.std_n) / o.std_n),
                     _ => None,
                 };
+                let std_difference_percent = diff(off);
+                let std_difference_full_percent = diff(full_stats);
                 PantographForces {
                     section_m: section,
                     hil,
@@ -196,6 +223,9 @@ impl EmulateReport {
                     std_difference_percent,
                     hil_raw,
                     offline_raw,
+                    full: full_stats,
+                    std_difference_full_percent,
+                    full_raw,
                     command_clipped: clipped.get(i).map_or_else(ClippedCycles::default, |c| {
                         ClippedCycles {
                             range: c[0],
@@ -231,6 +261,7 @@ impl EmulateReport {
             bare,
             p99_ratio,
             section_m: section,
+            full_reference: full.is_some(),
             pantographs,
             interface_energy_j: (en.difference_j(), en.max_abs_difference_j),
             started_at_cycle: outcome.started_at,
@@ -256,13 +287,19 @@ impl EmulateReport {
 /// Share of running cycles with a clipped command above which the report warns [%].
 const CLIPPED_WARNING_PERCENT: f64 = 1.0;
 
-fn row(name: &str, a: Option<f64>, b: Option<f64>) -> String {
+/// One statistic: HIL, offline and its difference, and the full FEM and its difference when
+/// the full reference ran.
+fn row(name: &str, a: Option<f64>, b: Option<f64>, full: Option<Option<f64>>) -> String {
     let f = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:9.2}"));
-    let d = match (a, b) {
-        (Some(a), Some(b)) if b != 0.0 => format!("{:+7.2} %", 100.0 * (a - b) / b),
-        _ => String::new(),
+    let d = |b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if b != 0.0 => format!("{:+8.2} %", 100.0 * (a - b) / b),
+        _ => format!("{:>10}", ""),
     };
-    format!("  {name:<14} {:>9} {:>9} {d}", f(a), f(b))
+    let mut line = format!("  {name:<14} {:>9} {:>9} {}", f(a), f(b), d(b));
+    if let Some(c) = full {
+        line.push_str(&format!(" {:>9} {}", f(c), d(c)));
+    }
+    line.trim_end().to_string()
 }
 
 /// Prints the report (table or JSON).
@@ -304,10 +341,17 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
     let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
     let raw = |s: &Option<RawForceStats>, f: fn(&RawForceStats) -> f64| s.as_ref().map(f);
     for (i, p) in r.pantographs.iter().enumerate() {
+        let with_full = r.full_reference;
         if p.section_m.1 > p.section_m.0 {
             println!(
-                "\npantograph {i}: contact force, section {:.0}–{:.0} m     HIL   offline",
-                p.section_m.0, p.section_m.1
+                "\npantograph {i}: contact force, section {:.0}–{:.0} m     HIL   offline{}",
+                p.section_m.0,
+                p.section_m.1,
+                if with_full {
+                    "              full FEM"
+                } else {
+                    ""
+                }
             );
         } else {
             // The run ended (or faulted) before this pantograph reached the section.
@@ -328,7 +372,8 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
             ("F_min [N]", |s| s.min_n),
             ("loss [%]", |s| s.contact_loss_percent),
         ] {
-            println!("{}", row(name, g(&p.hil, f), g(&p.offline, f)));
+            let c = with_full.then(|| g(&p.full, f));
+            println!("{}", row(name, g(&p.hil, f), g(&p.offline, f), c));
         }
         println!("  unfiltered:");
         for (name, f) in [
@@ -340,7 +385,11 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
             ("max [N]", |s| s.max_n),
             ("min [N]", |s| s.min_n),
         ] {
-            println!("{}", row(name, raw(&p.hil_raw, f), raw(&p.offline_raw, f)));
+            let c = with_full.then(|| raw(&p.full_raw, f));
+            println!(
+                "{}",
+                row(name, raw(&p.hil_raw, f), raw(&p.offline_raw, f), c)
+            );
         }
         let c = p.command_clipped;
         let pct = |k: u64| 100.0 * k as f64 / r.running_cycles.max(1) as f64;
