@@ -121,8 +121,14 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
         assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
     }
 
+    assert_replay_reproduces(&dir, &mcap);
+}
+
+/// `catenary replay` of `mcap` (run in `dir`, where the model cache is) reproduces every
+/// recorded output.
+fn assert_replay_reproduces(dir: &Path, mcap: &Path) {
     let r = catenary()
-        .current_dir(&dir)
+        .current_dir(dir)
         .args(["replay", mcap.to_str().unwrap()])
         .output()
         .unwrap();
@@ -256,12 +262,5 @@ fn emulate_with_dropper_pseudo_modes_records_and_replays() {
         "{cache:?}"
     );
     assert!(cache.iter().any(|n| n.ends_with("hz.modal")), "{cache:?}");
-    let out = catenary()
-        .current_dir(&dir)
-        .args(["replay", mcap.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}");
-    assert!(text.contains(" 0 differ"), "{text}");
+    assert_replay_reproduces(&dir, &mcap);
 }

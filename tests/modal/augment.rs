@@ -2,21 +2,22 @@
 //! make the basis statically complete for the dropper forces, add nothing to a complete basis,
 //! and bring the truncated model's extremes close to the full model's.
 
-use catenary::dynamics::run::{RecordOptions, simulate_on};
+use super::{full_outcome, modal_opts, short_line};
 use catenary::fem::sparse::matvec_into;
 use catenary::modal::augment::{augment, augment_with_droppers};
 use catenary::modal::line_modes::{LineModes, line_modes, line_modes_dense};
-use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
+use catenary::modal::simulate::simulate_modal;
 use catenary::modal::{ReducedModel, reduce_with};
 use catenary::model::Line;
 use catenary::reference::en50318;
-use catenary::statics::prepare;
+use catenary::statics::{Prepared, prepare};
 
-fn short_line(spans: usize, element_m: f64) -> Line {
-    let mut line = en50318::line().unwrap();
-    line.span_lengths_m = vec![55.0; spans];
-    line.element_length_m = element_m;
-    line
+/// A 3-span line at 0.5 m and its modes below 40 Hz.
+fn three_spans_below_40_hz() -> (Line, Prepared, LineModes) {
+    let line = short_line(3, 0.5, true);
+    let p = prepare(&line).unwrap();
+    let kept = line_modes(&p.structure, 40.0).unwrap();
+    (line, p, kept)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -25,10 +26,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn pseudo_modes_are_orthonormal_to_the_kept_modes_and_lie_above_them() {
-    let line = short_line(3, 0.5);
-    let p = prepare(&line).unwrap();
+    let (_, p, kept) = three_spans_below_40_hz();
     let s = &p.structure;
-    let kept = line_modes(s, 40.0).unwrap();
     for per in [1, 2] {
         let (aug, info) = augment(s, &kept, per).unwrap();
         check_orthonormal(s, &kept, &aug, &info);
@@ -87,10 +86,8 @@ fn modal_static(modes: &LineModes, b: &[f64]) -> Vec<f64> {
 
 #[test]
 fn the_augmented_basis_is_statically_complete_for_dropper_forces() {
-    let line = short_line(3, 0.5);
-    let p = prepare(&line).unwrap();
+    let (line, p, kept) = three_spans_below_40_hz();
     let s = &p.structure;
-    let kept = line_modes(s, 40.0).unwrap();
     let (aug, _) = augment_with_droppers(s, &kept).unwrap();
     let plain = ReducedModel::new(&line, s, &kept, 40.0).unwrap();
     let augmented = ReducedModel::new(&line, s, &aug, 40.0).unwrap();
@@ -146,7 +143,7 @@ fn the_augmented_basis_is_statically_complete_for_dropper_forces() {
 
 #[test]
 fn a_complete_basis_gets_no_pseudo_modes() {
-    let line = short_line(2, 1.0);
+    let line = short_line(2, 1.0, true);
     let p = prepare(&line).unwrap();
     let all = line_modes_dense(&p.structure).unwrap();
     let (aug, info) = augment_with_droppers(&p.structure, &all).unwrap();
@@ -158,23 +155,13 @@ fn a_complete_basis_gets_no_pseudo_modes() {
 fn augmentation_brings_the_extremes_close_to_the_full_model() {
     // A short EN 50318 line at 80 Hz. Measured (15 Dec 2026): F_min +8.6 % without the
     // pseudo-modes, −1.8 % with them; σ(5–20 Hz) +2.5 % and +0.1 %.
-    let line = short_line(8, 0.25);
+    let line = short_line(8, 0.25, true);
     let p = prepare(&line).unwrap();
     let mut run = en50318::case("single_320").unwrap();
     run.line = line.clone();
     run.trailing_start_m = 55.0;
     run.section_m = (165.0, 275.0);
-    let full = simulate_on(
-        &run,
-        &p.structure,
-        RecordOptions { dropper_every: 0 },
-        &mut |_| {},
-    )
-    .unwrap();
-    let opts = || ModalRunOptions {
-        record: RecordOptions { dropper_every: 0 },
-        ..ModalRunOptions::default()
-    };
+    let full = full_outcome(&run, &p.structure);
     let plain = reduce_with(&line, 80.0, false).unwrap();
     let augmented = reduce_with(&line, 80.0, true).unwrap();
     assert_eq!(plain.pseudo_mode_count, 0);
@@ -184,8 +171,8 @@ fn augmentation_brings_the_extremes_close_to_the_full_model() {
         plain.mode_count(),
         "the same eigenmodes"
     );
-    let a = simulate_modal(&run, &plain, opts(), &mut |_| {}).unwrap();
-    let b = simulate_modal(&run, &augmented, opts(), &mut |_| {}).unwrap();
+    let a = simulate_modal(&run, &plain, modal_opts(), &mut |_| {}).unwrap();
+    let b = simulate_modal(&run, &augmented, modal_opts(), &mut |_| {}).unwrap();
     let f = &full.stats[0].force;
     let (pa, pb) = (&a.outcome.stats[0].force, &b.outcome.stats[0].force);
     let rel = |x: f64| 100.0 * (x - f.min_n) / f.min_n;

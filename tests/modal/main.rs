@@ -7,7 +7,9 @@
 //! the differences are those of the reduction and of Newmark's period error, and are compared
 //! on the EN 50318 statistics with a few-percent tolerance.
 
-use catenary::dynamics::run::{RecordOptions, simulate_on};
+mod augment;
+
+use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate_on};
 use catenary::dynamics::{MovingForce, Newmark, Simulation, SimulationSettings};
 use catenary::fem::Dof;
 use catenary::modal::discretise::ModalScheme;
@@ -20,6 +22,25 @@ use catenary::modal::{ReducedModel, reduce};
 use catenary::model::Line;
 use catenary::reference::en50318;
 use catenary::statics::prepare;
+
+/// `run` on the full FEM of `structure`, without dropper histories.
+fn full_outcome(run: &catenary::spec::Run, structure: &catenary::fem::Structure) -> RunOutcome {
+    simulate_on(
+        run,
+        structure,
+        RecordOptions { dropper_every: 0 },
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+/// Modal run options without dropper histories.
+fn modal_opts() -> ModalRunOptions {
+    ModalRunOptions {
+        record: RecordOptions { dropper_every: 0 },
+        ..ModalRunOptions::default()
+    }
+}
 
 fn short_line(spans: usize, element_m: f64, dampers: bool) -> Line {
     let mut line = en50318::line().unwrap();
@@ -138,18 +159,8 @@ fn truncated_model_matches_the_full_model_on_a_short_en50318_line() {
         if let Some(s) = spacing {
             run = run.with_spacing(1, s);
         }
-        let full = simulate_on(
-            &run,
-            &p.structure,
-            RecordOptions { dropper_every: 0 },
-            &mut |_| {},
-        )
-        .unwrap();
-        let opts = ModalRunOptions {
-            record: RecordOptions { dropper_every: 0 },
-            ..ModalRunOptions::default()
-        };
-        let modal = simulate_modal(&run, &model, opts, &mut |_| {}).unwrap();
+        let full = full_outcome(&run, &p.structure);
+        let modal = simulate_modal(&run, &model, modal_opts(), &mut |_| {}).unwrap();
         for (f, m) in full.stats.iter().zip(&modal.outcome.stats) {
             let (a, b) = (&f.force, &m.force);
             let rel = |x: f64, y: f64, scale: f64| (x - y).abs() / scale;
