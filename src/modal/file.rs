@@ -3,9 +3,10 @@
 //! decoding work on byte slices; the command line does the file I/O.
 //!
 //! Layout: `b"CATMODAL"`, format version (u32), line hash (32 bytes), cut-off (f64), counts
-//! (modes, stations, supports, droppers, pseudo-modes among the modes: u64), then the arrays in the order of the
-//! [`ReducedModel`] fields, the residual flexibility (reach, band, interface count, station
-//! index table, band values), and finally the SHA-256 of everything before it.
+//! (modes, stations, supports, droppers, pseudo-modes among the modes: u64), then the arrays
+//! in the order of the [`ReducedModel`] fields, the residual flexibility (reach, band,
+//! interface count, station index table, band values), and finally the SHA-256 of everything
+//! before it.
 
 use super::reduced::{ReducedDropper, ReducedModel, hash_hex};
 use sha2::{Digest, Sha256};
