@@ -71,11 +71,22 @@ impl Clipped {
 /// Shapes position commands to the limits: a command is clipped to the stroke, its change per
 /// cycle to `velocity_max·dt`, and the change of that change to `acceleration_max·dt²`, in this
 /// order of priority (the range always holds). The velocity sent with it is the limited one.
+///
+/// A command within the limits passes unchanged. One that the acceleration limit cannot reach
+/// this cycle is approached along the braking curve: the velocity steers toward the wanted
+/// signal's own velocity plus the relative speed from which the limit can still stop at it
+/// (√(2a|e|), discretised), so that catching up does not overshoot. The earlier limiter steered
+/// toward e/dt, the speed that would reach it in one cycle; clipped in many cycles in a row it
+/// overshot and rang, and at 5 kHz against the reference rig that made the force-in loop fault
+/// for some draws of the load-cell noise (docs/hil.md, "5 kHz is on the edge").
 #[derive(Debug, Clone, Copy)]
 pub struct CommandLimiter {
     limits: CommandLimits,
     dt_s: f64,
     last: Option<(f64, f64)>,
+    last_wanted: Option<f64>,
+    /// The last commands were held back by the acceleration limit and have not caught up.
+    catching_up: bool,
 }
 
 impl CommandLimiter {
@@ -85,6 +96,8 @@ impl CommandLimiter {
             limits,
             dt_s,
             last: None,
+            last_wanted: None,
+            catching_up: false,
         }
     }
 
@@ -99,6 +112,8 @@ impl CommandLimiter {
     /// Real-time safe.
     pub fn reset(&mut self, value: f64) {
         self.last = Some((value, 0.0));
+        self.last_wanted = None;
+        self.catching_up = false;
     }
 
     /// The limited position command and its velocity for a wanted position.
@@ -118,11 +133,30 @@ impl CommandLimiter {
             .last
             .unwrap_or((y.clamp(l.cw_height_min_m, l.cw_height_max_m), 0.0));
         let dt = self.dt_s;
-        let mut v = (y - y_prev) / dt;
+        // The velocity that reaches the wanted value this cycle.
+        let v_reach = (y - y_prev) / dt;
+        let mut v = v_reach;
         let dv_max = l.acceleration_max_mps2 * dt;
-        if (v - v_prev).abs() > dv_max {
-            v = v_prev + dv_max.copysign(v - v_prev);
-            c.acceleration = true;
+        // The wanted signal's own velocity (0 on the first command after a reset).
+        let v_wanted = self.last_wanted.map_or(0.0, |w| (y - w) / dt);
+        self.last_wanted = Some(y);
+        if self.catching_up || (v_reach - v_prev).abs() > dv_max {
+            // Out of reach: steer toward the wanted signal along the braking curve (its own
+            // velocity plus the relative speed from which the acceleration limit can still
+            // stop at it), never past it this cycle, and bound the change. Caught up once the
+            // command lands on it at a velocity the next cycle can follow.
+            let a = l.acceleration_max_mps2;
+            let e = y - y_prev;
+            let half = 0.5 * a * dt;
+            let brake = ((half * half + 2.0 * a * e.abs()).sqrt() - half).copysign(e);
+            let mut v_des = v_wanted + brake;
+            if (v_des - v_reach) * e.signum() > 0.0 {
+                v_des = v_reach;
+            }
+            v = v_des.clamp(v_prev - dv_max, v_prev + dv_max);
+            let on_it = (v - v_reach).abs() <= 1e-12 * (1.0 + v_reach.abs());
+            self.catching_up = !(on_it && (v - v_wanted).abs() <= dv_max);
+            c.acceleration = !on_it;
         }
         if v.abs() > l.velocity_max_mps {
             v = l.velocity_max_mps.copysign(v);
@@ -223,6 +257,64 @@ mod tests {
             assert!(!c.any());
             assert!((y - w).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_step_beyond_the_acceleration_limit_is_reached_without_overshoot() {
+        // 10 mm at once, 100 m/s², 5 kHz: about 20 ms of bang-bang; the earlier limiter (steer
+        // toward e/dt) overshot by millimetres and rang.
+        let dt = 2e-4;
+        let mut lim = CommandLimiter::new(limits(), dt);
+        lim.reset(5.3);
+        let target = 5.31;
+        let (mut y0, mut v0) = (5.3, 0.0);
+        let mut reached = None;
+        for k in 0..1000 {
+            let (y, v, _) = lim.position(target);
+            assert!(
+                (v - v0).abs() <= 100.0 * dt + 1e-9,
+                "cycle {k}: acceleration"
+            );
+            assert!(
+                y <= target + 2.0 * 100.0 * dt * dt,
+                "cycle {k}: overshoot {}",
+                y - target
+            );
+            if reached.is_none() && (y - target).abs() < 1e-9 {
+                reached = Some(k);
+            }
+            (y0, v0) = (y, v);
+        }
+        let k = reached.expect("reaches the step");
+        // The time-optimal answer is 2·√(d/a) = 20 ms = 100 cycles.
+        assert!((95..=110).contains(&k), "reached after {k} cycles");
+        assert!(
+            (y0 - target).abs() < 1e-12 && v0.abs() < 1e-9,
+            "stays there at rest"
+        );
+    }
+
+    #[test]
+    fn a_signal_that_needs_more_acceleration_is_followed_without_growing() {
+        // A 20 Hz, 1 mm sine needs 15.8 m/s² peak; with a 10 m/s² limit the command must stay
+        // a bounded, smaller copy, not a growing oscillation.
+        let dt = 2e-4;
+        let l = CommandLimits {
+            acceleration_max_mps2: 10.0,
+            ..limits()
+        };
+        let mut lim = CommandLimiter::new(l, dt);
+        lim.reset(5.3);
+        let w = 2.0 * std::f64::consts::PI * 20.0;
+        let mut peak_late: f64 = 0.0;
+        for k in 0..20_000 {
+            let wanted = 5.3 + 1e-3 * (w * k as f64 * dt).sin();
+            let (y, _, _) = lim.position(wanted);
+            if k > 10_000 {
+                peak_late = peak_late.max((y - 5.3).abs());
+            }
+        }
+        assert!(peak_late < 1.2e-3, "command amplitude {peak_late}");
     }
 
     #[test]
