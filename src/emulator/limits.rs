@@ -77,8 +77,9 @@ impl Clipped {
 /// signal's own velocity plus the relative speed from which the limit can still stop at it
 /// (√(2a|e|), discretised), so that catching up does not overshoot. The earlier limiter steered
 /// toward e/dt, the speed that would reach it in one cycle; clipped in many cycles in a row it
-/// overshot and rang, and at 5 kHz against the reference rig that made the force-in loop fault
-/// for some draws of the load-cell noise (docs/hil.md, "5 kHz is on the edge").
+/// overshot and rang, and at 5 kHz against the reference rig that made the force-in loop ring
+/// or fault for some draws of the load-cell noise (docs/hil.md, "The command limiter catches up
+/// along the braking curve").
 #[derive(Debug, Clone, Copy)]
 pub struct CommandLimiter {
     limits: CommandLimits,
