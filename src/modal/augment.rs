@@ -19,6 +19,7 @@
 //! rounding) and only the contact point's remains.
 
 use super::error::ModalError;
+use super::kernels::dot;
 use super::line_modes::LineModes;
 use crate::fem::Structure;
 use crate::fem::banded::{BandedCholesky, SpdSolve};
@@ -99,7 +100,7 @@ pub fn augment(
     }
     let chol = BandedCholesky::new(&structure.stiffness)?;
     let phi = MatRef::from_column_major_slice(&modes.shapes, n, m);
-    let euclid = |col: &[f64]| col.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let euclid = |col: &[f64]| dot(col, col).sqrt();
     // First block: static responses K⁻¹b minus the kept modes' static part Φ (Ω⁻² Φᵀ b)
     // (Φᵀb is a difference of two entries).
     let mut block = vec![0.0; n * nd];
@@ -154,7 +155,7 @@ pub fn augment(
         }
         for col in current.iter_mut() {
             matvec_into(&structure.mass, col, &mut mx, 0.0, 1.0);
-            let norm2 = dot_plain(col, &mx);
+            let norm2 = dot(col, &mx);
             if norm2 > 0.0 && norm2.is_finite() {
                 let s = 1.0 / norm2.sqrt();
                 col.iter_mut().for_each(|v| *v *= s);
@@ -281,8 +282,4 @@ pub fn augment(
         },
         info,
     ))
-}
-
-fn dot_plain(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
