@@ -28,6 +28,7 @@ pub mod error;
 pub mod file;
 pub mod kernels;
 pub mod line_modes;
+pub mod record;
 pub mod reduced;
 pub mod residual;
 pub mod simulate;

@@ -208,28 +208,19 @@ impl ReducedModel {
     pub fn contact_vector(&self, x_m: f64) -> InterfaceVector {
         let (e, w) = self.contact_weights(x_m);
         let (a, b) = (self.residual_index(e), self.residual_index(e + 1));
-        InterfaceVector {
-            idx: [a[0], a[1], b[0], b[1]],
-            w,
-        }
+        InterfaceVector::new([a[0], a[1], b[0], b[1]], w)
     }
 
     /// Interface vector of dropper `d` (e_cw − e_mw).
     pub fn dropper_vector(&self, d: usize) -> InterfaceVector {
         let a = self.residual_index(self.droppers[d].station);
-        InterfaceVector {
-            idx: [a[0], a[2], NONE, NONE],
-            w: [1.0, -1.0, 0.0, 0.0],
-        }
+        InterfaceVector::new([a[0], a[2], NONE, NONE], [1.0, -1.0, 0.0, 0.0])
     }
 
     /// Interface vector of the CW w DOF at `station`.
     pub fn station_vector(&self, station: usize) -> InterfaceVector {
         let a = self.residual_index(station);
-        InterfaceVector {
-            idx: [a[0], NONE, NONE, NONE],
-            w: [1.0, 0.0, 0.0, 0.0],
-        }
+        InterfaceVector::new([a[0], NONE, NONE, NONE], [1.0, 0.0, 0.0, 0.0])
     }
 
     fn residual_index(&self, station: usize) -> [u32; 3] {

@@ -31,27 +31,44 @@ pub struct Residual {
 }
 
 /// A load vector on at most four interface DOFs (a point force on the CW through the Hermite
-/// weights, or a dropper pair).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// weights, or a dropper pair), with its index range precomputed so that
+/// [`Residual::between`] rejects pairs farther apart than the band with two comparisons.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InterfaceVector {
-    /// Interface indices ([`NONE`] entries are skipped).
-    pub idx: [u32; 4],
-    /// Weights.
-    pub w: [f64; 4],
+    idx: [u32; 4],
+    w: [f64; 4],
+    /// Smallest and largest interface index with a non-zero weight (`NONE`, 0 when none).
+    lo: u32,
+    hi: u32,
+}
+
+impl Default for InterfaceVector {
+    fn default() -> Self {
+        Self::new([NONE; 4], [0.0; 4])
+    }
 }
 
 impl InterfaceVector {
-    /// Smallest and largest interface index with a non-zero weight (`(NONE, 0)` when none).
-    #[inline]
-    fn index_range(&self) -> (u32, u32) {
+    /// The vector with weight `w[p]` on interface index `idx[p]` ([`NONE`] entries skipped).
+    pub fn new(idx: [u32; 4], w: [f64; 4]) -> Self {
         let (mut lo, mut hi) = (NONE, 0);
         for p in 0..4 {
-            if self.w[p] != 0.0 && self.idx[p] != NONE {
-                lo = lo.min(self.idx[p]);
-                hi = hi.max(self.idx[p]);
+            if w[p] != 0.0 && idx[p] != NONE {
+                lo = lo.min(idx[p]);
+                hi = hi.max(idx[p]);
             }
         }
-        (lo, hi)
+        Self { idx, w, lo, hi }
+    }
+
+    /// Interface indices.
+    pub fn indices(&self) -> [u32; 4] {
+        self.idx
+    }
+
+    /// Weights.
+    pub fn weights(&self) -> [f64; 4] {
+        self.w
     }
 }
 
@@ -71,20 +88,24 @@ impl Residual {
     }
 
     /// aᵀ R b.
-    #[inline]
+    #[inline(always)]
     pub fn between(&self, a: &InterfaceVector, b: &InterfaceVector) -> f64 {
         // Most pairs the step asks for are farther apart than the band: reject them from the
-        // index ranges before looking at any entry.
-        let (alo, ahi) = a.index_range();
-        let (blo, bhi) = b.index_range();
+        // index ranges, inline at the caller, before looking at any entry.
         let band = u32::try_from(self.band).unwrap_or(u32::MAX);
-        if alo > ahi
-            || blo > bhi
-            || alo > bhi.saturating_add(band)
-            || blo > ahi.saturating_add(band)
+        if a.lo > a.hi
+            || b.lo > b.hi
+            || a.lo > b.hi.saturating_add(band)
+            || b.lo > a.hi.saturating_add(band)
         {
             return 0.0;
         }
+        self.between_near(a, b)
+    }
+
+    /// aᵀ R b for vectors within the band of each other.
+    #[inline(never)]
+    fn between_near(&self, a: &InterfaceVector, b: &InterfaceVector) -> f64 {
         let mut s = 0.0;
         for p in 0..4 {
             if a.w[p] == 0.0 {

@@ -3,6 +3,7 @@
 
 use super::discretise::ModalScheme;
 use super::error::ModalError;
+use super::record::{BlockRecorder, RecordSink};
 use super::reduced::ReducedModel;
 use super::step::{ModalCounters, ModalSettings, ModalStepper};
 use crate::dynamics::Newmark;
@@ -105,29 +106,26 @@ pub fn simulate_modal(
         dropper_sample_time_s: Vec::new(),
         dropper_force_n: Vec::new(),
     };
-    let mut forces = vec![0.0; model.droppers.len()];
-    let record = |sim: &ModalStepper<'_>, h: &mut RunHistory, step: usize, f: &mut Vec<f64>| {
+    let mut recorder = BlockRecorder::new(model);
+    let mut record = |sim: &ModalStepper<'_>, h: &mut RunHistory, step: usize| {
         h.time_s.push(sim.time_s());
         for (p, ph) in h.pantographs.iter_mut().enumerate() {
             ph.x_m.push(sim.pantograph_x_m(p));
             ph.contact_force_n.push(sim.contact_force_n(p));
             ph.head_displacement_m.push(sim.head_displacement_m(p));
         }
-        for (k, &s) in sim.model().support_stations.iter().enumerate() {
-            h.support_uplift_m[k].push(sim.cw_station_displacement_m(s));
-        }
+        recorder.support_snapshot(sim, h);
         if options.record.dropper_every > 0 && step % options.record.dropper_every == 0 {
-            sim.dropper_forces_into(f);
             h.dropper_sample_time_s.push(sim.time_s());
-            h.dropper_force_n.push(f.clone());
+            recorder.dropper_snapshot(sim, h);
         }
     };
-    record(&sim, &mut history, 0, &mut forces);
+    record(&sim, &mut history, 0);
     let report_every = (steps / 200).max(1);
     let mut outside = 0;
     for step in 1..=steps {
         sim.step().map_err(RunError::from)?;
-        record(&sim, &mut history, step, &mut forces);
+        record(&sim, &mut history, step);
         if options.outside_check_every > 0 && step % options.outside_check_every == 0 {
             outside = outside.max(sim.slack_outside_window());
         }
@@ -135,6 +133,7 @@ pub fn simulate_modal(
             progress(step as f64 / steps as f64);
         }
     }
+    recorder.finish(model, &mut history);
     progress(1.0);
     let stats = statistics(run, &history)?;
     let mc = sim.counters();
@@ -157,4 +156,17 @@ pub fn simulate_modal(
         modes: model.mode_count(),
         slack_outside_window: outside,
     })
+}
+
+/// The run's history receives the recorder's blocks.
+impl RecordSink for RunHistory {
+    fn support_uplift(&mut self, uplift_m: &[f64]) {
+        for (h, &u) in self.support_uplift_m.iter_mut().zip(uplift_m) {
+            h.push(u);
+        }
+    }
+
+    fn dropper_forces(&mut self, forces_n: &[f64]) {
+        self.dropper_force_n.push(forces_n.to_vec());
+    }
 }

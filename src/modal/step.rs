@@ -201,6 +201,8 @@ pub struct ModalStepper<'a> {
     slack_list: Vec<usize>,
     checked: Vec<usize>,
     dropper_x_m: Vec<f64>,
+    /// Interface vector of every dropper (for the residual flexibility), cached.
+    dropper_vecs: Vec<InterfaceVector>,
     mark: Vec<u64>,
     stamp: u64,
     /// Common damping/stiffness ratio of the droppers, if they share one [s].
@@ -355,6 +357,7 @@ impl<'a> ModalStepper<'a> {
             slack_list: Vec::with_capacity(nd),
             checked: Vec::with_capacity(nd),
             dropper_x_m: (0..nd).map(|d| model.dropper_x_m(d)).collect(),
+            dropper_vecs: (0..nd).map(|d| model.dropper_vector(d)).collect(),
             mark: vec![0; nd],
             stamp: 0,
             dropper_ratio_s,
@@ -367,13 +370,25 @@ impl<'a> ModalStepper<'a> {
             pred_horizon_s: 0.0,
             counters: ModalCounters::default(),
         };
-        s.build_pair_table(settings.window_behind_m + settings.window_ahead_m);
+        // A slack dropper of one pantograph meets, in the interface system, the slack
+        // droppers of every other: the table reaches across the train as well.
+        let starts = s
+            .slots
+            .iter()
+            .map(|p| p.start_x_m)
+            .chain(s.forces.iter().map(|f| f.start_x_m));
+        let (lo, hi) = starts.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        });
+        let spread_m = if hi >= lo { hi - lo } else { 0.0 };
+        s.build_pair_table(settings.window_behind_m + settings.window_ahead_m + spread_m);
         s.static_start()?;
         Ok(s)
     }
 
     /// Fills the dropper–dropper table for pairs closer than `reach` [m] (at construction: the
-    /// two windows together, the widest spread of the droppers one pantograph checks).
+    /// two windows together plus the spread of the pantographs, the farthest apart two
+    /// checked droppers can be).
     fn build_pair_table(&mut self, reach: f64) {
         let nd = self.model.droppers.len();
         let x = &self.dropper_x_m;
@@ -406,10 +421,10 @@ impl<'a> ModalStepper<'a> {
             &self.model.dropper_row(d)[..m],
             &self.model.dropper_row(d2)[..m],
         );
-        let res = self.model.residual.between(
-            &self.model.dropper_vector(d),
-            &self.model.dropper_vector(d2),
-        );
+        let res = self
+            .model
+            .residual
+            .between(&self.dropper_vecs[d], &self.dropper_vecs[d2]);
         if self.dropper_ratio_s.is_some() {
             e.stiffness_n_per_m * (dot3(r, &self.b1z[..m], r2) + res)
         } else {
@@ -470,7 +485,7 @@ impl<'a> ModalStepper<'a> {
             for (i, &d) in list.iter().enumerate() {
                 let e = self.model.droppers[d];
                 let rd = self.model.dropper_row(d);
-                let vd = self.model.dropper_vector(d);
+                let vd = self.dropper_vecs[d];
                 a[(i, i)] += 1.0;
                 for (j, &dj) in list.iter().enumerate() {
                     let rj = self.model.dropper_row(dj);
@@ -508,7 +523,7 @@ impl<'a> ModalStepper<'a> {
                     break;
                 }
                 let e = self.model.droppers[d];
-                let vd = self.model.dropper_vector(d);
+                let vd = self.dropper_vecs[d];
                 let ures: f64 = contact_vecs
                     .iter()
                     .map(|(v, f)| f * res.between(&vd, v))
@@ -564,7 +579,7 @@ impl<'a> ModalStepper<'a> {
         }
         for (&d, sv) in self.slack_list.iter().zip(&s_vals) {
             self.active.push(np + d);
-            self.active_vec.push(self.model.dropper_vector(d));
+            self.active_vec.push(self.dropper_vecs[d]);
             self.rhs[k] = *sv;
             k += 1;
         }
@@ -840,6 +855,28 @@ impl<'a> ModalStepper<'a> {
             .sum()
     }
 
+    /// Modal velocities.
+    pub fn modal_velocity(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// The residual flexibility's part of the CW displacement at station `s` [m]: what
+    /// [`Self::cw_station_displacement_m`] adds to the modes' `cw_w_row(s)·q`.
+    pub fn cw_station_residual_m(&self, s: usize) -> f64 {
+        self.residual_at(&self.model.station_vector(s))
+    }
+
+    /// Whether dropper `d` is slack now.
+    pub fn dropper_slack(&self, d: usize) -> bool {
+        self.slack[d]
+    }
+
+    /// The residual flexibility's part of dropper `d`'s elongation [m]: what the taut tension
+    /// adds to the modes' `dropper_row(d)·q`.
+    pub fn dropper_residual_m(&self, d: usize) -> f64 {
+        self.residual_at(&self.dropper_vecs[d])
+    }
+
     /// Contact-wire displacement at station `s` [m] (modes plus residual flexibility).
     pub fn cw_station_displacement_m(&self, s: usize) -> f64 {
         dot(self.model.cw_w_row(s), &self.q) + self.residual_at(&self.model.station_vector(s))
@@ -875,7 +912,7 @@ impl<'a> ModalStepper<'a> {
     fn taut_tension_n(&self, d: usize) -> f64 {
         let e = self.model.droppers[d];
         let r = self.model.dropper_row(d);
-        let ures = self.residual_at(&self.model.dropper_vector(d));
+        let ures = self.residual_at(&self.dropper_vecs[d]);
         e.tension_n
             - e.stiffness_n_per_m * (dot(r, &self.q) + ures)
             - e.damping_n_s_per_m * dot(r, &self.v)
@@ -1095,7 +1132,7 @@ impl<'a> ModalStepper<'a> {
                     });
                 }
                 self.active.push(np + d);
-                self.active_vec.push(self.model.dropper_vector(d));
+                self.active_vec.push(self.dropper_vecs[d]);
             }
             let na = self.active.len();
             self.fill_dropper_entries();
@@ -1228,7 +1265,7 @@ impl<'a> ModalStepper<'a> {
                 }
                 let e = self.model.droppers[d];
                 let r = &self.dropper_rows_f32[d * m..(d + 1) * m];
-                let vd = self.model.dropper_vector(d);
+                let vd = self.dropper_vecs[d];
                 let ures: f64 = self
                     .active_vec
                     .iter()
@@ -1315,7 +1352,7 @@ impl ModalStepper<'_> {
                     }
                 };
             }
-            let vd = self.model.dropper_vector(d);
+            let vd = self.dropper_vecs[d];
             for (p, s) in self.slots.iter().enumerate() {
                 let i = p * nd + d;
                 if self.cd_stamp[i] == self.stamp {
