@@ -92,4 +92,33 @@ fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
             "the pseudo-modes act"
         );
     }
+
+    // `--time-step-s` replaces the run's step (2 ms in the small run): twice the steps at
+    // half the step, and the statistics move little (the modes are discretised exactly).
+    let fine = sim(Some(&aug), &["--time-step-s", "0.001"], &dir.join("dt1"));
+    assert_eq!(fine["time_step_s"].as_f64(), Some(0.001));
+    let steps = |r: &serde_json::Value| r["counters"]["steps"].as_u64().unwrap();
+    assert!(
+        steps(&fine).abs_diff(2 * steps(&from_file)) <= 1,
+        "{} steps at 1 ms against {} at the run's 2 ms",
+        steps(&fine),
+        steps(&from_file)
+    );
+    for p in 0..2 {
+        let (a, b) = (sigma(&fine, p).unwrap(), sigma(&from_file, p).unwrap());
+        assert!(
+            a != b && ((a - b) / b).abs() < 0.02,
+            "pantograph {p}: sigma {a} N at 1 ms against {b} N at 2 ms"
+        );
+    }
+    for bad in ["0", "-0.001", "NaN", "100"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
+            .args(["simulate", &s(&run), &format!("--time-step-s={bad}")])
+            .args(["--out", &s(&dir.join("bad"))])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "--time-step-s {bad} accepted");
+        assert!(err.contains("--time-step-s"), "--time-step-s {bad}: {err}");
+    }
 }

@@ -49,7 +49,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Full nonlinear FEM run: JSON report, CSV histories, PNG plots.
+    /// One run on the full nonlinear FEM or the reduced modal model: JSON report, CSV
+    /// histories, PNG plots.
     Simulate {
         /// Run config (TOML).
         run: PathBuf,
@@ -58,6 +59,11 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         model: simulate::ModelArgs,
+        /// Time step instead of the run's `simulation.time_step_s` [s]. The full FEM needs
+        /// 0.5 ms on the EN 50318 cases; the modal model holds every statistic within 1 % at
+        /// 1 ms (docs/validation.md).
+        #[arg(long)]
+        time_step_s: Option<f64>,
     },
     /// Reduced modal model of a line: writes the model file `simulate --model modal` loads.
     Reduce {
@@ -146,7 +152,12 @@ pub fn main() -> ExitCode {
             force_n,
             json,
         }) => static_cmd::run(&line, force_n, json),
-        Some(Command::Simulate { run, out, model }) => simulate::run(&run, &out, &model),
+        Some(Command::Simulate {
+            run,
+            out,
+            model,
+            time_step_s,
+        }) => simulate::run(&run, &out, &model, time_step_s),
         Some(Command::Modes(args)) => modes::run(&args),
         Some(Command::Wave(args)) => wave::run(&args),
         Some(Command::Intervals(args)) => intervals::run(&args),

@@ -97,8 +97,23 @@ pub struct SimulateReport<'a> {
 pub const FILTER_NOTE: &str = "zero-phase Butterworth (forward-backward, scipy sosfiltfilt convention): 4th-order low-pass at 20 Hz (8th-order effective); sigma(0-5 Hz) from a 4th-order 5 Hz low-pass; sigma(5-20 Hz) from a 4th-order 5-20 Hz band-pass";
 
 /// Runs the command.
-pub fn run(path: &Path, out_dir: &Path, model: &ModelArgs) -> Result<ExitCode> {
-    let run = RunSpec::load(path)?;
+pub fn run(
+    path: &Path,
+    out_dir: &Path,
+    model: &ModelArgs,
+    time_step_s: Option<f64>,
+) -> Result<ExitCode> {
+    let mut run = RunSpec::load(path)?;
+    if let Some(dt) = time_step_s {
+        let duration_s = run.duration_s();
+        if !(dt.is_finite() && dt > 0.0 && dt <= duration_s / 10.0) {
+            anyhow::bail!(
+                "--time-step-s {dt}: expected a positive time step of at most a tenth of the \
+                 run's {duration_s:.3} s"
+            );
+        }
+        run.time_step_s = dt;
+    }
     let reduced = match model.model {
         ModelKind::Full => None,
         ModelKind::Modal => Some(load_or_reduce(&run, model)?),
