@@ -201,27 +201,118 @@ fn an_operator_starts_and_stops_the_run_over_ros2_services() {
         return;
     };
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python");
-    let ns = "/e2e_operator";
-    let rig = Command::new(&python)
+    let mut operator = Command::new(&python);
+    operator.arg(dir.join("ros2_operator.py"));
+    operator_session(&python, operator, "/e2e_operator", 5, "");
+}
+
+/// The same session with the operator played by eProsima Fast DDS (Debian's libfastrtps,
+/// tests/fastdds/operator.cpp) speaking rmw_fastrtps's service encoding (the request id in the
+/// RTPS inline QoS, no header), against `--link ros2:<ns>,domain=6,rmw=fastrtps`. The rig is
+/// still Cyclone DDS: both vendors on one domain.
+#[test]
+fn a_fast_dds_operator_starts_and_stops_the_run_over_ros2_services() {
+    let _pair = common::one_pair_at_a_time();
+    if !ros2_common::isolated("a_fast_dds_operator_starts_and_stops_the_run_over_ros2_services") {
+        return;
+    }
+    let Some(python) = ros2_common::python_peer() else {
+        return;
+    };
+    let Some(peer) = fast_dds_operator() else {
+        return;
+    };
+    let o = operator_session(
+        &python,
+        Command::new(peer),
+        "/e2e_fastdds",
+        6,
+        ",rmw=fastrtps",
+    );
+    assert_eq!(o["peer"], "fastdds", "{o:#}");
+    assert_eq!(
+        o["foreign_replies"], 0,
+        "every reply was for its call: {o:#}"
+    );
+}
+
+/// Builds the Fast DDS operator (tests/fastdds/build.sh) once per target directory; `None`,
+/// with the reason printed, where Fast DDS or its code generator is not installed (under `CI`
+/// a panic: tools/test.sh installs them).
+fn fast_dds_operator() -> Option<PathBuf> {
+    let missing: Vec<&str> = [
+        ("fastddsgen", "/usr/bin/fastddsgen"),
+        ("g++", "/usr/bin/g++"),
+        (
+            "libfastrtps-dev",
+            "/usr/include/fastdds/dds/domain/DomainParticipant.hpp",
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, path)| !Path::new(path).exists())
+    .map(|(what, _)| what)
+    .collect();
+    if !missing.is_empty() {
+        let why = format!("Fast DDS peer: {} not installed", missing.join(", "));
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{why} under CI (tools/test.sh installs them)"
+        );
+        eprintln!("skipped the Fast DDS check: {why}");
+        return None;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fastdds/build.sh");
+    let out = Command::new("bash")
+        .arg(script)
+        .arg(Path::new(env!("CARGO_TARGET_TMPDIR")).join("fastdds"))
+        .output()
+        .expect("run tests/fastdds/build.sh");
+    assert!(
+        out.status.success(),
+        "building the Fast DDS operator failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+/// One operator session: a Cyclone DDS rig (`python`), the `operator` (its arguments added
+/// here), and `catenary emulate --operator-start` on `ns` and `domain` with `link_extra`
+/// appended to the link; checks the run and the calls, and returns the operator's JSON.
+fn operator_session(
+    python: &std::ffi::OsStr,
+    mut operator: Command,
+    ns: &str,
+    domain: u16,
+    link_extra: &str,
+) -> Value {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python");
+    let domain_arg = domain.to_string();
+    let rig = Command::new(python)
         .arg(dir.join("ros2_rig.py"))
-        .args(["--namespace", ns, "--dt-s", "0.001", "--domain", "5"])
+        .args([
+            "--namespace",
+            ns,
+            "--dt-s",
+            "0.001",
+            "--domain",
+            &domain_arg,
+        ])
         .args(["--idle-exit-s", "1", "--startup-timeout-s", "120"])
         .stdout(Stdio::piped())
         .spawn()
         .expect("start the Cyclone DDS rig");
-    let operator = Command::new(&python)
-        .arg(dir.join("ros2_operator.py"))
+    let operator = operator
         .args(["--namespace", ns, "--run-s", "1.5", "--timeout-s", "120"])
-        .args(["--domain", "5"])
+        .args(["--domain", &domain_arg])
         .stdout(Stdio::piped())
         .spawn()
-        .expect("start the Cyclone DDS operator");
+        .expect("start the operator");
     let emulator = catenary()
         .arg("emulate")
-        .arg(config("ros2-e2e-operator"))
+        .arg(config(&format!("ros2-e2e-operator-{domain}")))
         .args([
             "--link",
-            &format!("ros2:{ns},domain=5"),
+            &format!("ros2:{ns},domain={domain}{link_extra}"),
             "--json",
             "--no-offline",
         ])
@@ -232,13 +323,24 @@ fn an_operator_starts_and_stops_the_run_over_ros2_services() {
         .stdout(Stdio::piped())
         .spawn()
         .expect("start catenary emulate");
+    // The operator ends by itself (its waits are bounded); an emulator whose start never came
+    // would stay armed for good, so it gets a deadline after the operator's end.
+    let op = operator.wait_with_output().expect("operator");
+    let op_text = String::from_utf8_lossy(&op.stdout);
+    println!("operator: {}\n{op_text}", op.status);
+    let mut emulator = emulator;
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while emulator.try_wait().expect("catenary emulate").is_none() {
+        if std::time::Instant::now() > deadline {
+            let _ = emulator.kill();
+            panic!("catenary emulate still running 30 s after the operator ended: {op_text}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
     let out = emulator.wait_with_output().expect("catenary emulate");
     let text = String::from_utf8_lossy(&out.stdout);
     println!("catenary emulate: {}\n{text}", out.status);
     let r: Value = serde_json::from_str(&text).expect("emulator report");
-    let op = operator.wait_with_output().expect("operator");
-    let op_text = String::from_utf8_lossy(&op.stdout);
-    println!("python operator: {}\n{op_text}", op.status);
     let _ = rig.wait_with_output();
     assert!(out.status.success(), "an operator's stop is a normal end");
     assert!(op.status.success());
@@ -275,4 +377,5 @@ fn an_operator_starts_and_stops_the_run_over_ros2_services() {
     }
     let last = o["states"].as_array().unwrap().last().unwrap();
     assert_eq!(last["reason"], "operator", "{o:#}");
+    o
 }

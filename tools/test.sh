@@ -11,6 +11,11 @@ missing=()
 ldconfig -p | grep -q 'libclang[-.0-9]*\.so' || missing+=(libclang-dev)
 command -v ip >/dev/null || missing+=(iproute2)
 command -v unshare >/dev/null || missing+=(util-linux)
+# The Fast DDS operator peer of the ROS 2 tests (tests/fastdds) is built from Debian's Fast DDS
+# with its code generator.
+[ -e /usr/include/fastdds/dds/domain/DomainParticipant.hpp ] || missing+=(libfastrtps-dev)
+command -v fastddsgen >/dev/null || missing+=(fastddsgen)
+command -v g++ >/dev/null || missing+=(g++)
 if [ ${#missing[@]} -gt 0 ]; then
     echo "installing ${missing[*]}"
     SUDO=""

@@ -98,7 +98,7 @@ pub use link::{EmulatorLink, Link, LinkError, Message, Poll, Received, RigLink, 
 pub use measurement::RigMeasurement;
 pub use receiver::{DEFAULT_STALE_AFTER_CYCLES, FrameReceiver};
 pub use sequence::{SEQ_WINDOW, SeqClass, SeqCounters, SequenceTracker};
-pub use spec::{LinkSpec, LinkSpecError};
+pub use spec::{LinkSpec, LinkSpecError, Ros2Rmw};
 pub use stats::{LinkStats, RejectCounts};
 pub use status::StatusFlags;
 pub use wire::{DecodeError, Wire};

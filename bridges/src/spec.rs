@@ -4,7 +4,7 @@
 //! |---|---|
 //! | `loopback` | in-process pair (the simulated rig in the same process) |
 //! | `iceoryx2` or `iceoryx2:PREFIX` | iceoryx2 shared memory, services under `PREFIX` (default `catenary`) |
-//! | `ros2` or `ros2:NAMESPACE[,domain=N]` | ROS 2 node in `NAMESPACE` (default `/catenary`), DDS domain `N` (0–232; default: the program's choice, e.g. `ROS_DOMAIN_ID`) |
+//! | `ros2` or `ros2:NAMESPACE[,domain=N][,rmw=cyclonedds\|fastrtps]` | ROS 2 node in `NAMESPACE` (default `/catenary`), DDS domain `N` (0–232; default: the program's choice, e.g. `ROS_DOMAIN_ID`); its services encode the request id as that ROS 2 middleware does (default `cyclonedds`) |
 //! | `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` | SocketCAN interface, classic CAN or CAN FD, with the bus's bit rates for the start-up bus-load check (default 1 Mbit/s, FD data phase 2 Mbit/s) |
 //! | `socketcand:HOST:PORT[,fd]` | socketcand protocol over TCP, classic CAN or CAN FD frames |
 //!
@@ -40,6 +40,8 @@ pub enum LinkSpec {
         namespace: String,
         /// DDS domain, when given (0–232).
         domain_id: Option<u16>,
+        /// Whose encoding of a service call the node's services speak.
+        rmw: Ros2Rmw,
     },
     /// SocketCAN.
     Can {
@@ -61,6 +63,28 @@ pub enum LinkSpec {
         /// CAN FD frames instead of classic CAN (both ends must agree).
         fd: bool,
     },
+}
+
+/// The ROS 2 middleware (`RMW_IMPLEMENTATION`) whose conventions for a service call the
+/// node's services follow: where the request id travels. Topics are the same for both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Ros2Rmw {
+    /// `rmw_cyclonedds_cpp`: the request id in a 16-byte header of the payload.
+    #[default]
+    CycloneDds,
+    /// `rmw_fastrtps_cpp` (Fast DDS): the request id in the RTPS inline QoS (sample identity
+    /// and related sample identity), no header.
+    FastRtps,
+}
+
+impl Ros2Rmw {
+    /// The name `rmw=` takes (`cyclonedds`, `fastrtps`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::CycloneDds => "cyclonedds",
+            Self::FastRtps => "fastrtps",
+        }
+    }
 }
 
 /// Why a `--link` text does not parse; the message names the text and what was expected.
@@ -133,22 +157,31 @@ impl FromStr for LinkSpec {
             ("ros2", None) => Ok(Self::Ros2 {
                 namespace: DEFAULT_ROS2_NAMESPACE.to_string(),
                 domain_id: None,
+                rmw: Ros2Rmw::default(),
             }),
             ("ros2", Some(r)) => {
-                const FORM: &str = "ros2:NAMESPACE[,domain=N] with a namespace of letters, \
-                                    digits, `_` and inner `/` and a domain 0 to 232";
+                const FORM: &str = "ros2:NAMESPACE[,domain=N][,rmw=cyclonedds|fastrtps] with a \
+                                    namespace of letters, digits, `_` and inner `/` and a \
+                                    domain 0 to 232";
                 let mut parts = r.split(',');
                 let ns = parts.next().unwrap_or("");
                 let bare = ns.strip_prefix('/').unwrap_or(ns);
                 if !valid_name(bare) || bare.contains('-') {
                     return Err(err(text, FORM));
                 }
-                let mut domain_id = None;
+                let (mut domain_id, mut rmw) = (None, None);
                 for opt in parts {
                     match opt.split_once('=') {
                         Some(("domain", v)) if domain_id.is_none() => {
                             let d = v.parse::<u16>().ok().filter(|&d| d <= 232);
                             domain_id = Some(d.ok_or_else(|| err(text, FORM))?);
+                        }
+                        Some(("rmw", v)) if rmw.is_none() => {
+                            rmw = Some(match v {
+                                "cyclonedds" => Ros2Rmw::CycloneDds,
+                                "fastrtps" => Ros2Rmw::FastRtps,
+                                _ => return Err(err(text, FORM)),
+                            });
                         }
                         _ => return Err(err(text, FORM)),
                     }
@@ -156,6 +189,7 @@ impl FromStr for LinkSpec {
                 Ok(Self::Ros2 {
                     namespace: format!("/{bare}"),
                     domain_id,
+                    rmw: rmw.unwrap_or_default(),
                 })
             }
             ("can", Some(r)) => {
@@ -249,10 +283,14 @@ impl fmt::Display for LinkSpec {
             Self::Ros2 {
                 namespace,
                 domain_id,
+                rmw,
             } => {
                 write!(f, "ros2:{namespace}")?;
                 if let Some(d) = domain_id {
                     write!(f, ",domain={d}")?;
+                }
+                if *rmw != Ros2Rmw::default() {
+                    write!(f, ",rmw={}", rmw.name())?;
                 }
                 Ok(())
             }
@@ -314,6 +352,7 @@ mod tests {
                 LinkSpec::Ros2 {
                     namespace: "/catenary".into(),
                     domain_id: None,
+                    rmw: Ros2Rmw::CycloneDds,
                 },
             ),
             (
@@ -321,6 +360,7 @@ mod tests {
                 LinkSpec::Ros2 {
                     namespace: "/rig_1".into(),
                     domain_id: None,
+                    rmw: Ros2Rmw::CycloneDds,
                 },
             ),
             (
@@ -328,6 +368,23 @@ mod tests {
                 LinkSpec::Ros2 {
                     namespace: "/lab".into(),
                     domain_id: Some(42),
+                    rmw: Ros2Rmw::CycloneDds,
+                },
+            ),
+            (
+                "ros2:/lab,domain=42,rmw=fastrtps",
+                LinkSpec::Ros2 {
+                    namespace: "/lab".into(),
+                    domain_id: Some(42),
+                    rmw: Ros2Rmw::FastRtps,
+                },
+            ),
+            (
+                "ros2:/lab,rmw=fastrtps",
+                LinkSpec::Ros2 {
+                    namespace: "/lab".into(),
+                    domain_id: None,
+                    rmw: Ros2Rmw::FastRtps,
                 },
             ),
             (
@@ -416,6 +473,8 @@ mod tests {
             "ros2:/a,domain=x",
             "ros2:/a,domain=1,domain=2",
             "ros2:/a,qos=1",
+            "ros2:/a,rmw=connext",
+            "ros2:/a,rmw=fastrtps,rmw=cyclonedds",
             "can",
             "can:",
             "can:vcan0,xl",

@@ -7,7 +7,7 @@ use anyhow::{Result, bail};
 use catenary::emulator::{Reason, State};
 use catenary_bridges::can::{self, Profile};
 use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
-use catenary_bridges::{Link, LinkSpec, OperatorPanel, RigCommand, RigMeasurement, ros2};
+use catenary_bridges::{Link, LinkSpec, OperatorPanel, RigCommand, RigMeasurement, Ros2Rmw, ros2};
 
 /// How long the rig end retries connecting to the emulator's socketcand server.
 const SOCKETCAND_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
@@ -62,12 +62,17 @@ fn ros2_node(spec: &LinkSpec, name: &str) -> Result<ros2::Ros2Node> {
     let LinkSpec::Ros2 {
         namespace,
         domain_id,
+        rmw,
     } = spec
     else {
         bail!("--link {spec}: not a ROS 2 link");
     };
     let config = ros2::Ros2Config {
         domain_id: ros2_domain(*domain_id)?,
+        service_mapping: match rmw {
+            Ros2Rmw::CycloneDds => ros2::ServiceMapping::Cyclone,
+            Ros2Rmw::FastRtps => ros2::ServiceMapping::Enhanced,
+        },
         ..ros2::Ros2Config::with_namespace(namespace)
     };
     ros2::Ros2Node::shared(&config, name).map_err(|e| anyhow::anyhow!("--link {spec}: {e}"))

@@ -37,8 +37,9 @@ pub struct Ros2Config {
     /// flight through the DDS threads.
     pub reopen_settle: Duration,
     /// How service requests and replies carry their request id: as ROS 2 over Cyclone DDS
-    /// (`rmw_cyclonedds`, the default, and the one tested against a real peer) or as over
-    /// Fast DDS (`rmw_fastrtps`, the RPC-over-DDS "enhanced" mapping).
+    /// (`rmw_cyclonedds`, the default) or as over Fast DDS (`rmw_fastrtps`, the RPC-over-DDS
+    /// "enhanced" mapping); each is tested against its DDS vendor's library
+    /// (tests/ros2_emulate.rs).
     pub service_mapping: ServiceMapping,
 }
 
