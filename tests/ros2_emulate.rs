@@ -219,7 +219,7 @@ fn a_fast_dds_operator_starts_and_stops_the_run_over_ros2_services() {
     let Some(python) = ros2_common::python_peer() else {
         return;
     };
-    let Some(peer) = fast_dds_operator() else {
+    let Some(peer) = ros2_common::fast_dds_peer("fastdds_operator") else {
         return;
     };
     let o = operator_session(
@@ -234,45 +234,6 @@ fn a_fast_dds_operator_starts_and_stops_the_run_over_ros2_services() {
         o["foreign_replies"], 0,
         "every reply was for its call: {o:#}"
     );
-}
-
-/// Builds the Fast DDS operator (tests/fastdds/build.sh) once per target directory; `None`,
-/// with the reason printed, where Fast DDS or its code generator is not installed (under `CI`
-/// a panic: tools/test.sh installs them).
-fn fast_dds_operator() -> Option<PathBuf> {
-    let missing: Vec<&str> = [
-        ("fastddsgen", "/usr/bin/fastddsgen"),
-        ("g++", "/usr/bin/g++"),
-        (
-            "libfastrtps-dev",
-            "/usr/include/fastdds/dds/domain/DomainParticipant.hpp",
-        ),
-    ]
-    .into_iter()
-    .filter(|(_, path)| !Path::new(path).exists())
-    .map(|(what, _)| what)
-    .collect();
-    if !missing.is_empty() {
-        let why = format!("Fast DDS peer: {} not installed", missing.join(", "));
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "{why} under CI (tools/test.sh installs them)"
-        );
-        eprintln!("skipped the Fast DDS check: {why}");
-        return None;
-    }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fastdds/build.sh");
-    let out = Command::new("bash")
-        .arg(script)
-        .arg(Path::new(env!("CARGO_TARGET_TMPDIR")).join("fastdds"))
-        .output()
-        .expect("run tests/fastdds/build.sh");
-    assert!(
-        out.status.success(),
-        "building the Fast DDS operator failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Some(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
 }
 
 /// One operator session: a Cyclone DDS rig (`python`), the `operator` (its arguments added

@@ -26,9 +26,6 @@
 #include <thread>
 #include <vector>
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -38,12 +35,11 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/WriteParams.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include "loopback_participant.hpp"
 #include "ros2_typesPubSubTypes.h"
 
 using namespace eprosima::fastdds::dds;
-using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using eprosima::fastrtps::rtps::SampleIdentity;
 using eprosima::fastrtps::rtps::WriteParams;
 using Clock = std::chrono::steady_clock;
@@ -196,14 +192,7 @@ Args parse(int argc, char** argv) {
 int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
 
-    DomainParticipantQos pqos = PARTICIPANT_QOS_DEFAULT;
-    pqos.name("catenary_fastdds_operator");
-    pqos.transport().use_builtin_transports = false;
-    auto udp = std::make_shared<UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.push_back("127.0.0.1");
-    pqos.transport().user_transports.push_back(udp);
-    DomainParticipant* dp =
-        DomainParticipantFactory::get_instance()->create_participant(a.domain, pqos);
+    DomainParticipant* dp = loopback_participant(a.domain, "catenary_fastdds_operator");
     if (dp == nullptr) {
         std::fprintf(stderr, "cannot create the participant\n");
         return 2;

@@ -142,6 +142,55 @@ pub fn python_peer() -> Option<std::ffi::OsString> {
     }
 }
 
+/// The Fast DDS peer `name` (`fastdds_operator`, `fastdds_rig`), built by
+/// tests/fastdds/build.sh into the target directory once; `None`, with the reason printed,
+/// where Fast DDS or its code generator is not installed (under `CI` a panic: tools/test.sh
+/// installs them).
+pub fn fast_dds_peer(name: &str) -> Option<std::path::PathBuf> {
+    use std::path::Path;
+    let missing: Vec<&str> = [
+        ("fastddsgen", "/usr/bin/fastddsgen"),
+        ("g++", "/usr/bin/g++"),
+        (
+            "libfastrtps-dev",
+            "/usr/include/fastdds/dds/domain/DomainParticipant.hpp",
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, path)| !Path::new(path).exists())
+    .map(|(what, _)| what)
+    .collect();
+    if !missing.is_empty() {
+        let why = format!("Fast DDS peer: {} not installed", missing.join(", "));
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{why} under CI (tools/test.sh installs them)"
+        );
+        eprintln!("skipped the Fast DDS check: {why}");
+        return None;
+    }
+    // This module is compiled into the root crate's tests and into the bridges crate's.
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let script = [
+        manifest.join("tests/fastdds/build.sh"),
+        manifest.join("../tests/fastdds/build.sh"),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+    .expect("tests/fastdds/build.sh");
+    let out = Command::new("bash")
+        .arg(script)
+        .arg(Path::new(env!("CARGO_TARGET_TMPDIR")).join("fastdds"))
+        .output()
+        .expect("run tests/fastdds/build.sh");
+    assert!(
+        out.status.success(),
+        "building the Fast DDS peers failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(std::path::PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()).join(name))
+}
+
 /// p-th percentile (0..=100) of sorted `v`.
 pub fn percentile(v: &[f64], p: f64) -> f64 {
     if v.is_empty() {
@@ -149,4 +198,167 @@ pub fn percentile(v: &[f64], p: f64) -> f64 {
     }
     let i = ((p / 100.0) * (v.len() - 1) as f64).round() as usize;
     v[i.min(v.len() - 1)]
+}
+
+/// Commands sent in [`lock_step_with_rig`].
+pub const LOCK_STEP_CYCLES: u64 = 2_000;
+
+/// Closes the loop with a rig process nobody here wrote (`child`, its stdout piped, serving
+/// namespace `ns`): [`LOCK_STEP_CYCLES`] commands in lock step, each answered before the next;
+/// checks that every command was answered with nothing lost, duplicated or rejected on either
+/// side (the rig prints its counters as JSON at the end) and prints the round-trip latency.
+/// `peer` names the rig in messages, `test` the test binary in the reproduce line.
+pub fn lock_step_with_rig(mut child: std::process::Child, ns: &str, peer: &str, test: &str) {
+    use catenary_bridges::ros2::{Ros2Config, Ros2Node};
+    use catenary_bridges::{CommandMode, Link, RigCommand, StatusFlags};
+    use std::io::{BufRead, BufReader};
+    use std::sync::mpsc;
+    use std::time::{Duration, Instant};
+    const CYCLES: u64 = LOCK_STEP_CYCLES;
+    let (lines_tx, lines) = mpsc::channel::<String>();
+    let stdout = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = lines_tx.send(line);
+        }
+    });
+    let ready = lines
+        .recv_timeout(Duration::from_secs(30))
+        .expect("rig ready");
+    assert!(ready.contains("\"ready\": true"), "{ready}");
+    println!("{peer} rig: {ready}");
+
+    let node = Ros2Node::emulator(&Ros2Config::with_namespace(ns)).unwrap();
+    let mut link = node.emulator_link(0).unwrap();
+    assert!(
+        link.wait_for_peer(Duration::from_secs(20)),
+        "the {peer} rig's endpoints were not discovered"
+    );
+    link.open().unwrap();
+
+    let command = |seq: u64| {
+        let t = seq as f64 * 1e-3;
+        RigCommand {
+            seq,
+            timestamp_ns: seq * 1_000_000,
+            status: StatusFlags::VALID,
+            pantograph: 0,
+            mode: CommandMode::CwHeight,
+            cw_height_m: 5.3 + 0.01 * (t * 6.0).sin(),
+            cw_velocity_mps: 0.06 * (t * 6.0).cos(),
+            contact_force_n: 0.0,
+        }
+    };
+    // Sends `seq` and spins until the answer or `timeout`; the answer's round trip.
+    let mut exchange = |seq: u64, timeout: Duration| -> Option<(f64, f64)> {
+        let start = Instant::now();
+        link.send(&command(seq)).expect("send");
+        loop {
+            if let Some(m) = link.poll().message() {
+                assert_eq!(m.pantograph, 0);
+                assert!(m.status.contains(StatusFlags::VALID));
+                return Some((start.elapsed().as_secs_f64() * 1e6, m.contact_force_n));
+            }
+            if start.elapsed() > timeout {
+                return None;
+            }
+            std::hint::spin_loop();
+        }
+    };
+    // Warm-up: discovery completes on each side in its own time, and a best-effort sample
+    // sent before the other side has matched its endpoint is dropped there. Commands go out
+    // every 50 ms until the first answer; the counted exchanges start after it.
+    let warm_up = Instant::now();
+    let mut seq = 0;
+    loop {
+        seq += 1;
+        if exchange(seq, Duration::from_millis(50)).is_some() {
+            break;
+        }
+        assert!(
+            warm_up.elapsed() < Duration::from_secs(20),
+            "the {peer} rig never answered"
+        );
+    }
+    let warm_up_unanswered = seq - 1;
+    println!(
+        "warm-up: {warm_up_unanswered} commands unanswered before the first answer, {:.0} ms",
+        warm_up.elapsed().as_secs_f64() * 1e3
+    );
+    let mut rtt_us = Vec::with_capacity(CYCLES as usize);
+    let mut timeouts = 0u64;
+    let mut last_force = 0.0;
+    for _ in 0..CYCLES {
+        seq += 1;
+        match exchange(seq, Duration::from_millis(500)) {
+            Some((rtt, force)) => {
+                rtt_us.push(rtt);
+                last_force = force;
+            }
+            None => timeouts += 1,
+        }
+    }
+    let last_seq = seq;
+    let s = link.stats();
+    println!("emulator end: {s:?}, {:?}", link.counts());
+
+    let status = child.wait().expect("rig exit");
+    let rest: Vec<String> = lines.try_iter().collect();
+    println!("{peer} rig: {rest:?}");
+    assert!(status.success(), "rig exited with {status}");
+    let rig = rest
+        .iter()
+        .find(|l| l.contains("\"channel\": 0"))
+        .expect("rig counters");
+    let field = |name: &str| -> u64 {
+        let at = rig.find(&format!("\"{name}\": ")).expect(name) + name.len() + 4;
+        rig[at..]
+            .split([',', '}'])
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+
+    rtt_us.sort_by(f64::total_cmp);
+    let p = |q| percentile(&rtt_us, q);
+    println!(
+        "round trip Rust emulator -> {peer} rig -> Rust, {} samples: p50 {:.0} us, \
+         p99 {:.0} us, p99.9 {:.0} us, max {:.0} us \
+         (cargo test -p catenary-bridges --features ros2 --test {test} -- --nocapture)",
+        rtt_us.len(),
+        p(50.0),
+        p(99.0),
+        p(99.9),
+        rtt_us.last().copied().unwrap_or(f64::NAN)
+    );
+    assert_eq!(timeouts, 0, "commands without an answer after the warm-up");
+    // The rig saw every command from its first on (the warm-up's last at the latest) to the
+    // end, without a gap, and answered each.
+    let (first, last) = (field("first_seq"), field("last_seq"));
+    assert!(first <= warm_up_unanswered + 1, "{rig}");
+    assert_eq!(last, last_seq, "{rig}");
+    assert_eq!(field("commands"), last - first + 1, "{rig}");
+    assert_eq!(field("measurements"), field("commands"), "{rig}");
+    assert_eq!(
+        field("gaps") + field("duplicates_or_late") + field("bad"),
+        0,
+        "{rig}"
+    );
+    assert_eq!(s.sent, last_seq);
+    assert_eq!(
+        s.received,
+        CYCLES + 1,
+        "every answer after the warm-up's first"
+    );
+    assert_eq!(
+        s.rejected.total() + s.gaps + s.duplicates + s.out_of_order,
+        0,
+        "{s:?}"
+    );
+    assert!(
+        (50.0..300.0).contains(&last_force),
+        "implausible contact force from the rig: {last_force} N"
+    );
 }
