@@ -1,10 +1,8 @@
 //! Proves the modal step allocates nothing: a counting global allocator counts the
 //! allocations of the measuring thread only (a global counter would race with parallel tests).
 
-use catenary::dynamics::Newmark;
-use catenary::modal::reduce;
-use catenary::modal::step::{ModalSettings, ModalStepper};
-use catenary::reference::en50318;
+use catenary::modal::short_case::short_double_case;
+use catenary::modal::step::ModalStepper;
 
 #[path = "common/counting.rs"]
 mod counting;
@@ -23,17 +21,8 @@ fn counter_sees_allocations() {
 
 #[test]
 fn modal_step_allocates_nothing_with_two_pantographs_and_slack_droppers() {
-    let mut line = en50318::line().unwrap();
-    line.span_lengths_m = vec![55.0; 4];
-    line.element_length_m = 1.0;
-    let model = reduce(&line, 40.0).unwrap();
-    let run = en50318::case("double_320").unwrap();
-    let dt = run.time_step_s;
-    let p = run.pantographs[0].0.clone();
-    let settings =
-        ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
-    let mut sim =
-        ModalStepper::new(&model, &[(p.clone(), 60.0), (p, 10.0)], &[], settings).unwrap();
+    let case = short_double_case();
+    let mut sim = ModalStepper::new(&case.model, &case.starts, &[], case.settings).unwrap();
     let mut result = Ok(0);
     let n = allocations_in(|| {
         for _ in 0..2500 {

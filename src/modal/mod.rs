@@ -31,6 +31,7 @@ pub mod line_modes;
 pub mod record;
 pub mod reduced;
 pub mod residual;
+pub mod short_case;
 pub mod simulate;
 pub mod step;
 pub mod synthetic;

@@ -197,10 +197,8 @@ fn multiply(a: &[f64], rows: usize, m: usize, b: &[f64], n: usize, out: &mut [f6
 #[cfg(test)]
 mod tests {
     use super::{BlockRecorder, DROPPER_BLOCK, RecordSink, SUPPORT_BLOCK};
-    use crate::dynamics::Newmark;
-    use crate::modal::reduce;
-    use crate::modal::step::{ModalSettings, ModalStepper};
-    use crate::reference::en50318;
+    use crate::modal::short_case::short_double_case;
+    use crate::modal::step::ModalStepper;
 
     #[derive(Default)]
     struct Collected {
@@ -225,18 +223,10 @@ mod tests {
     /// order, partial last blocks included, with droppers slack and taut.
     #[test]
     fn blocks_equal_the_per_step_values() {
-        let mut line = en50318::line().unwrap();
-        line.span_lengths_m = vec![55.0; 4];
-        line.element_length_m = 1.0;
-        let model = reduce(&line, 40.0).unwrap();
-        let run = en50318::case("double_320").unwrap();
-        let dt = run.time_step_s;
-        let p = run.pantographs[0].0.clone();
-        let settings =
-            ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
-        let mut sim =
-            ModalStepper::new(&model, &[(p.clone(), 60.0), (p, 10.0)], &[], settings).unwrap();
-        let mut recorder = BlockRecorder::new(&model);
+        let case = short_double_case();
+        let model = &case.model;
+        let mut sim = ModalStepper::new(model, &case.starts, &[], case.settings).unwrap();
+        let mut recorder = BlockRecorder::new(model);
         let mut got = Collected::default();
         let (mut want_uplift, mut want_forces) = (Vec::new(), Vec::new());
         let mut f = vec![0.0; model.droppers.len()];
@@ -262,7 +252,7 @@ mod tests {
                 want_forces.push(f.clone());
             }
         }
-        recorder.finish(&model, &mut got);
+        recorder.finish(model, &mut got);
         assert!(want_forces.len() % DROPPER_BLOCK != 0 && steps % SUPPORT_BLOCK != 0);
         assert!(
             slack_seen && taut_seen,

@@ -165,25 +165,21 @@ struct Args {
 
 Args parse(int argc, char** argv) {
     Args a;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string k = argv[i];
-        const std::string v = argv[i + 1];
+    parse_options(argc, argv, [&](const std::string& k, const char* v) {
         if (k == "--namespace") {
             a.ns = v;
         } else if (k == "--domain") {
-            a.domain = std::atoi(v.c_str());
+            a.domain = std::atoi(v);
         } else if (k == "--run-s") {
-            a.run_s = std::atof(v.c_str());
+            a.run_s = std::atof(v);
         } else if (k == "--timeout-s") {
-            a.timeout_s = std::atof(v.c_str());
+            a.timeout_s = std::atof(v);
         } else {
-            std::fprintf(stderr, "unknown option %s\n", k.c_str());
-            std::exit(2);
+            return false;
         }
-    }
-    while (!a.ns.empty() && a.ns.back() == '/') {
-        a.ns.pop_back();
-    }
+        return true;
+    });
+    a.ns = trimmed_namespace(a.ns);
     return a;
 }
 
@@ -193,10 +189,6 @@ int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
 
     DomainParticipant* dp = loopback_participant(a.domain, "catenary_fastdds_operator");
-    if (dp == nullptr) {
-        std::fprintf(stderr, "cannot create the participant\n");
-        return 2;
-    }
     TypeSupport request_type(new std_srvs::srv::dds_::Trigger_Request_PubSubType());
     TypeSupport reply_type(new std_srvs::srv::dds_::Trigger_Response_PubSubType());
     TypeSupport state_type(new catenary_msgs::msg::dds_::EmulatorState_PubSubType());

@@ -186,9 +186,7 @@ struct Args {
 
 Args parse(int argc, char** argv) {
     Args a;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string k = argv[i];
-        const char* v = argv[i + 1];
+    parse_options(argc, argv, [&](const std::string& k, const char* v) {
         if (k == "--namespace") {
             a.ns = v;
         } else if (k == "--channels") {
@@ -204,13 +202,11 @@ Args parse(int argc, char** argv) {
         } else if (k == "--max-s") {
             a.max_s = std::atof(v);
         } else {
-            std::fprintf(stderr, "unknown option %s\n", k.c_str());
-            std::exit(2);
+            return false;
         }
-    }
-    while (!a.ns.empty() && a.ns.back() == '/') {
-        a.ns.pop_back();
-    }
+        return true;
+    });
+    a.ns = trimmed_namespace(a.ns);
     return a;
 }
 
@@ -219,10 +215,6 @@ Args parse(int argc, char** argv) {
 int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
     DomainParticipant* dp = loopback_participant(a.domain, "catenary_fastdds_rig");
-    if (dp == nullptr) {
-        std::fprintf(stderr, "cannot create the participant\n");
-        return 2;
-    }
     TypeSupport command_type(new catenary_msgs::msg::dds_::RigCommand_PubSubType());
     TypeSupport measurement_type(new catenary_msgs::msg::dds_::RigMeasurement_PubSubType());
     command_type.register_type(dp);
