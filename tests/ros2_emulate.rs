@@ -1,7 +1,9 @@
 //! End to end over ROS 2, inside a loopback-only network namespace:
 //! `catenary emulate --link ros2:<ns>` against a rig played by Eclipse
-//! Cyclone DDS (PyPI `cyclonedds`, tests/python/ros2_rig.py), and against
-//! `catenary rig --link ros2:<ns>` in a second process. Checks the JSON
+//! Cyclone DDS (PyPI `cyclonedds`, tests/python/ros2_rig.py), by eProsima
+//! Fast DDS (Debian's libfastrtps, tests/fastdds/rig.cpp), and by
+//! `catenary rig --link ros2:<ns>` in a second process; and the operator
+//! services called by a Cyclone DDS and a Fast DDS client. Checks the JSON
 //! reports' link counters and that the run ended normally.
 
 #[path = "../bridges/tests/ros2_common/mod.rs"]
@@ -121,19 +123,39 @@ fn emulate_against_a_cyclone_dds_rig() {
     let Some(python) = ros2_common::python_peer() else {
         return;
     };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/ros2_rig.py");
-    let rig = Command::new(python)
-        .arg(&script)
-        .args(["--namespace", "/e2e_cyclone", "--dt-s", "0.001"])
+    let mut rig = Command::new(python);
+    rig.arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/ros2_rig.py"));
+    emulate_against(rig, "/e2e_cyclone", "Cyclone DDS rig");
+}
+
+/// `catenary emulate --link ros2:…` against the Fast DDS rig (tests/fastdds/rig.cpp): the same
+/// checks as against the Cyclone one.
+#[test]
+fn emulate_against_a_fast_dds_rig() {
+    let _pair = common::one_pair_at_a_time();
+    if !ros2_common::isolated("emulate_against_a_fast_dds_rig") {
+        return;
+    }
+    let Some(peer) = ros2_common::fast_dds_peer("fastdds_rig") else {
+        return;
+    };
+    emulate_against(Command::new(peer), "/e2e_fastdds_rig", "Fast DDS rig");
+}
+
+/// Runs `catenary emulate` against `rig` (a rig process taking ros2_rig.py's options) in `ns`;
+/// checks both reports: a normal stop, a clean link, every loss accounted for.
+fn emulate_against(mut rig: Command, ns: &str, what: &str) {
+    let rig = rig
+        .args(["--namespace", ns, "--dt-s", "0.001"])
         .args(["--idle-exit-s", "1", "--startup-timeout-s", "120"])
         .stdout(Stdio::piped())
         .spawn()
-        .expect("start the Cyclone DDS rig");
-    let emulator = emulate(&config("ros2-e2e-cyclone"), "/e2e_cyclone");
+        .unwrap_or_else(|e| panic!("start the {what}: {e}"));
+    let emulator = emulate(&config(&format!("ros2-e2e{}", ns.replace('/', "-"))), ns);
     let r = report(emulator, "catenary emulate");
     let rig = rig.wait_with_output().expect("rig");
     let rig_out = String::from_utf8_lossy(&rig.stdout);
-    println!("python rig: {}\n{rig_out}", rig.status);
+    println!("{what}: {}\n{rig_out}", rig.status);
     assert!(rig.status.success());
     check_emulator(&r);
     let counts: Value = rig_out
