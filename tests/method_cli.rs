@@ -142,6 +142,63 @@ fn sharded_sweep_merges_to_the_unsharded_sweep_byte_for_byte() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `sweep --model modal` runs the cases on the reduced model and says so in its plan; the
+/// σ stays within 3 % of the full model's (1.4 % measured at 80 Hz); shards of the two models never
+/// merge.
+#[test]
+fn a_modal_sweep_records_its_model_and_does_not_merge_with_a_full_one() {
+    let dir = scratch("sweep_modal");
+    let run = small_run(&dir);
+    let run = run.to_str().expect("utf-8 path");
+    let d = |s: &str| dir.join(s).to_str().expect("utf-8").to_owned();
+    let sweep = ["sweep", run, "--spacing-m", "20:40:20", "--no-wave"];
+    let modal = ["--model", "modal", "--max-hz", "80"];
+    ok(&[&sweep[..], &["--out", &d("full")]].concat());
+    ok(&[&sweep[..], &modal[..], &["--out", &d("modal")]].concat());
+    let json = |p: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.join(p)).expect(p)).expect(p)
+    };
+    let (full, reduced) = (json("full/sweep.json"), json("modal/sweep.json"));
+    assert_eq!(full["plan"]["model"]["kind"], "full", "{}", full["plan"]);
+    let m = &reduced["plan"]["model"];
+    assert_eq!(m["kind"], "modal", "{m}");
+    assert_eq!(m["max_hz"], 80.0, "{m}");
+    assert!(m["eigenmodes"].as_u64().unwrap() > 0 && m["pseudo_modes"].as_u64().unwrap() > 0);
+    let rows = |v: &serde_json::Value| v["rows"].as_array().expect("rows").clone();
+    let (fr, mr) = (rows(&full), rows(&reduced));
+    assert_eq!(fr.len(), 4);
+    assert_eq!(mr.len(), 4);
+    for (f, m) in fr.iter().zip(&mr) {
+        let (a, b) = (m["std_n"].as_f64().unwrap(), f["std_n"].as_f64().unwrap());
+        println!("sigma modal {a:.3} N, full {b:.3} N");
+        assert!(
+            a != b && ((a - b) / b).abs() < 0.03,
+            "sigma modal {a} N, full {b} N"
+        );
+    }
+    ok(&[&sweep[..], &["--out", &d("shards"), "--shard", "1/2"]].concat());
+    ok(&[
+        &sweep[..],
+        &modal[..],
+        &["--out", &d("shards"), "--shard", "2/2"],
+    ]
+    .concat());
+    let out = catenary(&[
+        "sweep-merge",
+        &d("shards/shard-1-of-2.json"),
+        &d("shards/shard-2-of-2.json"),
+        "-o",
+        &d("bad.csv"),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("the model differs"),
+        "{}",
+        text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn bad_range_and_shard_arguments_are_explained() {
     let dir = scratch("args");

@@ -104,16 +104,7 @@ pub fn run(
     time_step_s: Option<f64>,
 ) -> Result<ExitCode> {
     let mut run = RunSpec::load(path)?;
-    if let Some(dt) = time_step_s {
-        let duration_s = run.duration_s();
-        if !(dt.is_finite() && dt > 0.0 && dt <= duration_s / 10.0) {
-            anyhow::bail!(
-                "--time-step-s {dt}: expected a positive time step of at most a tenth of the \
-                 run's {duration_s:.3} s"
-            );
-        }
-        run.time_step_s = dt;
-    }
+    override_time_step(&mut run, time_step_s)?;
     let reduced = match model.model {
         ModelKind::Full => None,
         ModelKind::Modal => Some(load_or_reduce(&run, model)?),
@@ -174,6 +165,24 @@ pub fn run(
 
 /// The modal model of the run: from `--modes-file` (checked against the run's line) or
 /// computed now at `--max-hz`. Returns it with a description of its origin.
+/// Replaces the run's time step with `--time-step-s` when given.
+///
+/// # Errors
+/// A step that is not positive or longer than a tenth of the run.
+pub(crate) fn override_time_step(run: &mut Run, time_step_s: Option<f64>) -> Result<()> {
+    if let Some(dt) = time_step_s {
+        let duration_s = run.duration_s();
+        if !(dt.is_finite() && dt > 0.0 && dt <= duration_s / 10.0) {
+            anyhow::bail!(
+                "--time-step-s {dt}: expected a positive time step of at most a tenth of the \
+                 run's {duration_s:.3} s"
+            );
+        }
+        run.time_step_s = dt;
+    }
+    Ok(())
+}
+
 pub(crate) fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)> {
     match &args.modes_file {
         Some(p) => {

@@ -3,15 +3,18 @@
 //! speed), in parallel over the cases on all cores.
 
 use super::progress::count_bar;
+use super::simulate::{ModelArgs, ModelKind, load_or_reduce, override_time_step};
 use super::sweep_output::{shard_file_name, summary_table, write_result};
 use anyhow::{Context, Result};
 use catenary::fem::Structure;
 use catenary::method::intervals::IntervalInputs;
 use catenary::method::passage::PassageSettings;
 use catenary::method::sweep::{
-    Shard, SpacingRange, SpeedIntervals, SweepCase, SweepPlan, SweepResult, SweepRow, evaluate,
+    Shard, SpacingRange, SpeedIntervals, SweepCase, SweepModel, SweepPlan, SweepResult, SweepRow,
+    evaluate, evaluate_modal,
 };
 use catenary::method::wave::{WaveSettings, analyse_record, run as run_wave};
+use catenary::modal::ReducedModel;
 use catenary::model::kmh_to_mps;
 use catenary::spec::{Run, RunSpec};
 use catenary::statics::prepare;
@@ -47,6 +50,13 @@ pub struct SweepArgs {
     /// Skip the moving-force run per speed that gives f_c and L_c (no Xu–Song–Liu overlay).
     #[arg(long, conflicts_with = "f_c_hz")]
     no_wave: bool,
+    /// The model of the cases (the wave runs use the full FEM either way).
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Time step of every case instead of the run's `simulation.time_step_s` [s] (the modal
+    /// model holds its statistics within 1 % at 1 ms; docs/validation.md).
+    #[arg(long)]
+    time_step_s: Option<f64>,
 }
 
 /// A unit of parallel work.
@@ -65,10 +75,29 @@ enum Outcome {
 
 /// Runs the command.
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
-    let base = RunSpec::load(&args.run)?;
+    let mut base = RunSpec::load(&args.run)?;
+    override_time_step(&mut base, args.time_step_s)?;
     let speeds_mps = (!args.speed_kmh.is_empty())
         .then(|| args.speed_kmh.iter().copied().map(kmh_to_mps).collect());
-    let plan = SweepPlan::new(&base, speeds_mps, &args.spacing_m)?;
+    let mut plan = SweepPlan::new(&base, speeds_mps, &args.spacing_m)?;
+    let modal = match args.model.model {
+        ModelKind::Full => None,
+        ModelKind::Modal => {
+            let (m, source) = load_or_reduce(&base, &args.model)?;
+            eprintln!(
+                "modal model ({source}): {} modes below {} Hz and {} dropper pseudo-modes",
+                m.eigenmode_count(),
+                m.max_frequency_hz,
+                m.pseudo_mode_count
+            );
+            plan.model = SweepModel::Modal {
+                max_hz: m.max_frequency_hz,
+                pseudo_modes: m.pseudo_mode_count,
+                eigenmodes: m.eigenmode_count(),
+            };
+            Some(m)
+        }
+    };
     let cases = plan.cases();
     for case in &cases {
         case.apply(&base)
@@ -115,18 +144,21 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         .shard
         .map_or_else(|| "sweep".to_owned(), |s| format!("sweep shard {s}"));
     eprintln!(
-        "{what}: {} of {} cases{} on {} threads, {} DOFs",
+        "{what}: {} of {} cases{} on {} threads, {}",
         selected.len(),
         cases.len(),
         if waves { " + a wave run per speed" } else { "" },
         rayon::current_num_threads(),
-        structure.dof_count()
+        match &modal {
+            None => format!("full FEM, {} DOFs", structure.dof_count()),
+            Some(m) => format!("modal model, {} modes", m.mode_count()),
+        }
     );
     let bar = count_bar(jobs.len() as u64, &what);
     let outcomes: Vec<Outcome> = jobs
         .par_iter()
         .map(|job| {
-            let out = run_job(&base, structure, job);
+            let out = run_job(&base, structure, modal.as_ref(), job);
             bar.inc(1);
             out
         })
@@ -182,18 +214,26 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn run_job(base: &Run, structure: &Structure, job: &Job) -> Result<Outcome> {
+fn run_job(
+    base: &Run,
+    structure: &Structure,
+    modal: Option<&ReducedModel>,
+    job: &Job,
+) -> Result<Outcome> {
     match job {
-        Job::Case(case) => evaluate(base, structure, case)
-            .map(Outcome::Case)
-            .with_context(|| {
-                format!(
-                    "case {} ({:.0} km/h, spacing {} m)",
-                    case.index,
-                    case.speed_mps * 3.6,
-                    case.spacing_m
-                )
-            }),
+        Job::Case(case) => match modal {
+            None => evaluate(base, structure, case).map_err(anyhow::Error::from),
+            Some(m) => evaluate_modal(base, m, case).map_err(anyhow::Error::from),
+        }
+        .map(Outcome::Case)
+        .with_context(|| {
+            format!(
+                "case {} ({:.0} km/h, spacing {} m)",
+                case.index,
+                case.speed_mps * 3.6,
+                case.spacing_m
+            )
+        }),
         Job::Wave(speed_mps) => Ok(Outcome::Wave(wave_intervals(base, structure, *speed_mps)?)),
     }
 }

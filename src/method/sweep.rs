@@ -21,6 +21,8 @@
 use crate::dynamics::run::{PantographStats, RecordOptions, RunError, simulate_on};
 use crate::fem::Structure;
 use crate::method::intervals::IntervalInputs;
+use crate::modal::ReducedModel;
+use crate::modal::simulate::{ModalRunError, ModalRunOptions, simulate_modal};
 use crate::spec::Run;
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
@@ -261,7 +263,7 @@ impl FromStr for Shard {
     }
 }
 
-/// What a sweep runs: every speed with every spacing of the second pantograph.
+/// What a sweep runs: every speed with every spacing of the second pantograph, on one model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepPlan {
     /// Name of the base run.
@@ -270,6 +272,33 @@ pub struct SweepPlan {
     pub speeds_mps: Vec<f64>,
     /// Spacings of the second pantograph behind the leading one \[m\].
     pub spacings_m: Vec<f64>,
+    /// The model every case runs on (shard files written before it was recorded ran the full
+    /// model).
+    #[serde(default)]
+    pub model: SweepModel,
+    /// Time step of every case [s] (`None` in shard files written before it was recorded: the
+    /// run's own).
+    #[serde(default)]
+    pub time_step_s: Option<f64>,
+}
+
+/// The model of a sweep's cases. Part of the plan, so that shards of different models never
+/// merge.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum SweepModel {
+    /// The full nonlinear FEM.
+    #[default]
+    Full,
+    /// The reduced modal model.
+    Modal {
+        /// Cut-off of its eigenmodes [Hz].
+        max_hz: f64,
+        /// Dropper pseudo-modes added to them.
+        pseudo_modes: usize,
+        /// Eigenmodes below the cut-off.
+        eigenmodes: usize,
+    },
 }
 
 /// One case of a sweep.
@@ -316,6 +345,8 @@ impl SweepPlan {
             run_name: base.name.clone(),
             speeds_mps,
             spacings_m: spacings.values_m(),
+            model: SweepModel::Full,
+            time_step_s: Some(base.time_step_s),
         })
     }
 
@@ -425,6 +456,30 @@ pub fn evaluate(
     Ok(out.stats.iter().map(|p| SweepRow::new(case, p)).collect())
 }
 
+/// [`evaluate`] on the reduced modal model `model` of the base run's line (the caller checks
+/// that it belongs to that line).
+///
+/// # Errors
+/// The errors of [`simulate_modal`].
+pub fn evaluate_modal(
+    base: &Run,
+    model: &ReducedModel,
+    case: &SweepCase,
+) -> Result<Vec<SweepRow>, ModalRunError> {
+    let run = case.apply(base);
+    let options = ModalRunOptions {
+        record: RecordOptions { dropper_every: 0 },
+        ..ModalRunOptions::default()
+    };
+    let out = simulate_modal(&run, model, options, &mut |_| {})?;
+    Ok(out
+        .outcome
+        .stats
+        .iter()
+        .map(|p| SweepRow::new(case, p))
+        .collect())
+}
+
 /// The inputs of the interval formulas at one speed, for the plot overlays.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SpeedIntervals {
@@ -514,10 +569,14 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult, SweepError> {
             seen = vec![false; count];
         }
         if part.plan != first.plan {
-            return Err(SweepError::Mismatch {
-                part: n,
-                what: "the plan",
-            });
+            let what = if part.plan.model != first.plan.model {
+                "the model"
+            } else if part.plan.time_step_s != first.plan.time_step_s {
+                "the time step"
+            } else {
+                "the plan"
+            };
+            return Err(SweepError::Mismatch { part: n, what });
         }
         if shard.count != count {
             return Err(SweepError::Mismatch {

@@ -104,6 +104,8 @@ fn plan() -> SweepPlan {
         run_name: "test".into(),
         speeds_mps: vec![80.0, 90.0],
         spacings_m: vec![100.0, 150.0, 200.0],
+        model: SweepModel::Full,
+        time_step_s: Some(5e-4),
     }
 }
 
