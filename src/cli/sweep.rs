@@ -102,14 +102,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     for case in &cases {
         case.apply(&base)
             .check_geometry(&args.run)
-            .with_context(|| {
-                format!(
-                    "case {} ({:.0} km/h, spacing {} m)",
-                    case.index,
-                    case.speed_mps * 3.6,
-                    case.spacing_m
-                )
-            })?;
+            .with_context(|| case_label(case))?;
     }
     if args.f_c_hz.is_some() {
         anyhow::ensure!(
@@ -226,16 +219,19 @@ fn run_job(
             Some(m) => evaluate_modal(base, m, case).map_err(anyhow::Error::from),
         }
         .map(Outcome::Case)
-        .with_context(|| {
-            format!(
-                "case {} ({:.0} km/h, spacing {} m)",
-                case.index,
-                case.speed_mps * 3.6,
-                case.spacing_m
-            )
-        }),
+        .with_context(|| case_label(case)),
         Job::Wave(speed_mps) => Ok(Outcome::Wave(wave_intervals(base, structure, *speed_mps)?)),
     }
+}
+
+/// How errors name a case: its index, speed and spacing.
+fn case_label(case: &SweepCase) -> String {
+    format!(
+        "case {} ({:.0} km/h, spacing {} m)",
+        case.index,
+        case.speed_mps * 3.6,
+        case.spacing_m
+    )
 }
 
 /// The interval inputs at `speed_mps`, with `f_c` and `L_c` from a moving-force run on the
