@@ -158,6 +158,12 @@ fn check_fault(
     let o = run(Causality::ForceIn, sup, 4000, fault_at, inject);
     let (_, state, reason) = o.session.left_running.expect("left running");
     assert_eq!((state, reason), want, "{name}");
+    // The session's stop after the safe hold keeps the reason the run ended for.
+    assert_eq!(
+        (o.session.state, o.session.reason),
+        (State::Stopped, want.1),
+        "{name}: final state"
+    );
     let n = cycles_to_safe(&o, fault_at);
     println!("{name}: {state:?}/{reason:?} after {n} cycles (bound {max_cycles_to_safe})");
     assert!(n <= max_cycles_to_safe, "{name}: {n} cycles");

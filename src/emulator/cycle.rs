@@ -214,8 +214,9 @@ impl<'m> Emulator<'m> {
     }
 
     /// Applies a lifecycle request: Arm (Configured → Armed; the supervisors start from the
-    /// links' counters of this cycle), Start (Armed → Running), Stop (any →
-    /// Stopped, the command holds). Requests that do not fit the state are ignored.
+    /// links' counters of this cycle), Start (Armed → Running), Stop (any → Stopped, the
+    /// command holds; from the safe or fault state the reason is kept). Requests that do not
+    /// fit the state are ignored.
     fn control(&mut self, control: Control, inputs: &[ChannelInput]) {
         match control {
             Control::None => {}
@@ -226,6 +227,12 @@ impl<'m> Emulator<'m> {
                 self.state = State::Armed;
             }
             Control::Start if self.state == State::Armed => self.state = State::Running,
+            // A stop from the safe or fault state keeps the reason the run ended for: the
+            // report's final reason then says why, not who pressed stop afterwards.
+            Control::Stop if self.state.is_safe_or_fault() => {
+                let reason = self.reason;
+                self.enter(State::Stopped, reason);
+            }
             Control::Stop => self.enter(State::Stopped, Reason::Operator),
             Control::Arm | Control::Start => {}
         }
