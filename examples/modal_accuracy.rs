@@ -37,7 +37,15 @@ fn main() -> anyhow::Result<()> {
         .split(',')
         .map(|s| s.parse())
         .collect::<Result<_, _>>()?;
-    let window: f64 = arg("--window").map_or(Ok(2.0), |s| s.parse())?;
+    // `--window SPANS`: the same window behind and ahead (default: the stepper's defaults).
+    let window: Option<f64> = arg("--window").map(|s| s.parse()).transpose()?;
+    let (window_behind, window_ahead) = window.map_or(
+        (
+            catenary::modal::step::WINDOW_BEHIND_SPANS,
+            catenary::modal::step::WINDOW_AHEAD_SPANS,
+        ),
+        |w| (w, w),
+    );
     let first = en50318::case(&cases[0])?;
     let mut line = first.line.clone();
     if let Some(n) = arg("--spans") {
@@ -96,7 +104,8 @@ fn main() -> anyhow::Result<()> {
                 };
                 let mut opts = ModalRunOptions {
                     record: RecordOptions { dropper_every: 0 },
-                    window_spans: window,
+                    window_behind_spans: window_behind,
+                    window_ahead_spans: window_ahead,
                     ..ModalRunOptions::default()
                 };
                 if flag("--newmark") {
@@ -169,7 +178,8 @@ fn main() -> anyhow::Result<()> {
             let model = ReducedModel::new(&line, &prepared.structure, &sub, cut)?;
             let mut opts = ModalRunOptions {
                 record: RecordOptions { dropper_every: 0 },
-                window_spans: window,
+                window_behind_spans: window_behind,
+                window_ahead_spans: window_ahead,
                 ..ModalRunOptions::default()
             };
             if flag("--newmark") {

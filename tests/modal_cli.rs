@@ -111,6 +111,64 @@ fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
             "pantograph {p}: sigma {a} N at 1 ms against {b} N at 2 ms"
         );
     }
+    // The dropper windows (default 2 spans behind, 1 ahead): checking every dropper gives
+    // the same statistics on this run to 1e-6; the default checks fewer than 2,2.
+    let all = sim(
+        Some(&aug),
+        &["--dropper-window-spans", "100,100"],
+        &dir.join("all-droppers"),
+    );
+    let wide = sim(
+        Some(&aug),
+        &["--dropper-window-spans", "2,2"],
+        &dir.join("wide-window"),
+    );
+    let checked = |r: &serde_json::Value| {
+        r["modal"]["counters"]["max_checked_droppers"]
+            .as_u64()
+            .unwrap()
+    };
+    assert_eq!(
+        from_file["modal"]["dropper_window_spans"],
+        serde_json::json!([2.0, 1.0])
+    );
+    assert_eq!(
+        all["modal"]["dropper_window_spans"],
+        serde_json::json!([100.0, 100.0])
+    );
+    assert!(
+        checked(&from_file) < checked(&wide) && checked(&wide) <= checked(&all),
+        "checked droppers: {} (2,1), {} (2,2), {} (all)",
+        checked(&from_file),
+        checked(&wide),
+        checked(&all)
+    );
+    assert_eq!(checked(&all), 8 * 5, "every dropper of the line");
+    for p in 0..2 {
+        let (a, b) = (sigma(&from_file, p).unwrap(), sigma(&all, p).unwrap());
+        assert!(
+            ((a - b) / b).abs() < 1e-6,
+            "pantograph {p}: sigma {a} N with the default windows, {b} N checking every dropper"
+        );
+    }
+    for bad in ["0,1", "2", "2,-1", "2,NaN", "a,b", "1,2,3"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
+            .args(["simulate", &s(&run), "--model", "modal"])
+            .args(["--modes-file", &s(&aug)])
+            .arg(format!("--dropper-window-spans={bad}"))
+            .args(["--out", &s(&dir.join("bad"))])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success(),
+            "--dropper-window-spans {bad} accepted"
+        );
+        assert!(
+            err.contains("--dropper-window-spans") && err.contains("spans"),
+            "--dropper-window-spans {bad}: {err}"
+        );
+    }
     for bad in ["0", "-0.001", "NaN", "100"] {
         let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
             .args(["simulate", &s(&run), &format!("--time-step-s={bad}")])

@@ -42,6 +42,30 @@ pub struct ModelArgs {
     /// (the eigenmodes only; for comparisons, docs/validation.md).
     #[arg(long)]
     pub no_augment: bool,
+    /// Droppers the modal model checks for slackening, in spans behind and ahead of each
+    /// pantograph, `BEHIND,AHEAD` (others are checked every 100 steps and reported; the
+    /// report's `slack_outside_window` says whether the windows held).
+    #[arg(long, value_parser = parse_window_spans, default_value = "2,1")]
+    pub dropper_window_spans: (f64, f64),
+}
+
+/// `BEHIND,AHEAD` in spans, each finite and positive.
+fn parse_window_spans(s: &str) -> std::result::Result<(f64, f64), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [b, a] = parts[..] else {
+        return Err(format!(
+            "expected BEHIND,AHEAD in spans (e.g. 2,1), got {s:?}"
+        ));
+    };
+    let num = |t: &str, what: &str| -> std::result::Result<f64, String> {
+        match t.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+            _ => Err(format!(
+                "{what} must be a positive number of spans, got {t:?}"
+            )),
+        }
+    };
+    Ok((num(b, "BEHIND")?, num(a, "AHEAD")?))
 }
 
 /// What the report says about a modal run.
@@ -59,6 +83,8 @@ pub struct ModalInfo {
     pub counters: catenary::modal::step::ModalCounters,
     /// Droppers found slack outside the windows at the periodic checks (0: the window held).
     pub slack_outside_window: usize,
+    /// The dropper windows, spans behind and ahead of each pantograph.
+    pub dropper_window_spans: [f64; 2],
 }
 
 /// The JSON report of a run.
@@ -125,7 +151,13 @@ pub fn run(
             None,
         ),
         Some((m, source)) => {
-            let o = simulate_modal(&run, m, ModalRunOptions::default(), &mut progress)
+            let (behind, ahead) = model.dropper_window_spans;
+            let options = ModalRunOptions {
+                window_behind_spans: behind,
+                window_ahead_spans: ahead,
+                ..ModalRunOptions::default()
+            };
+            let o = simulate_modal(&run, m, options, &mut progress)
                 .with_context(|| format!("simulating {} (modal model)", path.display()))?;
             let info = ModalInfo {
                 modes: o.modes,
@@ -134,6 +166,7 @@ pub fn run(
                 source: source.clone(),
                 counters: o.modal,
                 slack_outside_window: o.slack_outside_window,
+                dropper_window_spans: [behind, ahead],
             };
             (o.outcome, Some(info))
         }

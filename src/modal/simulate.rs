@@ -20,8 +20,12 @@ pub struct ModalRunOptions {
     pub record: RecordOptions,
     /// Discretisation of the modes.
     pub scheme: ModalScheme,
-    /// Dropper window either side of each pantograph, in spans (default 2).
-    pub window_spans: f64,
+    /// Dropper window behind each pantograph, in spans (default
+    /// [`super::step::WINDOW_BEHIND_SPANS`]).
+    pub window_behind_spans: f64,
+    /// Dropper window ahead of each pantograph, in spans (default
+    /// [`super::step::WINDOW_AHEAD_SPANS`]).
+    pub window_ahead_spans: f64,
     /// Check every this many steps that no dropper outside the windows would be slack
     /// (0: never; default 100).
     pub outside_check_every: usize,
@@ -32,7 +36,8 @@ impl Default for ModalRunOptions {
         Self {
             record: RecordOptions::default(),
             scheme: ModalScheme::Exact,
-            window_spans: 2.0,
+            window_behind_spans: super::step::WINDOW_BEHIND_SPANS,
+            window_ahead_spans: super::step::WINDOW_AHEAD_SPANS,
             outside_check_every: 100,
         }
     }
@@ -80,8 +85,8 @@ pub fn simulate_modal(
     let mut settings = ModalSettings::for_run(run.speed_mps, run.time_step_s, span_m, newmark);
     settings.scheme = options.scheme;
     settings.max_iterations = run.max_iterations;
-    settings.window_behind_m = options.window_spans * span_m;
-    settings.window_ahead_m = options.window_spans * span_m;
+    settings.window_behind_m = options.window_behind_spans * span_m;
+    settings.window_ahead_m = options.window_ahead_spans * span_m;
     let placements: Vec<_> = run
         .pantographs
         .iter()

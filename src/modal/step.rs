@@ -8,10 +8,10 @@
 //! active forces is solved in pre-allocated storage and the active set iterated exactly as in
 //! [`crate::dynamics::Simulation::step`] (block pivots, then least-index single flips).
 //!
-//! Droppers are checked only within a window around each pantograph and moving force (plus those already
-//! slack): far from every pantograph the catenary moves by the small waves it radiates, which
-//! cannot overcome the static dropper tensions (hundreds of N against dropper forces changing
-//! by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
+//! Droppers are checked only within a window around each pantograph and moving force (two
+//! spans behind, one ahead by default; plus those already slack): far from every pantograph
+//! the catenary moves by the small waves it radiates, which cannot overcome the static dropper
+//! tensions (hundreds of N against dropper forces changing by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
 //! (offline runs call it periodically; it is not part of the cycle).
 //!
 //! # Cost
@@ -59,8 +59,9 @@ pub struct ModalSettings {
 }
 
 impl ModalSettings {
-    /// Defaults for a run: exact discretisation, windows of two spans either side, at most 256
-    /// slack droppers at once (capped at the line's droppers).
+    /// Defaults for a run: exact discretisation, dropper windows of two spans behind and one
+    /// span ahead of each pantograph (docs/validation.md, "Dropper windows"), at most 256 slack
+    /// droppers at once (capped at the line's droppers).
     pub fn for_run(speed_mps: f64, dt_s: f64, span_m: f64, chain_newmark: Newmark) -> Self {
         Self {
             speed_mps,
@@ -68,12 +69,21 @@ impl ModalSettings {
             scheme: ModalScheme::Exact,
             chain_newmark,
             max_iterations: 100,
-            window_behind_m: 2.0 * span_m,
-            window_ahead_m: 2.0 * span_m,
+            window_behind_m: WINDOW_BEHIND_SPANS * span_m,
+            window_ahead_m: WINDOW_AHEAD_SPANS * span_m,
             max_slack_droppers: 256,
         }
     }
 }
+
+/// Default dropper window behind each pantograph [spans]: slack droppers were found up to
+/// 1.6 spans behind (EN 50318 at 320 km/h); 1.25 spans already changed a run.
+pub const WINDOW_BEHIND_SPANS: f64 = 2.0;
+
+/// Default dropper window ahead of each pantograph [spans]: on the EN 50318 cases a quarter
+/// span changed nothing; on Beijing–Tianjin at 350 km/h one span moves the statistics by at
+/// most 3·10⁻⁵ relative to checking every dropper.
+pub const WINDOW_AHEAD_SPANS: f64 = 1.0;
 
 /// Counters of a modal run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
