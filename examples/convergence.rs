@@ -3,7 +3,8 @@
 //! of the statistics of every pantograph and the relative change against the base case.
 //!
 //! `cargo run --release --example convergence -- configs/runs/en50318-double-320.toml`
-//! (`… sensitivity` for line length and section, `… parameters` for the unconfirmed line
+//! (`… sensitivity` for line length and section, `… lead-in` for the section moved 0–12
+//! spans later on a line 16 spans longer, same starts, `… parameters` for the unconfirmed line
 //! parameters: clamp masses, steady arm, messenger-support damper, Rayleigh damping; `… fine`
 //! for a quarter of the time step and of the element length, to see where F_min converges).
 use catenary::dynamics::run::{PantographStats, RecordOptions, simulate};
@@ -28,6 +29,18 @@ fn variant(base: &Run, label: &str) -> (String, Run) {
         "+4 spans" => r.line = r.line.with_span_count(r.line.span_count() + 4),
         "section -1 span at its end" => r.section_m.1 -= r.line.span_lengths_m[0],
         "start +half span" => r.trailing_start_m += 0.5 * r.line.span_lengths_m[0],
+        // A longer lead-in: the same starts, the section k spans later on a line 16 spans
+        // longer (the far end then stays out of reach).
+        l if l.starts_with("lead-in +") => {
+            let k: f64 = l["lead-in +".len()..]
+                .trim_end_matches(" spans")
+                .trim_end_matches(" span")
+                .parse()
+                .expect("lead-in +K span(s)");
+            r.line = r.line.with_span_count(r.line.span_count() + 16);
+            r.section_m.0 += k * r.line.span_lengths_m[0];
+            r.section_m.1 += k * r.line.span_lengths_m[0];
+        }
         "section shifted -1 span" => {
             r.section_m.0 -= r.line.span_lengths_m[0];
             r.section_m.1 -= r.line.span_lengths_m[0];
@@ -106,6 +119,19 @@ fn main() -> anyhow::Result<()> {
             "section -1 span at its end",
             "start +half span",
             "section shifted -1 span",
+        ]
+    } else if which == "lead-in" {
+        vec![
+            "base",
+            "lead-in +0 spans",
+            "lead-in +1 span",
+            "lead-in +2 spans",
+            "lead-in +3 spans",
+            "lead-in +4 spans",
+            "lead-in +6 spans",
+            "lead-in +8 spans",
+            "lead-in +10 spans",
+            "lead-in +12 spans",
         ]
     } else if which == "fine" {
         vec!["base", "dt/2, h/2", "dt/4", "h/4", "dt/4, h/4"]
