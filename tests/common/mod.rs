@@ -78,12 +78,14 @@ time_step_s = 0.002
 ///
 /// With the reference actuator the force-in loop of [`small_run`] at 1 kHz is barely damped
 /// (docs/hil.md, "Above 20 Hz"): on the simulated clock, with no transport in the loop, the
-/// trailing pantograph's unfiltered measured force has σ 155 N over the section (80 N offline)
+/// trailing pantograph's unfiltered measured force had σ 155 N over the section (80 N offline)
 /// and reached 831 N in the run, against the supervisor's 1 000 N plausibility limit; a
 /// stalled process on the CI machine pushed it over (`implausible_input`). With this actuator
-/// the same run measures σ 87 N and at most 401 N, and its set-point acceleration is clipped in
-/// under 2 % of the cycles (the reference rig's 200 m/s², 17–19 % at 1 kHz: most of the
-/// ringing, docs/hil.md "The command's acceleration limit"). These tests check the transports;
+/// the same run measured σ 87 N and at most 401 N, and its set-point acceleration was clipped
+/// in under 2 % of the cycles (the reference rig's 200 m/s², 17–19 % at 1 kHz: most of the
+/// ringing, docs/hil.md "The command's acceleration limit"). Those figures are from the
+/// earlier command limiter; with the braking-curve limiter the reference actuator at 1 kHz
+/// gives σ 152 N, at most 704 N, and 16–17 % of the cycles clipped (docs/hil.md). These tests check the transports;
 /// how well the emulator serves a slow actuator is measured in docs/hil.md.
 pub fn transport_rig(dir: &Path) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs");
