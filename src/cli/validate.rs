@@ -138,6 +138,8 @@ struct FullJson<'a> {
     cases: Vec<super::validate_dynamic::CaseResult>,
     double_pantograph_checks: usize,
     double_pantograph_failures: usize,
+    /// What the verdicts depend on besides the model ([`SECTION_NOTE`]).
+    section_note: &'static str,
     pass: bool,
 }
 
@@ -152,6 +154,9 @@ struct StaticJson<'a> {
 }
 
 /// Runs the validation; exit code 1 if any check fails.
+/// What the verdicts of the double cases depend on besides the model (printed with them).
+pub const SECTION_NOTE: &str = "the evaluation section (supports 7-15, 130 m after the leading pantograph's start) is our choice, the standard's was not found; the double cases' sigma moves by up to 11 % when the section starts later, and 10-16 of the 24 values are then in range (docs/validation.md, \"The lead-in\")";
+
 pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) -> Result<ExitCode> {
     let (checks, report) = static_checks()?;
     let pass = checks.iter().all(|c| c.pass);
@@ -208,6 +213,7 @@ pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) ->
                 cases,
                 double_pantograph_checks: n,
                 double_pantograph_failures: failed,
+                section_note: SECTION_NOTE,
                 pass: all,
             };
             println!("{}", serde_json::to_string_pretty(&j)?);
@@ -225,6 +231,7 @@ pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) ->
                 n - failed,
                 n
             );
+            println!("note: {SECTION_NOTE}");
             println!(
                 "EN 50318:2018 validation: {}",
                 if all { "PASS" } else { "FAIL" }
