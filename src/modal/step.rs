@@ -967,8 +967,11 @@ impl<'a> ModalStepper<'a> {
         // Distance travelled at n+1 (speed profiles change the speed between steps).
         let d_new = self.distance_m + self.settings.speed_mps * self.settings.dt_s;
 
-        // External moving forces at n+1.
-        self.p_ext.iter_mut().for_each(|x| *x = 0.0);
+        // External moving forces at n+1 (p_ext stays zero without them).
+        let moving_forces = !self.forces.is_empty();
+        if moving_forces {
+            self.p_ext.iter_mut().for_each(|x| *x = 0.0);
+        }
         for (i, f) in self.forces.iter().enumerate() {
             let x = f.start_x_m + d_new;
             if !(0.0..=length_m).contains(&x) {
@@ -1004,9 +1007,11 @@ impl<'a> ModalStepper<'a> {
                 &self.b1v[..m],
             );
             let (q_pred, v_pred) = (&mut self.q_pred[..m], &mut self.v_pred[..m]);
-            // z̃ = q̃ + (c/k)·ṽ in the same pass when the droppers share one c/k.
-            match self.dropper_ratio_s {
-                Some(ratio) => {
+            // z̃ = q̃ + (c/k)·ṽ in the same pass when the droppers share one c/k. Without
+            // moving forces p₁ = 0, and its terms (±0 added last) are left out: the same
+            // values, three arrays fewer to read.
+            match (self.dropper_ratio_s, moving_forces) {
+                (Some(ratio), true) => {
                     let z_pred = &mut self.z_pred[..m];
                     for k in 0..m {
                         let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
@@ -1017,11 +1022,29 @@ impl<'a> ModalStepper<'a> {
                         z_pred[k] = qn + ratio * vn;
                     }
                 }
-                None => {
+                (Some(ratio), false) => {
+                    let z_pred = &mut self.z_pred[..m];
+                    for k in 0..m {
+                        let (q, v, p0) = (q[k], v[k], p0[k]);
+                        let qn = a11[k] * q + a12[k] * v + b0q[k] * p0;
+                        let vn = a21[k] * q + a22[k] * v + b0v[k] * p0;
+                        q_pred[k] = qn;
+                        v_pred[k] = vn;
+                        z_pred[k] = qn + ratio * vn;
+                    }
+                }
+                (None, true) => {
                     for k in 0..m {
                         let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
                         q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
                         v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
+                    }
+                }
+                (None, false) => {
+                    for k in 0..m {
+                        let (q, v, p0) = (q[k], v[k], p0[k]);
+                        q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0;
+                        v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0;
                     }
                 }
             }
@@ -1194,41 +1217,51 @@ impl<'a> ModalStepper<'a> {
             if na > 0 && !lu_solve_in_place(&mut self.mat[..na * na], na, &mut self.rhs[..na]) {
                 return Err(SimulationError::Singular { step: step_index });
             }
-            // q = q̃ + b₁ ∘ Σ rⱼ fⱼ.
-            self.g.iter_mut().for_each(|x| *x = 0.0);
-            for (j, &a) in self.active.iter().enumerate() {
-                let f = self.rhs[j];
-                let r = if a < np {
-                    &self.slots[a].row[..]
-                } else {
-                    self.model.dropper_row(a - np)
-                };
-                for (g, r) in self.g[..m].iter_mut().zip(&r[..m]) {
-                    *g += f * r;
-                }
-            }
+            // q = q̃ + b₁ ∘ Σ rⱼ fⱼ, a block of modes at a time: g of the block is summed over
+            // the active rows (in their order, as a pass per row would) and used while it is
+            // still in the L1 cache.
             {
-                let (q_pred, v_pred, g) = (&self.q_pred[..m], &self.v_pred[..m], &self.g[..m]);
+                let model: &'a ReducedModel = self.model;
+                let (q_pred, v_pred, g) = (&self.q_pred[..m], &self.v_pred[..m], &mut self.g[..m]);
                 let (b1q, b1v) = (&self.b1q[..m], &self.b1v[..m]);
-                let (q, v) = (&mut self.q[..m], &mut self.v[..m]);
-                match self.dropper_ratio_s {
-                    // z = q + (c/k)·q̇ for the fused dropper checks, in the same pass.
-                    Some(ratio) => {
-                        let z = &mut self.z[..m];
-                        for k in 0..m {
-                            let qn = q_pred[k] + b1q[k] * g[k];
-                            let vn = v_pred[k] + b1v[k] * g[k];
-                            q[k] = qn;
-                            v[k] = vn;
-                            z[k] = qn + ratio * vn;
+                let (q, v, z) = (&mut self.q[..m], &mut self.v[..m], &mut self.z[..m]);
+                let (active, rhs, slots) = (&self.active, &self.rhs, &self.slots);
+                let ratio = self.dropper_ratio_s;
+                let mut lo = 0;
+                while lo < m {
+                    let hi = (lo + UPDATE_BLOCK).min(m);
+                    let gb = &mut g[lo..hi];
+                    gb.iter_mut().for_each(|x| *x = 0.0);
+                    for (j, &a) in active.iter().enumerate() {
+                        let f = rhs[j];
+                        let r = if a < np {
+                            &slots[a].row[lo..hi]
+                        } else {
+                            &model.dropper_row(a - np)[lo..hi]
+                        };
+                        for (g, r) in gb.iter_mut().zip(r) {
+                            *g += f * r;
                         }
                     }
-                    None => {
-                        for k in 0..m {
-                            q[k] = q_pred[k] + b1q[k] * g[k];
-                            v[k] = v_pred[k] + b1v[k] * g[k];
+                    match ratio {
+                        // z = q + (c/k)·q̇ for the fused dropper checks, in the same pass.
+                        Some(ratio) => {
+                            for k in lo..hi {
+                                let qn = q_pred[k] + b1q[k] * g[k];
+                                let vn = v_pred[k] + b1v[k] * g[k];
+                                q[k] = qn;
+                                v[k] = vn;
+                                z[k] = qn + ratio * vn;
+                            }
+                        }
+                        None => {
+                            for k in lo..hi {
+                                q[k] = q_pred[k] + b1q[k] * g[k];
+                                v[k] = v_pred[k] + b1v[k] * g[k];
+                            }
                         }
                     }
+                    lo = hi;
                 }
             }
             for (j, &a) in self.active.iter().enumerate() {
@@ -1305,13 +1338,18 @@ impl<'a> ModalStepper<'a> {
                 break;
             }
         }
-        // The modal force at n+1 starts the next step.
-        for ((p, e), g) in self.p_prev[..m]
-            .iter_mut()
-            .zip(&self.p_ext[..m])
-            .zip(&self.g[..m])
-        {
-            *p = e + g;
+        // The modal force at n+1 starts the next step: p_ext + g, or g itself without moving
+        // forces (p_ext = 0), taken by swapping the buffers (g is refilled every iteration).
+        if moving_forces {
+            for ((p, e), g) in self.p_prev[..m]
+                .iter_mut()
+                .zip(&self.p_ext[..m])
+                .zip(&self.g[..m])
+            {
+                *p = e + g;
+            }
+        } else {
+            std::mem::swap(&mut self.p_prev, &mut self.g);
         }
         let mut lost = false;
         for s in self.slots.iter_mut() {
@@ -1399,6 +1437,9 @@ fn dot3(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
     }
     s
 }
+
+/// Modes per block of the state update (g, q, v and z of a block stay in the L1 cache).
+const UPDATE_BLOCK: usize = 256;
 
 /// Active-set passes that flip every violated constraint at once (as the full model).
 const BLOCK_PIVOT_PASSES: usize = 6;
