@@ -153,10 +153,10 @@ struct StaticJson<'a> {
     nominal_dropper_lengths_m: [f64; 9],
 }
 
-/// Runs the validation; exit code 1 if any check fails.
 /// What the verdicts of the double cases depend on besides the model (printed with them).
 pub const SECTION_NOTE: &str = "the evaluation section (supports 7-15, 130 m after the leading pantograph's start) is our choice, the standard's was not found; the double cases' sigma moves by up to 11 % when the section starts later, and 10-16 of the 24 values are then in range (docs/validation.md, \"The lead-in\")";
 
+/// Runs the validation; exit code 1 if any check fails.
 pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) -> Result<ExitCode> {
     let (checks, report) = static_checks()?;
     let pass = checks.iter().all(|c| c.pass);

@@ -11,8 +11,9 @@
 //! Droppers are checked only within a window around each pantograph and moving force (two
 //! spans behind, one ahead by default; plus those already slack): far from every pantograph
 //! the catenary moves by the small waves it radiates, which cannot overcome the static dropper
-//! tensions (hundreds of N against dropper forces changing by a few N there). [`ModalStepper::slack_outside_window`] checks that claim on demand
-//! (offline runs call it periodically; it is not part of the cycle).
+//! tensions (hundreds of N against dropper forces changing by a few N there).
+//! [`ModalStepper::slack_outside_window`] checks that claim on demand (offline runs call it
+//! periodically; it is not part of the cycle).
 //!
 //! # Cost
 //! The step is bound by the bytes of mode rows it reads, so it reads each as few times as it
