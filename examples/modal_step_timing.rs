@@ -1,8 +1,9 @@
 //! p50/p99/max of the time per `ModalStepper::step` on the EN 50318 line (20 spans, 0.25 m
 //! mesh) reduced to its lowest 500, 1000 and 2000 modes (with their residual flexibility),
 //! 1 and 2 pantographs at 320 km/h (the double_320 case, 200 m apart), each step timed with
-//! `Instant` over 10 000 steps from the start of the run (contact, slack droppers and all; a longer timing starts the run
-//! again before the leading pantograph reaches the end of the line).
+//! `Instant` over 10 000 steps from the start of the run (contact, slack droppers and all; a
+//! longer timing starts the run again before the leading pantograph reaches the end of the
+//! line).
 //! `cargo run --release --example modal_step_timing [MODES PANTOGRAPHS STEPS]`: the arguments
 //! time one case only, e.g. `2000 2 100000` for a profile of the step (`perf record`) in which
 //! the set-up (eigensolution, residual flexibility) is a small part.

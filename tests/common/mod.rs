@@ -85,8 +85,9 @@ time_step_s = 0.002
 /// in under 2 % of the cycles (the reference rig's 200 m/s², 17–19 % at 1 kHz: most of the
 /// ringing, docs/hil.md "The command's acceleration limit"). Those figures are from the
 /// earlier command limiter; with the braking-curve limiter the reference actuator at 1 kHz
-/// gives σ 152 N, at most 704 N, and 16–17 % of the cycles clipped (docs/hil.md). These tests check the transports;
-/// how well the emulator serves a slow actuator is measured in docs/hil.md.
+/// gives σ 152 N, at most 704 N, and 16–17 % of the cycles clipped (docs/hil.md). These
+/// tests check the transports; how well the emulator serves a slow actuator is measured in
+/// docs/hil.md.
 pub fn transport_rig(dir: &Path) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs");
     let text = std::fs::read_to_string(root.join("reference-rig.toml")).expect("reference rig");
