@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example convergence -- configs/runs/en50318-double-320.toml`
 //! (`… sensitivity` for line length and section, `… lead-in` for the section moved 0–12
-//! spans later on a line 16 spans longer, same starts, `… parameters` for the unconfirmed line
+//! spans later on a line 16 spans longer, same starts, `… long-section` the same with a
+//! section of 16 spans, `… parameters` for the unconfirmed line
 //! parameters: clamp masses, steady arm, messenger-support damper, Rayleigh damping; `… fine`
 //! for a quarter of the time step and of the element length, to see where F_min converges).
 use catenary::dynamics::run::{PantographStats, RecordOptions, simulate};
@@ -31,15 +32,24 @@ fn variant(base: &Run, label: &str) -> (String, Run) {
         "start +half span" => r.trailing_start_m += 0.5 * r.line.span_lengths_m[0],
         // A longer lead-in: the same starts, the section k spans later on a line 16 spans
         // longer (the far end then stays out of reach).
+        // "…, 16-span section": the section twice as long (the line 24 spans longer).
         l if l.starts_with("lead-in +") => {
-            let k: f64 = l["lead-in +".len()..]
+            let (shift, long) = match l.strip_suffix(", 16-span section") {
+                Some(head) => (head, true),
+                None => (l, false),
+            };
+            let k: f64 = shift["lead-in +".len()..]
                 .trim_end_matches(" spans")
                 .trim_end_matches(" span")
                 .parse()
                 .expect("lead-in +K span(s)");
-            r.line = r.line.with_span_count(r.line.span_count() + 16);
-            r.section_m.0 += k * r.line.span_lengths_m[0];
-            r.section_m.1 += k * r.line.span_lengths_m[0];
+            let span = r.line.span_lengths_m[0];
+            r.line = r
+                .line
+                .with_span_count(r.line.span_count() + if long { 24 } else { 16 });
+            let length = r.section_m.1 - r.section_m.0;
+            r.section_m.0 += k * span;
+            r.section_m.1 = r.section_m.0 + if long { 2.0 * length } else { length };
         }
         "section shifted -1 span" => {
             r.section_m.0 -= r.line.span_lengths_m[0];
@@ -132,6 +142,14 @@ fn main() -> anyhow::Result<()> {
             "lead-in +8 spans",
             "lead-in +10 spans",
             "lead-in +12 spans",
+        ]
+    } else if which == "long-section" {
+        vec![
+            "base",
+            "lead-in +0 spans, 16-span section",
+            "lead-in +4 spans, 16-span section",
+            "lead-in +6 spans, 16-span section",
+            "lead-in +8 spans, 16-span section",
         ]
     } else if which == "fine" {
         vec!["base", "dt/2, h/2", "dt/4", "h/4", "dt/4, h/4"]

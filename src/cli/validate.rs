@@ -154,7 +154,7 @@ struct StaticJson<'a> {
 }
 
 /// What the verdicts of the double cases depend on besides the model (printed with them).
-pub const SECTION_NOTE: &str = "the evaluation section (supports 7-15, 130 m after the leading pantograph's start) is our choice, the standard's was not found; the double cases' sigma moves by up to 11 % when the section starts later, and 10-16 of the 24 values are then in range (docs/validation.md, \"The lead-in\")";
+pub const SECTION_NOTE: &str = "the evaluation section (supports 7-15, 130 m after the leading pantograph's start) is our choice, the standard's was not found; the double cases' sigma moves by up to 11 % when the section starts later (10-16 of the 24 values then in range), and a 16-span section gives values up to 9 % higher (docs/validation.md, \"The lead-in\")";
 
 /// Runs the validation; exit code 1 if any check fails.
 pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) -> Result<ExitCode> {
