@@ -42,9 +42,9 @@ fn main() -> anyhow::Result<()> {
     let dt = run.time_step_s;
     let panto = run.pantographs[0].0.clone();
     println!(
-        "| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | iterations/step | max droppers checked | max slack |"
+        "| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | iterations/step | max droppers checked | max slack | checks by drift / single / exact |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for &modes in &mode_counts {
         let mut shapes = vec![0.0; n * modes];
         for j in 0..modes {
@@ -69,6 +69,7 @@ fn main() -> anyhow::Result<()> {
             let mut sim = ModalStepper::new(&m, &starts, &[], settings)?;
             let mut t = Vec::with_capacity(steps);
             let (mut iterations, mut stepped) = (0, 0);
+            let mut checks = [0usize; 3];
             let t_all = Instant::now();
             for _ in 0..steps {
                 // A long timing starts the run again before the leading pantograph leaves
@@ -76,6 +77,10 @@ fn main() -> anyhow::Result<()> {
                 if sim.pantograph_x_m(0) > m.length_m() - 60.0 {
                     iterations += sim.counters().iterations;
                     stepped += sim.counters().steps;
+                    let c = sim.counters();
+                    checks[0] += c.drift_checks;
+                    checks[1] += c.single_checks;
+                    checks[2] += c.exact_checks;
                     sim = ModalStepper::new(&m, &starts, &[], settings)?;
                 }
                 let t0 = Instant::now();
@@ -85,14 +90,21 @@ fn main() -> anyhow::Result<()> {
             let rate = steps as f64 / t_all.elapsed().as_secs_f64();
             t.sort_by(f64::total_cmp);
             let c = sim.counters();
+            let all =
+                (checks.iter().sum::<usize>() + c.drift_checks + c.single_checks + c.exact_checks)
+                    .max(1);
+            let share = |i: usize, x: usize| (checks[i] + x) as f64 / all as f64;
             println!(
-                "| {modes} | {f_hz:.1} | {np} | {:.1} | {:.1} | {:.1} | {rate:.0} | {:.2} | {} | {} |",
+                "| {modes} | {f_hz:.1} | {np} | {:.1} | {:.1} | {:.1} | {rate:.0} | {:.2} | {} | {} | {:.3} / {:.3} / {:.4} |",
                 t[t.len() / 2],
                 t[t.len() * 99 / 100],
                 t[t.len() - 1],
                 (iterations + c.iterations) as f64 / (stepped + c.steps) as f64,
                 c.max_checked_droppers,
-                c.max_slack_droppers
+                c.max_slack_droppers,
+                share(0, c.drift_checks),
+                share(1, c.single_checks),
+                share(2, c.exact_checks)
             );
         }
     }

@@ -22,6 +22,7 @@
 //! ```
 
 pub mod augment;
+pub mod check;
 pub mod discretise;
 pub mod eigen;
 pub mod error;

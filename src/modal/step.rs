@@ -29,9 +29,10 @@
 //! [`ModalStepper::step`] allocates nothing and its cost is independent of the line length
 //! for a given number of modes: O(modes × (pantographs + droppers in the windows)).
 
+use super::check::DropperChecks;
 use super::discretise::{ModalScheme, mode_step};
 use super::error::ModalError;
-use super::kernels::{dot, dot_f32};
+use super::kernels::{dot, dot_scaled2, sum_sq_diff};
 use super::reduced::ReducedModel;
 use super::residual::InterfaceVector;
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
@@ -101,6 +102,12 @@ pub struct ModalCounters {
     pub max_slack_droppers: usize,
     /// Largest number of droppers checked in one step.
     pub max_checked_droppers: usize,
+    /// Dropper checks decided by the drift bound, without a dot ([`super::check`]).
+    pub drift_checks: usize,
+    /// Dropper checks decided by the single-precision dot.
+    pub single_checks: usize,
+    /// Dropper checks left to the exact dot (too close to the slack threshold).
+    pub exact_checks: usize,
 }
 
 /// How a pantograph slot is coupled to the catenary.
@@ -172,14 +179,8 @@ pub struct ModalStepper<'a> {
     /// b₁q + (c/k)·b₁v, when the droppers share one c/k (else empty).
     b1z: Vec<f64>,
     row_tmp: Vec<f64>,
-    /// b₁q ∘ r_p of each pantograph's contact row, `pantographs × m`.
-    yq: Vec<f64>,
-    /// b₁z ∘ r_p (droppers sharing one c/k) or b₁v ∘ r_p, `pantographs × m`.
-    yv: Vec<f64>,
-    /// Dropper rows in single precision, `dropper × mode`: the checks read only these, which
-    /// halves the step's largest memory stream (their error, ≈ 10⁻⁷ of the elongation, moves
-    /// the slack threshold by micronewtons).
-    dropper_rows_f32: Vec<f32>,
+    /// The dropper checks (single-precision rows and the screens' memory).
+    checks: DropperChecks,
     /// The dropper–dropper entries of the interface system, constant for a run: for dropper d
     /// the droppers `pair_lo[d]..pair_hi[d]` (within both windows' reach), values from
     /// `pair_off[d]`; other pairs are computed when needed ([`ModalStepper::dropper_pair`]).
@@ -345,9 +346,7 @@ impl<'a> ModalStepper<'a> {
                 None => Vec::new(),
             },
             row_tmp: vec![0.0; m],
-            yq: vec![0.0; np * m],
-            yv: vec![0.0; np * m],
-            dropper_rows_f32: model.dropper_rows.iter().map(|&x| x as f32).collect(),
+            checks: DropperChecks::new(&model.dropper_rows, m, nd, dropper_ratio_s.is_some()),
             pair_lo: Vec::new(),
             pair_hi: Vec::new(),
             pair_off: Vec::new(),
@@ -392,6 +391,7 @@ impl<'a> ModalStepper<'a> {
             (lo.min(x), hi.max(x))
         });
         let spread_m = if hi >= lo { hi - lo } else { 0.0 };
+
         s.build_pair_table(settings.window_behind_m + settings.window_ahead_m + spread_m);
         s.static_start()?;
         Ok(s)
@@ -626,7 +626,13 @@ impl<'a> ModalStepper<'a> {
 
     /// Counters so far.
     pub fn counters(&self) -> ModalCounters {
-        self.counters
+        let checks = self.checks.counters();
+        ModalCounters {
+            drift_checks: checks.drift,
+            single_checks: checks.single,
+            exact_checks: checks.exact,
+            ..self.counters
+        }
     }
 
     /// Modal displacements.
@@ -1070,8 +1076,7 @@ impl<'a> ModalStepper<'a> {
                 Coupling::Head => s.head_free_m = s.input,
                 Coupling::Force => s.in_contact = true,
             }
-            // The contact row and its products with b₁ in one pass (the same sums as
-            // `ReducedModel::contact_row_into`).
+            // The contact row (the same sums as `ReducedModel::contact_row_into`).
             {
                 let (e, w) = self.model.contact_weights(x);
                 let (r0, r1) = (&self.model.cw_w_row(e)[..m], &self.model.cw_rot_row(e)[..m]);
@@ -1079,33 +1084,24 @@ impl<'a> ModalStepper<'a> {
                     &self.model.cw_w_row(e + 1)[..m],
                     &self.model.cw_rot_row(e + 1)[..m],
                 );
-                let b1q = &self.b1q[..m];
-                let b1d = if self.b1z.is_empty() {
-                    &self.b1v[..m]
-                } else {
-                    &self.b1z[..m]
-                };
                 let row = &mut s.row[..m];
-                let yq = &mut self.yq[i * m..(i + 1) * m];
-                let yv = &mut self.yv[i * m..(i + 1) * m];
                 for k in 0..m {
-                    let r = w[0] * r0[k] + w[1] * r1[k] + w[2] * r2[k] + w[3] * r3[k];
-                    row[k] = r;
-                    yq[k] = b1q[k] * r;
-                    yv[k] = b1d[k] * r;
+                    row[k] = w[0] * r0[k] + w[1] * r1[k] + w[2] * r2[k] + w[3] * r3[k];
                 }
             }
             s.vec = self.model.contact_vector(x);
             s.static_cw_m = self.model.static_cw_height_m(x);
         }
-        // The contact rows' products, constant over the step's active-set iterations.
+        // The contact rows' products, constant over the step's active-set iterations:
+        // r_p·(b₁q∘r_p') (the pair's second sum is not needed here).
         {
             let res = &self.model.residual;
+            let b1q = &self.b1q[..m];
             for (p, s) in self.slots.iter().enumerate() {
                 self.c_free[p] = dot(&s.row, &self.q_pred);
                 for (p2, s2) in self.slots.iter().enumerate() {
                     self.cc[p * np + p2] =
-                        dot(&s.row, &self.yq[p2 * m..(p2 + 1) * m]) + res.between(&s.vec, &s2.vec);
+                        dot_scaled2(&s.row, b1q, b1q, &s2.row).0 + res.between(&s.vec, &s2.vec);
                 }
             }
         }
@@ -1226,6 +1222,9 @@ impl<'a> ModalStepper<'a> {
                 let (q_pred, v_pred, g) = (&self.q_pred[..m], &self.v_pred[..m], &mut self.g[..m]);
                 let (b1q, b1v) = (&self.b1q[..m], &self.b1v[..m]);
                 let (q, v, z) = (&mut self.q[..m], &mut self.v[..m], &mut self.z[..m]);
+                let buf = self.checks.update_mut();
+                let (sq, sv) = (&mut buf.state[..m], buf.state_v);
+                let (state_sq, drift_sq, v_sq) = (buf.state_sq, buf.drift_sq, buf.v_sq);
                 let (active, rhs, slots) = (&self.active, &self.rhs, &self.slots);
                 let ratio = self.dropper_ratio_s;
                 let mut lo = 0;
@@ -1244,26 +1243,46 @@ impl<'a> ModalStepper<'a> {
                             *g += f * r;
                         }
                     }
-                    match ratio {
-                        // z = q + (c/k)·q̇ for the fused dropper checks, in the same pass.
-                        Some(ratio) => {
-                            for k in lo..hi {
-                                let qn = q_pred[k] + b1q[k] * g[k];
-                                let vn = v_pred[k] + b1v[k] * g[k];
-                                q[k] = qn;
-                                v[k] = vn;
-                                z[k] = qn + ratio * vn;
+                    // The new state, a check block at a time, and per block the sums of
+                    // squares the dropper checks' bounds need (the block is in the L1 cache).
+                    for c0 in (lo..hi).step_by(CHECK_BLOCK) {
+                        let c1 = (c0 + CHECK_BLOCK).min(hi);
+                        let b = c0 / CHECK_BLOCK;
+                        match ratio {
+                            // z = q + (c/k)·q̇ for the fused dropper checks, in the same pass.
+                            Some(ratio) => {
+                                let mut old = [0.0f64; CHECK_BLOCK];
+                                let old = &mut old[..c1 - c0];
+                                old.copy_from_slice(&z[c0..c1]);
+                                for k in c0..c1 {
+                                    let qn = q_pred[k] + b1q[k] * g[k];
+                                    let vn = v_pred[k] + b1v[k] * g[k];
+                                    q[k] = qn;
+                                    v[k] = vn;
+                                    let zn = qn + ratio * vn;
+                                    z[k] = zn;
+                                    sq[k] = zn as f32;
+                                }
+                                state_sq[b] = dot(&z[c0..c1], &z[c0..c1]);
+                                drift_sq[b] = sum_sq_diff(&z[c0..c1], old);
                             }
-                        }
-                        None => {
-                            for k in lo..hi {
-                                q[k] = q_pred[k] + b1q[k] * g[k];
-                                v[k] = v_pred[k] + b1v[k] * g[k];
+                            None => {
+                                for k in c0..c1 {
+                                    let qn = q_pred[k] + b1q[k] * g[k];
+                                    let vn = v_pred[k] + b1v[k] * g[k];
+                                    q[k] = qn;
+                                    v[k] = vn;
+                                    sq[k] = qn as f32;
+                                    sv[k] = vn as f32;
+                                }
+                                state_sq[b] = dot(&q[c0..c1], &q[c0..c1]);
+                                v_sq[b] = dot(&v[c0..c1], &v[c0..c1]);
                             }
                         }
                     }
                     lo = hi;
                 }
+                self.checks.updated();
             }
             for (j, &a) in self.active.iter().enumerate() {
                 if a < np {
@@ -1308,7 +1327,6 @@ impl<'a> ModalStepper<'a> {
                     break;
                 }
                 let e = self.model.droppers[d];
-                let r = &self.dropper_rows_f32[d * m..(d + 1) * m];
                 let vd = self.dropper_vecs[d];
                 let ures: f64 = self
                     .active_vec
@@ -1316,15 +1334,11 @@ impl<'a> ModalStepper<'a> {
                     .zip(&self.rhs)
                     .map(|(a, f)| f * res.between(&vd, a))
                     .sum();
-                let t = match self.dropper_ratio_s {
-                    Some(_) => e.tension_n - e.stiffness_n_per_m * (dot_f32(r, &self.z) + ures),
-                    None => {
-                        e.tension_n
-                            - e.stiffness_n_per_m * (dot_f32(r, &self.q) + ures)
-                            - e.damping_n_s_per_m * dot_f32(r, &self.v)
-                    }
+                let state = match self.dropper_ratio_s {
+                    Some(_) => &self.z,
+                    None => &self.q,
                 };
-                let want = t < 0.0;
+                let want = self.checks.is_slack(d, &e, ures, state, &self.v);
                 if want != self.slack[d] {
                     self.slack[d] = want;
                     changed = true;
@@ -1363,7 +1377,9 @@ impl<'a> ModalStepper<'a> {
                 chain_finish(s, &nm, f);
             }
         }
-        if !self.q.iter().all(|x| x.is_finite()) {
+        // The checks' sums of squares are finite only if every z (or q) is, and a finite z
+        // implies a finite q: the pass over q is needed only when they are not.
+        if !self.checks.state_is_finite() && !self.q.iter().all(|x| x.is_finite()) {
             return Err(SimulationError::NonFinite { step: step_index });
         }
         self.time_s = t_new;
@@ -1408,13 +1424,18 @@ impl ModalStepper<'_> {
                     continue;
                 }
                 self.cd_stamp[i] = self.stamp;
-                let (yq, yv) = (&self.yq[p * m..(p + 1) * m], &self.yv[p * m..(p + 1) * m]);
-                let rq = dot(r, yq);
+                // r_d·(b₁q∘r_p) and r_d·(b₁z∘r_p) (or b₁v) in one pass.
+                let b1d = if self.b1z.is_empty() {
+                    &self.b1v[..m]
+                } else {
+                    &self.b1z[..m]
+                };
+                let (rq, ry) = dot_scaled2(r, &self.b1q[..m], b1d, &s.row[..m]);
                 let rr = res.between(&s.vec, &vd);
                 self.cd[i] = rq + rr;
                 self.dc[i] = match self.dropper_ratio_s {
-                    Some(_) => e.stiffness_n_per_m * (dot(r, yv) + rr),
-                    None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * dot(r, yv),
+                    Some(_) => e.stiffness_n_per_m * (ry + rr),
+                    None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * ry,
                 };
             }
         }
@@ -1441,6 +1462,10 @@ fn dot3(a: &[f64], w: &[f64], b: &[f64]) -> f64 {
 
 /// Modes per block of the state update (g, q, v and z of a block stay in the L1 cache).
 const UPDATE_BLOCK: usize = 256;
+
+/// Modes per block of the dropper checks' bounds (divides [`UPDATE_BLOCK`]).
+const CHECK_BLOCK: usize = super::check::BLOCK;
+const _: () = assert!(UPDATE_BLOCK % CHECK_BLOCK == 0);
 
 /// Active-set passes that flip every violated constraint at once (as the full model).
 const BLOCK_PIVOT_PASSES: usize = 6;

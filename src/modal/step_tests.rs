@@ -32,3 +32,55 @@ fn the_dropper_pair_table_changes_nothing_but_the_cost() {
         "several droppers slack at once ({max_slack})"
     );
 }
+
+/// The screens of the dropper checks change nothing but the cost: a run with every check
+/// exact is the same bit for bit, with the droppers sharing one damping ratio (the fused
+/// z = q + (c/k)·q̇ check: drift and single-precision screens) and with per-dropper ratios
+/// (q and q̇ screened separately in single precision).
+#[test]
+fn the_dropper_check_screens_change_nothing_but_the_cost() {
+    let case = short_double_case();
+    let mut mixed = case.model.clone();
+    for (i, d) in mixed.droppers.iter_mut().enumerate() {
+        d.damping_n_s_per_m *= 1.0 + 0.5 * (i % 3) as f64;
+    }
+    for (model, fused) in [(&case.model, true), (&mixed, false)] {
+        let (settings, starts) = (case.settings, &case.starts);
+        let mut screened = ModalStepper::new(model, starts, &[], settings).unwrap();
+        let mut exact = ModalStepper::new(model, starts, &[], settings).unwrap();
+        assert_eq!(screened.dropper_ratio_s.is_some(), fused);
+        exact.checks.enabled = false;
+        let mut max_slack = 0;
+        for step in 0..2500 {
+            screened.step().unwrap();
+            exact.step().unwrap();
+            max_slack = max_slack.max(screened.slack_count());
+            for i in 0..2 {
+                assert_eq!(
+                    screened.contact_force_n(i).to_bits(),
+                    exact.contact_force_n(i).to_bits(),
+                    "fused {fused}, step {step}, pantograph {i}"
+                );
+            }
+            for d in 0..model.droppers.len() {
+                assert_eq!(screened.dropper_slack(d), exact.dropper_slack(d));
+            }
+        }
+        let (s, e) = (screened.counters(), exact.counters());
+        assert!(
+            max_slack >= 2,
+            "several droppers slack at once ({max_slack})"
+        );
+        assert_eq!(e.drift_checks + e.single_checks, 0);
+        let all = s.drift_checks + s.single_checks + s.exact_checks;
+        assert_eq!(all, e.exact_checks);
+        // The screens decide nearly every check; some land inside their bounds.
+        assert!(s.exact_checks * 20 < all, "fused {fused}: {s:?}");
+        if fused {
+            // A third on this short line (58 % on the full EN 50318 line).
+            assert!(s.drift_checks * 5 > all, "{s:?}");
+        } else {
+            assert_eq!(s.drift_checks, 0);
+        }
+    }
+}
