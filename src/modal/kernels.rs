@@ -118,6 +118,13 @@ unsafe fn dot_avx<T: RowElement>(a: &[T], b: &[f64]) -> f64 {
 
 #[inline(always)]
 fn dot_lanes<T: RowElement>(a: &[T], b: &[f64]) -> f64 {
+    sum_lanes(a, b, |x, y| x.into() * y)
+}
+
+/// Σₖ term(aₖ, bₖ) in eight lanes (vectorises), the lanes reduced as
+/// ((0 + 4) + (1 + 5)) + ((2 + 6) + (3 + 7)), then the tail in order.
+#[inline(always)]
+fn sum_lanes<A: Copy, B: Copy>(a: &[A], b: &[B], term: impl Fn(A, B) -> f64) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f64; 8];
@@ -126,12 +133,12 @@ fn dot_lanes<T: RowElement>(a: &[T], b: &[f64]) -> f64 {
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for i in 0..8 {
-            acc[i] += x[i].into() * y[i];
+            acc[i] += term(x[i], y[i]);
         }
     }
     let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
     for (x, y) in ra.iter().zip(rb) {
-        s += (*x).into() * y;
+        s += term(*x, *y);
     }
     s
 }
@@ -193,15 +200,10 @@ unsafe fn dot_scaled2_avx(a: &[f64], w1: &[f64], w2: &[f64], b: &[f64]) -> (f64,
         _mm256_storeu_pd(acc2.as_mut_ptr(), lo2);
         _mm256_storeu_pd(acc2.as_mut_ptr().add(4), hi2);
     }
-    let reduce = |acc: [f64; 8], w: &[f64]| {
-        let mut s =
-            ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-        for k in 8 * chunks..n {
-            s += a[k] * (w[k] * b[k]);
-        }
-        s
-    };
-    (reduce(acc1, w1), reduce(acc2, w2))
+    (
+        scaled_finish(&acc1, a, w1, b, 8 * chunks),
+        scaled_finish(&acc2, a, w2, b, 8 * chunks),
+    )
 }
 
 /// The portable [`dot_scaled2`]: [`dot_lanes`]' lanes and order.
@@ -217,37 +219,26 @@ fn dot_scaled2_lanes(a: &[f64], w1: &[f64], w2: &[f64], b: &[f64]) -> (f64, f64)
             acc2[i] += a[k] * (w2[k] * b[k]);
         }
     }
-    let reduce = |acc: [f64; 8], w: &[f64]| {
-        let mut s =
-            ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-        for k in 8 * chunks..n {
-            s += a[k] * (w[k] * b[k]);
-        }
-        s
-    };
-    (reduce(acc1, w1), reduce(acc2, w2))
+    (
+        scaled_finish(&acc1, a, w1, b, 8 * chunks),
+        scaled_finish(&acc2, a, w2, b, 8 * chunks),
+    )
+}
+
+/// The lanes of a scaled dot reduced in [`dot_lanes`]' order, then the tail from `from` on.
+#[inline(always)]
+fn scaled_finish(acc: &[f64; 8], a: &[f64], w: &[f64], b: &[f64], from: usize) -> f64 {
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for k in from..a.len() {
+        s += a[k] * (w[k] * b[k]);
+    }
+    s
 }
 
 /// Σₖ (aₖ − bₖ)² in eight lanes (vectorises), for bounds: any summation order will do.
 #[inline]
 pub fn sum_sq_diff(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 8];
-    let ca = a.chunks_exact(8);
-    let cb = b.chunks_exact(8);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for i in 0..8 {
-            let d = x[i] - y[i];
-            acc[i] += d * d;
-        }
-    }
-    let mut s: f64 = acc.iter().sum();
-    for (x, y) in ra.iter().zip(rb) {
-        s += (x - y) * (x - y);
-    }
-    s
+    sum_lanes(a, b, |x, y| (x - y) * (x - y))
 }
 
 /// 2⁻¹⁵⁰, half the smallest single-precision subnormal: the most a rounding to single

@@ -1,4 +1,4 @@
-//! Unit tests of the step's set-up tables.
+//! Unit tests of the step's caches and screens: each must change nothing but the cost.
 
 use super::ModalStepper;
 use crate::modal::short_case::short_double_case;
@@ -14,19 +14,7 @@ fn the_dropper_pair_table_changes_nothing_but_the_cost() {
     untabled.build_pair_table(-1.0);
     assert!(untabled.pair_val.is_empty());
     assert!(tabled.pair_val.len() > model.droppers.len());
-    let mut max_slack = 0;
-    for step in 0..2500 {
-        tabled.step().unwrap();
-        untabled.step().unwrap();
-        max_slack = max_slack.max(tabled.slack_count());
-        for i in 0..2 {
-            assert_eq!(
-                tabled.contact_force_n(i).to_bits(),
-                untabled.contact_force_n(i).to_bits(),
-                "step {step}, pantograph {i}"
-            );
-        }
-    }
+    let max_slack = run_side_by_side(&mut tabled, &mut untabled, 2500);
     assert!(
         max_slack >= 2,
         "several droppers slack at once ({max_slack})"
@@ -50,22 +38,7 @@ fn the_dropper_check_screens_change_nothing_but_the_cost() {
         let mut exact = ModalStepper::new(model, starts, &[], settings).unwrap();
         assert_eq!(screened.dropper_ratio_s.is_some(), fused);
         exact.checks.enabled = false;
-        let mut max_slack = 0;
-        for step in 0..2500 {
-            screened.step().unwrap();
-            exact.step().unwrap();
-            max_slack = max_slack.max(screened.slack_count());
-            for i in 0..2 {
-                assert_eq!(
-                    screened.contact_force_n(i).to_bits(),
-                    exact.contact_force_n(i).to_bits(),
-                    "fused {fused}, step {step}, pantograph {i}"
-                );
-            }
-            for d in 0..model.droppers.len() {
-                assert_eq!(screened.dropper_slack(d), exact.dropper_slack(d));
-            }
-        }
+        let max_slack = run_side_by_side(&mut screened, &mut exact, 2500);
         let (s, e) = (screened.counters(), exact.counters());
         assert!(
             max_slack >= 2,
@@ -83,4 +56,31 @@ fn the_dropper_check_screens_change_nothing_but_the_cost() {
             assert_eq!(s.drift_checks, 0);
         }
     }
+}
+
+/// Steps two steppers of one model side by side, asserting that their contact forces agree
+/// bit for bit and their droppers' slack states at every step; returns the most droppers
+/// slack at once.
+fn run_side_by_side(a: &mut ModalStepper, b: &mut ModalStepper, steps: usize) -> usize {
+    let mut max_slack = 0;
+    for step in 0..steps {
+        a.step().unwrap();
+        b.step().unwrap();
+        max_slack = max_slack.max(a.slack_count());
+        for i in 0..a.pantograph_count() {
+            assert_eq!(
+                a.contact_force_n(i).to_bits(),
+                b.contact_force_n(i).to_bits(),
+                "step {step}, pantograph {i}"
+            );
+        }
+        for d in 0..a.model().droppers.len() {
+            assert_eq!(
+                a.dropper_slack(d),
+                b.dropper_slack(d),
+                "step {step}, dropper {d}"
+            );
+        }
+    }
+    max_slack
 }
