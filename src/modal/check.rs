@@ -301,3 +301,94 @@ fn gamma(k: f64, u: f64) -> f64 {
         f64::INFINITY
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{BLOCK, DropperChecks};
+    use crate::modal::kernels::{dot, dot_f32, sum_sq_diff};
+    use crate::modal::reduced::ReducedDropper;
+
+    /// A small LCG in [−0.5, 0.5).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// Fills the update buffers from `z` (and its previous value) as the step does.
+    fn update(checks: &mut DropperChecks, z: &[f64], z_old: &[f64]) {
+        let buf = checks.update_mut();
+        for (s, x) in buf.state.iter_mut().zip(z) {
+            *s = *x as f32;
+        }
+        for (b, c0) in (0..z.len()).step_by(BLOCK).enumerate() {
+            let c1 = (c0 + BLOCK).min(z.len());
+            buf.state_sq[b] = dot(&z[c0..c1], &z[c0..c1]);
+            buf.drift_sq[b] = sum_sq_diff(&z[c0..c1], &z_old[c0..c1]);
+        }
+        checks.updated();
+    }
+
+    /// Along a random walk of the state that takes every dropper's tension back and forth
+    /// through zero, every decision equals the exact check's, and each of the three ways
+    /// decides some.
+    #[test]
+    fn every_decision_is_the_exact_one_along_a_walk_through_the_threshold() {
+        let (m, nd) = (300, 6);
+        let mut next = uniform(0x1234_5678_9abc_def1);
+        // Rows with large low-mode parts that cancel in r·z, as a dropper's do.
+        let rows: Vec<f64> = (0..nd * m)
+            .map(|i| next() * if i % m < 40 { 1.0 } else { 0.05 })
+            .collect();
+        let mut checks = DropperChecks::new(&rows, m, nd, true);
+        let r32: Vec<Vec<f32>> = (0..nd).map(|d| checks.row(d).to_vec()).collect();
+        let mut z: Vec<f64> = (0..m).map(|_| next()).collect();
+        let mut z_old = z.clone();
+        let droppers: Vec<ReducedDropper> = (0..nd)
+            .map(|d| ReducedDropper {
+                station: d,
+                stiffness_n_per_m: 1e5,
+                damping_n_s_per_m: 0.0,
+                // The tension at the start: zero for the first dropper, near it for others.
+                tension_n: 1e5 * dot_f32(&r32[d], &z) * (1.0 + 1e-3 * d as f64),
+            })
+            .collect();
+        let z0 = z.clone();
+        let (mut decided, mut flips) = ([0usize; 2], 0);
+        let mut slack = vec![false; nd];
+        for step in 0..4000 {
+            // Slow low modes pulled back toward the start (so that the tensions cross zero
+            // again and again), fast small high modes, and now and then a jump.
+            for (k, x) in z.iter_mut().enumerate() {
+                let scale = if k < 40 { 1e-3 } else { 1e-5 };
+                *x += scale * next() - 0.01 * (*x - z0[k])
+                    + if step % 997 == 0 { 0.1 * next() } else { 0.0 };
+            }
+            update(&mut checks, &z, &z_old);
+            z_old.copy_from_slice(&z);
+            for (d, e) in droppers.iter().enumerate() {
+                let ures = 1e-9 * next();
+                let exact = e.tension_n - e.stiffness_n_per_m * (dot_f32(&r32[d], &z) + ures) < 0.0;
+                let before = checks.counters();
+                assert_eq!(
+                    checks.is_slack(d, e, ures, &z, &[]),
+                    exact,
+                    "step {step}, dropper {d}"
+                );
+                let after = checks.counters();
+                flips += usize::from(exact != slack[d]);
+                slack[d] = exact;
+                decided[0] += after.drift - before.drift;
+                decided[1] += after.single - before.single;
+            }
+        }
+        let c = checks.counters();
+        assert!(c.drift > 0 && c.single > 0 && c.exact > 0, "{c:?}");
+        assert!(flips > 100, "{flips} changes of state");
+        assert_eq!(decided, [c.drift, c.single]);
+    }
+}
