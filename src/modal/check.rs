@@ -226,8 +226,7 @@ impl DropperChecks {
             }
             // 2. Single precision.
             let abs = self.block_bound(d, &self.state_blocks);
-            let r = &self.rows[d * m..(d + 1) * m];
-            let s = f64::from(dot_single(r, &self.state));
+            let s = f64::from(dot_single(self.row(d), &self.state));
             let b = single_dot_error_bound(m, norm_r, abs);
             self.remember(d, s, b, abs);
             if let Some(slack) = decide(s - b, s + b) {
@@ -236,7 +235,7 @@ impl DropperChecks {
             }
         } else if screens {
             let abs = self.block_bound(d, &self.state_blocks);
-            let r = &self.rows[d * m..(d + 1) * m];
+            let r = self.row(d);
             let sq = f64::from(dot_single(r, &self.state));
             let sv = f64::from(dot_single(r, &self.state_v));
             let bq = single_dot_error_bound(m, norm_r, abs);
@@ -253,10 +252,10 @@ impl DropperChecks {
         }
         // 3. The exact check.
         self.counters.exact += 1;
-        let r = &self.rows[d * m..(d + 1) * m];
+        let r = self.row(d);
         let t = if fused {
             let s = dot_f32(r, state);
-            if self.enabled && fused {
+            if self.enabled {
                 let abs = self.block_bound(d, &self.state_blocks);
                 self.remember(d, s, exact_err(abs), abs);
             }

@@ -391,7 +391,6 @@ impl<'a> ModalStepper<'a> {
             (lo.min(x), hi.max(x))
         });
         let spread_m = if hi >= lo { hi - lo } else { 0.0 };
-
         s.build_pair_table(settings.window_behind_m + settings.window_ahead_m + spread_m);
         s.static_start()?;
         Ok(s)
