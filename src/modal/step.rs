@@ -146,6 +146,8 @@ struct Slot {
     head_free_m: f64,
     /// Contact row at the current position (m).
     row: Vec<f64>,
+    /// Element under the head and the shape functions' weights of the contact row.
+    weights: (usize, [f64; 4]),
     /// Interface vector at the current position (residual flexibility).
     vec: InterfaceVector,
 }
@@ -179,6 +181,8 @@ pub struct ModalStepper<'a> {
     /// b₁q + (c/k)·b₁v, when the droppers share one c/k (else empty).
     b1z: Vec<f64>,
     row_tmp: Vec<f64>,
+    /// Accumulator lanes of the step's first pass ([`prepare::lane_count`]).
+    lanes: Vec<prepare::Lanes>,
     /// The dropper checks (single-precision rows and the screens' memory).
     checks: DropperChecks,
     /// The dropper–dropper entries of the interface system, constant for a run: for dropper d
@@ -308,6 +312,7 @@ impl<'a> ModalStepper<'a> {
                 static_cw_m: 0.0,
                 head_free_m: 0.0,
                 row,
+                weights: model.contact_weights(*x0),
                 vec,
             });
         }
@@ -346,6 +351,7 @@ impl<'a> ModalStepper<'a> {
                 None => Vec::new(),
             },
             row_tmp: vec![0.0; m],
+            lanes: vec![[0.0; 8]; prepare::lane_count(np, cap - np)],
             checks: DropperChecks::new(&model.dropper_rows, m, nd, dropper_ratio_s.is_some()),
             pair_lo: Vec::new(),
             pair_hi: Vec::new(),
@@ -964,6 +970,24 @@ impl<'a> ModalStepper<'a> {
     /// # Real-time
     /// Allocation-free.
     pub fn step(&mut self) -> Result<usize, SimulationError> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is available on this CPU (checked just above).
+                return unsafe { self.step_avx2() };
+            }
+        }
+        self.step_body()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self) -> Result<usize, SimulationError> {
+        self.step_body()
+    }
+
+    #[inline(always)]
+    fn step_body(&mut self) -> Result<usize, SimulationError> {
         let m = self.model.mode_count();
         let np = self.slots.len();
         let nd = self.model.droppers.len();
@@ -992,70 +1016,7 @@ impl<'a> ModalStepper<'a> {
                 self.p_ext[k] += f.force_n * self.row_tmp[k];
             }
         }
-        // Free response of the modes (every slice cut to m, so the loop has no bounds checks).
-        {
-            let (q, v, p0, p1) = (
-                &self.q[..m],
-                &self.v[..m],
-                &self.p_prev[..m],
-                &self.p_ext[..m],
-            );
-            let (a11, a12, a21, a22) = (
-                &self.a11[..m],
-                &self.a12[..m],
-                &self.a21[..m],
-                &self.a22[..m],
-            );
-            let (b0q, b1q, b0v, b1v) = (
-                &self.b0q[..m],
-                &self.b1q[..m],
-                &self.b0v[..m],
-                &self.b1v[..m],
-            );
-            let (q_pred, v_pred) = (&mut self.q_pred[..m], &mut self.v_pred[..m]);
-            // z̃ = q̃ + (c/k)·ṽ in the same pass when the droppers share one c/k. Without
-            // moving forces p₁ = 0, and its terms (±0 added last) are left out: the same
-            // values, three arrays fewer to read.
-            match (self.dropper_ratio_s, moving_forces) {
-                (Some(ratio), true) => {
-                    let z_pred = &mut self.z_pred[..m];
-                    for k in 0..m {
-                        let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
-                        let qn = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
-                        let vn = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
-                        q_pred[k] = qn;
-                        v_pred[k] = vn;
-                        z_pred[k] = qn + ratio * vn;
-                    }
-                }
-                (Some(ratio), false) => {
-                    let z_pred = &mut self.z_pred[..m];
-                    for k in 0..m {
-                        let (q, v, p0) = (q[k], v[k], p0[k]);
-                        let qn = a11[k] * q + a12[k] * v + b0q[k] * p0;
-                        let vn = a21[k] * q + a22[k] * v + b0v[k] * p0;
-                        q_pred[k] = qn;
-                        v_pred[k] = vn;
-                        z_pred[k] = qn + ratio * vn;
-                    }
-                }
-                (None, true) => {
-                    for k in 0..m {
-                        let (q, v, p0, p1) = (q[k], v[k], p0[k], p1[k]);
-                        q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0 + b1q[k] * p1;
-                        v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0 + b1v[k] * p1;
-                    }
-                }
-                (None, false) => {
-                    for k in 0..m {
-                        let (q, v, p0) = (q[k], v[k], p0[k]);
-                        q_pred[k] = a11[k] * q + a12[k] * v + b0q[k] * p0;
-                        v_pred[k] = a21[k] * q + a22[k] * v + b0v[k] * p0;
-                    }
-                }
-            }
-        }
-        // Pantograph predictions and contact rows at the new position.
+        // Pantograph predictions and the contact rows' weights at the new position.
         let nm = self.settings.chain_newmark;
         for (i, s) in self.slots.iter_mut().enumerate() {
             let x = s.start_x_m + d_new;
@@ -1075,38 +1036,16 @@ impl<'a> ModalStepper<'a> {
                 Coupling::Head => s.head_free_m = s.input,
                 Coupling::Force => s.in_contact = true,
             }
-            // The contact row (the same sums as `ReducedModel::contact_row_into`).
-            {
-                let (e, w) = self.model.contact_weights(x);
-                let (r0, r1) = (&self.model.cw_w_row(e)[..m], &self.model.cw_rot_row(e)[..m]);
-                let (r2, r3) = (
-                    &self.model.cw_w_row(e + 1)[..m],
-                    &self.model.cw_rot_row(e + 1)[..m],
-                );
-                let row = &mut s.row[..m];
-                for k in 0..m {
-                    row[k] = w[0] * r0[k] + w[1] * r1[k] + w[2] * r2[k] + w[3] * r3[k];
-                }
-            }
+            s.weights = self.model.contact_weights(x);
             s.vec = self.model.contact_vector(x);
             s.static_cw_m = self.model.static_cw_height_m(x);
         }
-        // The contact rows' products, constant over the step's active-set iterations:
-        // r_p·(b₁q∘r_p') (the pair's second sum is not needed here).
-        {
-            let res = &self.model.residual;
-            let b1q = &self.b1q[..m];
-            for (p, s) in self.slots.iter().enumerate() {
-                self.c_free[p] = dot(&s.row, &self.q_pred);
-                for (p2, s2) in self.slots.iter().enumerate() {
-                    self.cc[p * np + p2] =
-                        dot_scaled2(&s.row, b1q, b1q, &s2.row).0 + res.between(&s.vec, &s2.vec);
-                }
-            }
-        }
+        // The free response, the contact rows and the interface products constant over the
+        // step's iterations, in one pass over the modes (`prepare`).
+        self.stamp = self.stamp.wrapping_add(1);
+        self.prepare_pass(moving_forces);
         // Droppers to check: the windows, and every slack dropper.
         self.checked.clear();
-        self.stamp = self.stamp.wrapping_add(1);
         let np_all = self.slots.len() + self.forces.len();
         for i in 0..np_all {
             let xp = if i < self.slots.len() {
@@ -1541,6 +1480,9 @@ fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     }
     true
 }
+
+#[path = "step_prepare.rs"]
+mod prepare;
 
 #[cfg(test)]
 #[path = "step_tests.rs"]

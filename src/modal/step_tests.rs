@@ -84,3 +84,81 @@ fn run_side_by_side(a: &mut ModalStepper, b: &mut ModalStepper, steps: usize) ->
     }
     max_slack
 }
+
+/// The step's first pass (`prepare`) gives, bit for bit, what separate passes over the modes
+/// give: the free response, r_p·q̃ and r_p·(b₁q∘r_p') of the contact rows, and for the
+/// droppers slack at the start of a step their free-response force and their entries with
+/// the contact rows; with the droppers sharing one damping ratio and without.
+#[test]
+fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
+    use crate::modal::kernels::{dot, dot_scaled2};
+    let case = short_double_case();
+    let mut mixed = case.model.clone();
+    for (i, d) in mixed.droppers.iter_mut().enumerate() {
+        d.damping_n_s_per_m *= 1.0 + 0.5 * (i % 3) as f64;
+    }
+    let m = case.model.mode_count();
+    // Several blocks of the pass, and a tail after the last chunk of eight.
+    assert!(
+        m > 2 * super::prepare::PREPARE_BLOCK && m % 8 != 0,
+        "{m} modes"
+    );
+    let bits = |x: f64| x.to_bits();
+    for (model, fused) in [(&case.model, true), (&mixed, false)] {
+        let mut s = ModalStepper::new(model, &case.starts, &[], case.settings).unwrap();
+        let (np, nd) = (s.pantograph_count(), model.droppers.len());
+        let mut checked_droppers = 0;
+        for step in 0..2500 {
+            let (q, v, p0) = (s.q.clone(), s.v.clone(), s.p_prev.clone());
+            let slack_before = s.slack_list.clone();
+            s.step().unwrap();
+            for k in 0..m {
+                let qn = s.a11[k] * q[k] + s.a12[k] * v[k] + s.b0q[k] * p0[k];
+                let vn = s.a21[k] * q[k] + s.a22[k] * v[k] + s.b0v[k] * p0[k];
+                assert_eq!(bits(s.q_pred[k]), bits(qn), "step {step}, mode {k}");
+                assert_eq!(bits(s.v_pred[k]), bits(vn), "step {step}, mode {k}");
+                if let Some(ratio) = s.dropper_ratio_s {
+                    assert_eq!(bits(s.z_pred[k]), bits(qn + ratio * vn));
+                }
+            }
+            let res = &model.residual;
+            for p in 0..np {
+                let row = &s.slots[p].row;
+                let mut expect = vec![0.0; m];
+                model.contact_row_into(s.pantograph_x_m(p), &mut expect);
+                assert!(row.iter().zip(&expect).all(|(a, b)| bits(*a) == bits(*b)));
+                assert_eq!(bits(s.c_free[p]), bits(dot(row, &s.q_pred)));
+                for p2 in 0..np {
+                    let rr = res.between(&s.slots[p].vec, &s.slots[p2].vec);
+                    let c = dot_scaled2(row, &s.b1q, &s.b1q, &s.slots[p2].row).0 + rr;
+                    assert_eq!(bits(s.cc[p * np + p2]), bits(c), "step {step}");
+                }
+            }
+            let b1d = if s.b1z.is_empty() { &s.b1v } else { &s.b1z };
+            for &d in &slack_before {
+                let e = model.droppers[d];
+                let r = model.dropper_row(d);
+                let free = match s.dropper_ratio_s {
+                    Some(_) => e.stiffness_n_per_m * dot(r, &s.z_pred),
+                    None => {
+                        e.stiffness_n_per_m * dot(r, &s.q_pred)
+                            + e.damping_n_s_per_m * dot(r, &s.v_pred)
+                    }
+                };
+                assert_eq!(bits(s.d_free[d]), bits(free), "step {step}, dropper {d}");
+                for p in 0..np {
+                    let (rq, ry) = dot_scaled2(r, &s.b1q, b1d, &s.slots[p].row);
+                    let rr = res.between(&s.slots[p].vec, &s.dropper_vecs[d]);
+                    let dc = match s.dropper_ratio_s {
+                        Some(_) => e.stiffness_n_per_m * (ry + rr),
+                        None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * ry,
+                    };
+                    assert_eq!(bits(s.cd[p * nd + d]), bits(rq + rr), "step {step}");
+                    assert_eq!(bits(s.dc[p * nd + d]), bits(dc), "step {step}");
+                }
+            }
+            checked_droppers = checked_droppers.max(slack_before.len());
+        }
+        assert!(checked_droppers >= 2, "fused {fused}: {checked_droppers}");
+    }
+}
