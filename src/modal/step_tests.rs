@@ -28,10 +28,7 @@ fn the_dropper_pair_table_changes_nothing_but_the_cost() {
 #[test]
 fn the_dropper_check_screens_change_nothing_but_the_cost() {
     let case = short_double_case();
-    let mut mixed = case.model.clone();
-    for (i, d) in mixed.droppers.iter_mut().enumerate() {
-        d.damping_n_s_per_m *= 1.0 + 0.5 * (i % 3) as f64;
-    }
+    let mixed = mixed_damping(&case.model);
     for (model, fused) in [(&case.model, true), (&mixed, false)] {
         let (settings, starts) = (case.settings, &case.starts);
         let mut screened = ModalStepper::new(model, starts, &[], settings).unwrap();
@@ -93,10 +90,7 @@ fn run_side_by_side(a: &mut ModalStepper, b: &mut ModalStepper, steps: usize) ->
 fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
     use crate::modal::kernels::{dot, dot_scaled2};
     let case = short_double_case();
-    let mut mixed = case.model.clone();
-    for (i, d) in mixed.droppers.iter_mut().enumerate() {
-        d.damping_n_s_per_m *= 1.0 + 0.5 * (i % 3) as f64;
-    }
+    let mixed = mixed_damping(&case.model);
     let m = case.model.mode_count();
     // Several blocks of the pass, and a tail after the last chunk of eight.
     assert!(
@@ -161,4 +155,13 @@ fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
         }
         assert!(checked_droppers >= 2, "fused {fused}: {checked_droppers}");
     }
+}
+
+/// The model with per-dropper damping ratios (no shared c/k: the checks are not fused).
+fn mixed_damping(model: &crate::modal::ReducedModel) -> crate::modal::ReducedModel {
+    let mut mixed = model.clone();
+    for (i, d) in mixed.droppers.iter_mut().enumerate() {
+        d.damping_n_s_per_m *= 1.0 + 0.5 * (i % 3) as f64;
+    }
+    mixed
 }
