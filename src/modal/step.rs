@@ -32,7 +32,7 @@
 use super::check::DropperChecks;
 use super::discretise::{ModalScheme, mode_step};
 use super::error::ModalError;
-use super::kernels::{dot, dot_scaled2, sum_sq_diff};
+use super::kernels::{dot, dot_f32, dot_scaled2, sum_sq_diff};
 use super::reduced::ReducedModel;
 use super::residual::InterfaceVector;
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
@@ -940,11 +940,29 @@ impl<'a> ModalStepper<'a> {
             - e.damping_n_s_per_m * dot(r, &self.v)
     }
 
+    /// The tension dropper `d` would carry if taut, as the step's exact check computes it:
+    /// its single-precision row against the state the checks read (z when the droppers share
+    /// one c/k), a quarter of the bytes of [`ModalStepper::taut_tension_n`] then.
+    fn checked_tension_n(&self, d: usize) -> f64 {
+        let e = self.model.droppers[d];
+        let r = self.checks.row(d);
+        let ures = self.residual_at(&self.dropper_vecs[d]);
+        match self.dropper_ratio_s {
+            Some(_) => e.tension_n - e.stiffness_n_per_m * (dot_f32(r, &self.z) + ures),
+            None => {
+                e.tension_n
+                    - e.stiffness_n_per_m * (dot_f32(r, &self.q) + ures)
+                    - e.damping_n_s_per_m * dot_f32(r, &self.v)
+            }
+        }
+    }
+
     /// Droppers outside every pantograph's window that would be slack now (the window claim
-    /// checked). O(droppers × modes): offline use, not for the cycle.
+    /// checked, with the step's own check). O(droppers × modes): offline use, not for the
+    /// cycle.
     pub fn slack_outside_window(&self) -> usize {
         (0..self.model.droppers.len())
-            .filter(|&d| !self.slack[d] && !self.in_window(d) && self.taut_tension_n(d) < 0.0)
+            .filter(|&d| !self.slack[d] && !self.in_window(d) && self.checked_tension_n(d) < 0.0)
             .count()
     }
 

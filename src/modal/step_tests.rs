@@ -165,3 +165,23 @@ fn mixed_damping(model: &crate::modal::ReducedModel) -> crate::modal::ReducedMod
     }
     mixed
 }
+
+/// The window claim's check finds the droppers a too narrow window leaves taut though they
+/// would be slack, and none with the run's windows.
+#[test]
+fn the_window_check_finds_slack_droppers_outside_a_too_narrow_window() {
+    let case = short_double_case();
+    let (model, starts) = (&case.model, &case.starts);
+    let mut narrow = case.settings;
+    (narrow.window_behind_m, narrow.window_ahead_m) = (0.5, 0.5);
+    let mut found = [0usize; 2];
+    for (i, settings) in [case.settings, narrow].into_iter().enumerate() {
+        let mut s = ModalStepper::new(model, starts, &[], settings).unwrap();
+        for _ in 0..2500 {
+            s.step().unwrap();
+            found[i] = found[i].max(s.slack_outside_window());
+        }
+    }
+    assert_eq!(found[0], 0, "the run's windows hold");
+    assert!(found[1] > 0, "a 1 m window misses slack droppers");
+}
