@@ -19,7 +19,9 @@
 //! The step is bound by the bytes of mode rows it reads, so it reads each as few times as it
 //! can: the entries of the interface system are formed once per step, not once per
 //! active-set iteration (dropper–dropper entries are constant and tabulated at set-up; those
-//! with a contact row are computed when a dropper first goes slack in the step), and the
+//! with a contact row are computed in the step's first pass for the droppers slack at its
+//! start, a block of modes at a time with the free response and the contact rows
+//! (`step_prepare.rs`), and when a dropper first goes slack during the step), and the
 //! dropper checks, the one pass per iteration over every dropper in the windows, read the
 //! dropper rows in single precision (widened exactly; the check only takes the sign of a
 //! tension, and the rows' rounding, ≈ 6·10⁻⁸ relative, moves it by micronewtons). The forces
