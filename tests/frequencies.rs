@@ -27,7 +27,7 @@ struct Beam {
 }
 
 impl Beam {
-    /// Analytic natural frequency of mode `n` (1-based), pinned ends [Hz].
+    /// Analytic natural frequency of mode `n` (1-based), pinned ends \[Hz\].
     fn analytic_hz(&self, n: usize) -> f64 {
         let n = n as f64;
         let c = (self.tension_n / self.rho_kg_per_m).sqrt();
@@ -36,7 +36,7 @@ impl Beam {
     }
 
     /// Lowest `count` finite-element frequencies with `elements` equal Hermite elements and
-    /// pinned ends (w = 0, rotation free) [Hz], ascending.
+    /// pinned ends (w = 0, rotation free) \[Hz\], ascending.
     fn fem_hz(&self, elements: usize, count: usize) -> Vec<f64> {
         let h = self.length_m / elements as f64;
         let ke = beam_stiffness(h, self.tension_n, self.ei_n_m2);

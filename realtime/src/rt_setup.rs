@@ -226,7 +226,7 @@ fn set_timer_slack(ns: u64) -> StepOutcome {
     }
 }
 
-/// The calling thread's timer slack [ns] (`prctl(PR_GET_TIMERSLACK)`).
+/// The calling thread's timer slack \[ns\] (`prctl(PR_GET_TIMERSLACK)`).
 pub fn timer_slack_ns() -> Option<u64> {
     // SAFETY: plain syscall with integer arguments.
     let rc = unsafe { libc::prctl(libc::PR_GET_TIMERSLACK, 0, 0, 0, 0) };

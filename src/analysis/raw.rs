@@ -8,7 +8,7 @@
 use super::stats::{StatsConfig, StatsError, check_section, lowpass_zero_phase, mean_std};
 use std::ops::Range;
 
-/// Statistics of the raw (unfiltered) force over a section [N].
+/// Statistics of the raw (unfiltered) force over a section \[N\].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RawForceStats {
     /// σ of the raw force.

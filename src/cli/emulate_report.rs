@@ -80,7 +80,7 @@ fn stats_over(
 #[derive(Debug, Serialize)]
 pub struct PantographForces {
     /// Section of these statistics: the run's, as far as this pantograph's history covers it
-    /// [m].
+    /// \[m\].
     pub section_m: (f64, f64),
     /// EN 50318 statistics (0–20 Hz) of the emulation: the measured force applied to the
     /// model (force in) or the model's force (displacement in).
@@ -120,7 +120,7 @@ pub struct ClippedCycles {
 pub struct EmulateReport {
     /// Run name.
     pub run: String,
-    /// Loop rate [Hz].
+    /// Loop rate \[Hz\].
     pub rate_hz: f64,
     /// Modes of the model.
     pub modes: usize,
@@ -148,13 +148,13 @@ pub struct EmulateReport {
     pub p99_ratio: Option<f64>,
     /// Deadline misses (overruns) as a percentage of cycles.
     pub misses_percent: f64,
-    /// Section of the leading pantograph's statistics (the run's, as far as covered) [m].
+    /// Section of the leading pantograph's statistics (the run's, as far as covered) \[m\].
     pub section_m: (f64, f64),
     /// Whether the run was also simulated on the full FEM (the `full` columns).
     pub full_reference: bool,
     /// Contact force per pantograph (leading first), emulation against offline.
     pub pantographs: Vec<PantographForces>,
-    /// Interface energy (rig − model) at the end, and the largest magnitude [J].
+    /// Interface energy (rig − model) at the end, and the largest magnitude \[J\].
     pub interface_energy_j: (f64, f64),
     /// Link counters.
     pub links: Vec<LinkStats>,

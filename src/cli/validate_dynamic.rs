@@ -16,13 +16,13 @@ pub struct CaseResult {
     pub case: String,
     /// Speed [km/h].
     pub speed_kmh: f64,
-    /// Section [m].
+    /// Section \[m\].
     pub section_m: (f64, f64),
     /// Statistics per pantograph.
     pub pantographs: Vec<PantographStats>,
     /// Checks against the ranges (empty for the single-pantograph cases).
     pub checks: Vec<Check>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_s: f64,
     /// Degrees of freedom (modes for the modal model).
     pub dofs: usize,

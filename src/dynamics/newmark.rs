@@ -11,7 +11,7 @@ pub struct Newmark {
     pub beta: f64,
     /// γ.
     pub gamma: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt_s: f64,
     /// 1/(β·dt²).
     pub a0: f64,

@@ -13,30 +13,30 @@ use crate::statics::prepare;
 /// Histories of one pantograph.
 #[derive(Debug, Clone, Default)]
 pub struct PantographHistory {
-    /// Contact-point position [m].
+    /// Contact-point position \[m\].
     pub x_m: Vec<f64>,
-    /// Contact force [N].
+    /// Contact force \[N\].
     pub contact_force_n: Vec<f64>,
-    /// Head displacement from its static pose [m].
+    /// Head displacement from its static pose \[m\].
     pub head_displacement_m: Vec<f64>,
 }
 
 /// Everything recorded in a run.
 #[derive(Debug, Clone)]
 pub struct RunHistory {
-    /// Time of each sample [s] (sample 0 is the static start).
+    /// Time of each sample \[s\] (sample 0 is the static start).
     pub time_s: Vec<f64>,
     /// One history per pantograph, leading first.
     pub pantographs: Vec<PantographHistory>,
-    /// Position of each support [m].
+    /// Position of each support \[m\].
     pub support_x_m: Vec<f64>,
-    /// Contact-wire uplift at each support (steady arm), `[support][sample]` [m].
+    /// Contact-wire uplift at each support (steady arm), `[support][sample]` \[m\].
     pub support_uplift_m: Vec<Vec<f64>>,
-    /// Position of each dropper [m].
+    /// Position of each dropper \[m\].
     pub dropper_x_m: Vec<f64>,
     /// Samples at which dropper forces were recorded.
     pub dropper_sample_time_s: Vec<f64>,
-    /// Dropper forces `[sample][dropper]` [N].
+    /// Dropper forces `[sample][dropper]` \[N\].
     pub dropper_force_n: Vec<Vec<f64>>,
 }
 
@@ -47,12 +47,12 @@ pub struct PantographStats {
     pub index: usize,
     /// Pantograph name.
     pub name: String,
-    /// Distance behind the leading pantograph [m].
+    /// Distance behind the leading pantograph \[m\].
     pub behind_leading_m: f64,
     /// EN 50318 contact-force statistics.
     pub force: ForceStats,
     /// Largest contact-wire uplift at a support of the section while this pantograph passed
-    /// it (within half a span) [m].
+    /// it (within half a span) \[m\].
     pub max_support_uplift_m: f64,
 }
 
@@ -67,7 +67,7 @@ pub struct RunOutcome {
     pub counters: SimulationCounters,
     /// DOFs of the catenary.
     pub dofs: usize,
-    /// Section [m].
+    /// Section \[m\].
     pub section_m: (f64, f64),
 }
 

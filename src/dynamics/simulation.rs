@@ -42,7 +42,7 @@ pub enum SimulationError {
     ActiveSet {
         /// Step index.
         step: usize,
-        /// Time [s].
+        /// Time \[s\].
         time_s: f64,
         /// Iterations made.
         iterations: usize,
@@ -58,9 +58,9 @@ pub enum SimulationError {
     OffLine {
         /// Pantograph index.
         index: usize,
-        /// Position [m].
+        /// Position \[m\].
         x_m: f64,
-        /// Line length [m].
+        /// Line length \[m\].
         length_m: f64,
     },
     /// The state became non-finite.
@@ -86,9 +86,9 @@ pub struct SimulationSettings {
 /// analysis of the double-pantograph method, and analytic tests).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MovingForce {
-    /// Upward force [N].
+    /// Upward force \[N\].
     pub force_n: f64,
-    /// Position at t = 0 [m].
+    /// Position at t = 0 \[m\].
     pub start_x_m: f64,
 }
 
@@ -97,7 +97,7 @@ pub struct MovingForce {
 pub struct PantographPlacement {
     /// Its model.
     pub model: Pantograph,
-    /// Contact-point position at t = 0 [m].
+    /// Contact-point position at t = 0 \[m\].
     pub start_x_m: f64,
 }
 
@@ -105,7 +105,7 @@ struct Slot {
     dynamics: ChainDynamics,
     state: ChainState,
     start_x_m: f64,
-    /// Absolute head height in the static pose [m].
+    /// Absolute head height in the static pose \[m\].
     head_static_height_m: f64,
     force_n: f64,
     in_contact: bool,
@@ -292,7 +292,7 @@ impl<'a> Simulation<'a> {
         }
     }
 
-    /// Time [s].
+    /// Time \[s\].
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
@@ -309,7 +309,7 @@ impl<'a> Simulation<'a> {
         c
     }
 
-    /// Displacements of the catenary from its gravity static state [m].
+    /// Displacements of the catenary from its gravity static state \[m\].
     pub fn displacement(&self) -> &[f64] {
         &self.u
     }
@@ -324,12 +324,12 @@ impl<'a> Simulation<'a> {
         self.slots.len()
     }
 
-    /// Position of moving force `i` [m].
+    /// Position of moving force `i` \[m\].
     pub fn force_x_m(&self, i: usize) -> f64 {
         self.forces[i].start_x_m + self.settings.speed_mps * self.time_s
     }
 
-    /// Total energy of the catenary's linear part, ½vᵀMv + ½uᵀKu [J] (exact for taut droppers).
+    /// Total energy of the catenary's linear part, ½vᵀMv + ½uᵀKu \[J\] (exact for taut droppers).
     pub fn linear_energy_j(&self) -> f64 {
         let n = self.u.len();
         let mut mv = vec![0.0; n];
@@ -347,28 +347,28 @@ impl<'a> Simulation<'a> {
         self.prepare_rhs();
     }
 
-    /// Contact-point position of pantograph `i` [m].
+    /// Contact-point position of pantograph `i` \[m\].
     pub fn pantograph_x_m(&self, i: usize) -> f64 {
         self.slots[i].start_x_m + self.settings.speed_mps * self.time_s
     }
 
-    /// Contact force of pantograph `i` [N].
+    /// Contact force of pantograph `i` \[N\].
     pub fn contact_force_n(&self, i: usize) -> f64 {
         self.slots[i].force_n
     }
 
-    /// Head height of pantograph `i` above the static contact-wire height at its start [m]
+    /// Head height of pantograph `i` above the static contact-wire height at its start \[m\]
     /// (its displacement from the static pose).
     pub fn head_displacement_m(&self, i: usize) -> f64 {
         self.slots[i].state.q[0]
     }
 
-    /// Absolute head height of pantograph `i` [m].
+    /// Absolute head height of pantograph `i` \[m\].
     pub fn head_height_m(&self, i: usize) -> f64 {
         self.slots[i].head_static_height_m + self.slots[i].state.q[0]
     }
 
-    /// Dropper forces now (0 when slack) [N].
+    /// Dropper forces now (0 when slack) \[N\].
     pub fn dropper_forces_into(&self, out: &mut [f64]) {
         for ((o, d), s) in out
             .iter_mut()

@@ -25,7 +25,7 @@ pub struct CompensationSpec {
     pub enabled: bool,
     /// The actuator model to cancel; default: the rig's own (a perfectly known actuator).
     pub actuator: Option<ActuatorDynamics>,
-    /// Delay of the link and the cycle to cancel on top of the actuator's [s]; default one
+    /// Delay of the link and the cycle to cancel on top of the actuator's \[s\]; default one
     /// period (the measurement reaches the model one cycle late).
     pub extra_delay_s: Option<f64>,
     /// Force in: invert the actuator's second-order lag as well (the set-point leads the
@@ -59,13 +59,13 @@ pub struct EmulateSpec {
     /// Rig config, relative to this file; default the reference rig.
     #[serde(default)]
     pub rig: Option<PathBuf>,
-    /// Loop rate [Hz].
+    /// Loop rate \[Hz\].
     #[serde(default = "default_rate_hz")]
     pub rate_hz: f64,
-    /// Running time [s]; default the run's duration (its section plus run-out), at most 10 s.
+    /// Running time \[s\]; default the run's duration (its section plus run-out), at most 10 s.
     #[serde(default)]
     pub duration_s: Option<f64>,
-    /// Cut-off of the modal model [Hz].
+    /// Cut-off of the modal model \[Hz\].
     #[serde(default = "default_max_hz")]
     pub max_hz: f64,
     /// Add one pseudo-mode per dropper to the model (modal truncation augmentation,
@@ -94,10 +94,10 @@ pub struct EmulateSpec {
     /// Speed profile; default the run's constant speed.
     #[serde(default)]
     pub speed_profile: Vec<SpeedPoint>,
-    /// Safe CW height [m]; default the static height where the train stands.
+    /// Safe CW height \[m\]; default the static height where the train stands.
     #[serde(default)]
     pub safe_cw_height_m: Option<f64>,
-    /// Safe force (displacement-in causality) [N].
+    /// Safe force (displacement-in causality) \[N\].
     #[serde(default = "default_safe_force_n")]
     pub safe_force_n: f64,
 }
@@ -233,12 +233,12 @@ impl EmulateSpec {
 }
 
 impl Emulation {
-    /// Loop period [ns].
+    /// Loop period \[ns\].
     pub fn period_ns(&self) -> u64 {
         (1e9 / self.spec.rate_hz).round() as u64
     }
 
-    /// Running time [s].
+    /// Running time \[s\].
     pub fn duration_s(&self) -> f64 {
         self.spec
             .duration_s

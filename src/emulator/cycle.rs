@@ -42,7 +42,7 @@ impl Causality {
 /// Validated emulator settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EmulatorSettings {
-    /// Loop period [ns] (the model's time step).
+    /// Loop period \[ns\] (the model's time step).
     pub period_ns: u64,
     /// Causality of every channel.
     pub causality: Causality,
@@ -52,12 +52,12 @@ pub struct EmulatorSettings {
     pub supervisor: SupervisorConfig,
     /// Delay compensation: the actuator (and link) model to cancel, or `None` for none.
     pub compensation: Option<PredictorModel>,
-    /// Running time after which the emulator stops [s].
+    /// Running time after which the emulator stops \[s\].
     pub duration_s: f64,
-    /// CW height the safe state ramps to [m]; `None`: the static height where the train
+    /// CW height the safe state ramps to \[m\]; `None`: the static height where the train
     /// stands.
     pub safe_cw_height_m: Option<f64>,
-    /// Force the safe state ramps to (displacement-in causality) [N].
+    /// Force the safe state ramps to (displacement-in causality) \[N\].
     pub safe_force_n: f64,
 }
 

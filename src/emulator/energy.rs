@@ -10,11 +10,11 @@
 /// Running energy balance of one interface.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyMonitor {
-    /// Work done on the model by the interface force [J].
+    /// Work done on the model by the interface force \[J\].
     pub model_energy_j: f64,
-    /// Work done on the actuator by the interface force [J].
+    /// Work done on the actuator by the interface force \[J\].
     pub rig_energy_j: f64,
-    /// Largest |rig − model| seen [J].
+    /// Largest |rig − model| seen \[J\].
     pub max_abs_difference_j: f64,
     last: Option<(f64, f64, f64, f64)>,
 }
@@ -42,7 +42,7 @@ impl EnergyMonitor {
         self.last = Some((model_force_n, model_position_m, rig_force_n, rig_position_m));
     }
 
-    /// rig − model [J]: energy created by the interface.
+    /// rig − model \[J\]: energy created by the interface.
     pub fn difference_j(&self) -> f64 {
         self.rig_energy_j - self.model_energy_j
     }

@@ -6,15 +6,15 @@
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandLimits {
-    /// Lowest commanded CW height [m].
+    /// Lowest commanded CW height \[m\].
     pub cw_height_min_m: f64,
-    /// Highest commanded CW height [m].
+    /// Highest commanded CW height \[m\].
     pub cw_height_max_m: f64,
     /// Largest commanded vertical speed [m/s].
     pub velocity_max_mps: f64,
     /// Largest commanded vertical acceleration [m/s²].
     pub acceleration_max_mps2: f64,
-    /// Largest commanded contact force (displacement-in causality) [N]; the lowest is 0.
+    /// Largest commanded contact force (displacement-in causality) \[N\]; the lowest is 0.
     pub force_max_n: f64,
     /// Largest rate of change of a commanded force [N/s].
     pub force_rate_max_n_per_s: f64,

@@ -13,9 +13,9 @@
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PredictorModel {
-    /// Total delay to cancel [s]: the actuator's and the link's.
+    /// Total delay to cancel \[s\]: the actuator's and the link's.
     pub delay_s: f64,
-    /// Bandwidth of the second-order lag [Hz]; infinite for none.
+    /// Bandwidth of the second-order lag \[Hz\]; infinite for none.
     pub bandwidth_hz: f64,
     /// Damping ratio of the lag.
     pub damping_ratio: f64,

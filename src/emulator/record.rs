@@ -31,7 +31,7 @@ pub struct ChannelInput {
 pub struct CycleRecord {
     /// Cycle index since the emulator was built.
     pub cycle: u64,
-    /// Time of the cycle on the loop's clock [ns] (its deadline).
+    /// Time of the cycle on the loop's clock \[ns\] (its deadline).
     pub now_ns: u64,
     /// Channel (pantograph) index.
     pub pantograph: u32,
@@ -55,16 +55,16 @@ pub struct CycleRecord {
     pub measurement: RigMeasurement,
     /// Input: the link's counters after the poll.
     pub link: LinkStats,
-    /// Model input applied this cycle: the force [N] or head displacement [m].
+    /// Model input applied this cycle: the force \[N\] or head displacement \[m\].
     pub applied_input: f64,
     /// The rig data were held from an earlier cycle.
     pub held: bool,
-    /// Contact-point position along the line [m].
+    /// Contact-point position along the line \[m\].
     pub x_m: f64,
     /// Train speed [m/s].
     pub speed_mps: f64,
-    /// Model output before compensation and limits: the CW height [m] (force in) or the
-    /// contact force [N] (displacement in).
+    /// Model output before compensation and limits: the CW height \[m\] (force in) or the
+    /// contact force \[N\] (displacement in).
     pub model_output: f64,
     /// Its rate: the CW velocity [m/s] or the force rate [N/s].
     pub model_output_rate: f64,
@@ -72,15 +72,15 @@ pub struct CycleRecord {
     pub command: RigCommand,
     /// Limits hit by the command: bit 0 range, bit 1 rate, bit 2 acceleration.
     pub clipped: u8,
-    /// Interface energy, model side [J].
+    /// Interface energy, model side \[J\].
     pub model_energy_j: f64,
-    /// Interface energy, rig side [J].
+    /// Interface energy, rig side \[J\].
     pub rig_energy_j: f64,
     /// Active-set iterations of the model step (0 when not stepped).
     pub iterations: u32,
-    /// Timing: wake-up deviation of this cycle from its deadline [ns].
+    /// Timing: wake-up deviation of this cycle from its deadline \[ns\].
     pub deviation_ns: u64,
-    /// Timing: compute time of the previous cycle [ns].
+    /// Timing: compute time of the previous cycle \[ns\].
     pub compute_ns: u64,
 }
 

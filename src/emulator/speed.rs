@@ -5,7 +5,7 @@
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedPoint {
-    /// Time since the start of running [s].
+    /// Time since the start of running \[s\].
     pub time_s: f64,
     /// Train speed [km/h].
     pub speed_kmh: f64,
@@ -69,7 +69,7 @@ impl SpeedProfile {
         self.speed_mps.iter().copied().fold(0.0, f64::max)
     }
 
-    /// Distance travelled after `t_s` seconds [m] (exact for the piecewise-linear profile).
+    /// Distance travelled after `t_s` seconds \[m\] (exact for the piecewise-linear profile).
     pub fn distance_m(&self, t_s: f64) -> f64 {
         let mut d = 0.0;
         let mut t_prev = 0.0f64.min(self.time_s[0]);

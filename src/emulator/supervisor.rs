@@ -21,15 +21,15 @@ pub struct SupervisorConfig {
     /// Largest age of the freshest measurement, in periods (0 disables: the rig's timestamps
     /// are then not on the emulator's clock).
     pub max_input_age_cycles: u64,
-    /// Window of the sequence-anomaly bucket [cycles].
+    /// Window of the sequence-anomaly bucket \[cycles\].
     pub anomaly_window_cycles: u64,
     /// Anomalies allowed within the window.
     pub max_anomalies_per_window: f64,
-    /// Largest plausible magnitude of a measured contact force [N].
+    /// Largest plausible magnitude of a measured contact force \[N\].
     pub input_force_max_n: f64,
-    /// Largest plausible magnitude of a measured head displacement [m].
+    /// Largest plausible magnitude of a measured head displacement \[m\].
     pub input_head_displacement_max_m: f64,
-    /// Largest CW displacement of the model before it counts as diverged [m].
+    /// Largest CW displacement of the model before it counts as diverged \[m\].
     pub divergence_limit_m: f64,
     /// Speed of the ramp to the safe CW height [m/s].
     pub safe_ramp_mps: f64,

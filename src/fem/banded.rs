@@ -25,7 +25,7 @@ impl SpdSolve for super::factor::Cholesky {
     }
 }
 
-/// A symmetric band matrix: row i holds A[i][i−bw..=i] at `a[i*(bw+1) + (bw − (i − j))]`.
+/// A symmetric band matrix: row i holds `A[i][i−bw..=i]` at `a[i*(bw+1) + (bw − (i − j))]`.
 #[derive(Debug, Clone, Default)]
 pub struct BandMatrix {
     n: usize,
@@ -72,7 +72,7 @@ impl BandMatrix {
         self.n
     }
 
-    /// The entry A[i][j] (either triangle; zero outside the band).
+    /// The entry `A[i][j]` (either triangle; zero outside the band).
     ///
     /// # Panics
     /// If `i` or `j` is not below the dimension.

@@ -34,7 +34,7 @@ pub enum Dof {
 /// Stations and the numbering of free degrees of freedom.
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    /// Station positions along the line, increasing [m].
+    /// Station positions along the line, increasing \[m\].
     pub x_m: Vec<f64>,
     /// Station of each support (span boundary), first to last.
     pub support_stations: Vec<usize>,
@@ -172,7 +172,7 @@ impl Mesh {
         (e, xi)
     }
 
-    /// Element length of element `e` [m].
+    /// Element length of element `e` \[m\].
     pub fn element_length_m(&self, e: usize) -> f64 {
         self.x_m[e + 1] - self.x_m[e]
     }

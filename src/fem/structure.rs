@@ -22,21 +22,21 @@ pub struct DropperElement {
     pub stiffness_n_per_m: f64,
     /// Stiffness-proportional (Rayleigh β) damping of the dropper [N·s/m].
     pub damping_n_s_per_m: f64,
-    /// Static tension [N].
+    /// Static tension \[N\].
     pub tension_n: f64,
     /// Station of the dropper.
     pub station: usize,
 }
 
 impl DropperElement {
-    /// Elongation from the static state, e = u_mw − u_cw [m].
+    /// Elongation from the static state, e = u_mw − u_cw \[m\].
     pub fn elongation_m(&self, u: &[f64]) -> f64 {
         let mw = self.mw_dof.map_or(0.0, |i| u[i]);
         let cw = self.cw_dof.map_or(0.0, |i| u[i]);
         mw - cw
     }
 
-    /// Tension for displacements `u` if it could push (linear) [N].
+    /// Tension for displacements `u` if it could push (linear) \[N\].
     pub fn linear_tension_n(&self, u: &[f64]) -> f64 {
         self.tension_n + self.stiffness_n_per_m * self.elongation_m(u)
     }
@@ -49,13 +49,13 @@ pub struct Structure {
     pub mesh: Mesh,
     /// Stiffness with every dropper taut [N/m].
     pub stiffness: SymMatrix,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: SymMatrix,
     /// Damping: Rayleigh αM + βK plus the discrete dampers [N·s/m].
     pub damping: SymMatrix,
     /// Droppers.
     pub droppers: Vec<DropperElement>,
-    /// Contact-wire height in the static state at each station [m].
+    /// Contact-wire height in the static state at each station \[m\].
     pub cw_height_m: Vec<f64>,
     /// Contact-wire slope in the static state at each station (for the static contact height
     /// between stations) [-].
@@ -154,7 +154,7 @@ impl Structure {
     }
 
     /// Contact-wire interpolation at `x_m`: the four element DOFs and their Hermite weights, so
-    /// that the CW displacement there is Σ wᵢ·u[dofᵢ] and a point force F distributes as wᵢ·F.
+    /// that the CW displacement there is `Σ wᵢ·u[dofᵢ]` and a point force F distributes as wᵢ·F.
     pub fn contact_weights(&self, x_m: f64) -> ([Option<usize>; 4], [f64; 4]) {
         let (e, xi) = self.mesh.locate(x_m);
         let h = self.mesh.element_length_m(e);
@@ -164,7 +164,7 @@ impl Structure {
         )
     }
 
-    /// Static contact-wire height at `x_m` (Hermite interpolation of the static shape) [m].
+    /// Static contact-wire height at `x_m` (Hermite interpolation of the static shape) \[m\].
     pub fn static_cw_height_m(&self, x_m: f64) -> f64 {
         let (e, xi) = self.mesh.locate(x_m);
         let h = self.mesh.element_length_m(e);
@@ -175,7 +175,7 @@ impl Structure {
             + n[3] * self.cw_slope[e + 1]
     }
 
-    /// Contact-wire displacement at `x_m` for displacements `u` [m].
+    /// Contact-wire displacement at `x_m` for displacements `u` \[m\].
     pub fn cw_displacement_m(&self, u: &[f64], x_m: f64) -> f64 {
         let (dofs, w) = self.contact_weights(x_m);
         dofs.iter()

@@ -99,25 +99,25 @@ pub struct DamperRow {
     pub damping_n_s_per_m: f64,
     /// Pantograph index (0 = leading).
     pub pantograph: usize,
-    /// Distance behind the leading pantograph [m].
+    /// Distance behind the leading pantograph \[m\].
     pub behind_leading_m: f64,
-    /// Mean contact force [N].
+    /// Mean contact force \[N\].
     pub mean_n: f64,
-    /// Standard deviation [N].
+    /// Standard deviation \[N\].
     pub std_n: f64,
-    /// σ in 0–5 Hz [N].
+    /// σ in 0–5 Hz \[N\].
     pub std_0_5hz_n: f64,
-    /// σ in 5–20 Hz [N].
+    /// σ in 5–20 Hz \[N\].
     pub std_5_20hz_n: f64,
-    /// Largest force [N].
+    /// Largest force \[N\].
     pub max_n: f64,
-    /// Smallest force [N].
+    /// Smallest force \[N\].
     pub min_n: f64,
     /// Share of the section without contact [%].
     pub contact_loss_percent: f64,
     /// Whether contact was lost at all.
     pub contact_lost: bool,
-    /// Largest uplift at a support in the section [m].
+    /// Largest uplift at a support in the section \[m\].
     pub max_support_uplift_m: f64,
 }
 

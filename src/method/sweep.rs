@@ -276,7 +276,7 @@ pub struct SweepPlan {
     /// model).
     #[serde(default)]
     pub model: SweepModel,
-    /// Time step of every case [s] (`None` in shard files written before it was recorded: the
+    /// Time step of every case \[s\] (`None` in shard files written before it was recorded: the
     /// run's own).
     #[serde(default)]
     pub time_step_s: Option<f64>,
@@ -292,7 +292,7 @@ pub enum SweepModel {
     Full,
     /// The reduced modal model.
     Modal {
-        /// Cut-off of its eigenmodes [Hz].
+        /// Cut-off of its eigenmodes \[Hz\].
         max_hz: f64,
         /// Dropper pseudo-modes added to them.
         pseudo_modes: usize,

@@ -30,7 +30,7 @@ use crate::method::passage::{
 };
 use crate::model::Line;
 
-/// The force of the method [N] (method.md §4: 150 N).
+/// The force of the method \[N\] (method.md §4: 150 N).
 pub const DEFAULT_FORCE_N: f64 = 150.0;
 /// Default spacing of the recorded uplift field \[m\].
 pub const DEFAULT_FIELD_DX_M: f64 = 2.0;

@@ -33,9 +33,9 @@ use nalgebra::{DMatrix, SymmetricEigen};
 pub struct Augmentation {
     /// Pseudo-modes appended.
     pub added: usize,
-    /// Lowest pseudo-frequency [Hz].
+    /// Lowest pseudo-frequency \[Hz\].
     pub min_frequency_hz: f64,
-    /// Highest pseudo-frequency [Hz].
+    /// Highest pseudo-frequency \[Hz\].
     pub max_frequency_hz: f64,
     /// Largest |ΦᵀMψ| of the M-normalised pseudo-modes before the final re-orthogonalisation
     /// (a check that the kept modes are eigenvectors).

@@ -15,7 +15,7 @@ pub enum ModalError {
     /// The cut-off is below the first mode.
     #[error("no mode of the line below {max_frequency_hz} Hz")]
     NoModes {
-        /// Requested cut-off [Hz].
+        /// Requested cut-off \[Hz\].
         max_frequency_hz: f64,
     },
     /// A pantograph could not be prepared.

@@ -8,7 +8,7 @@
 //! * [`discretise`]: exact (first-order hold) or Newmark discretisation of one mode.
 //! * [`step`]: the allocation-free time step with pantographs, contact and slack droppers.
 //! * [`simulate`]: a complete run producing the full model's histories and statistics.
-//! * [`file`]: the versioned binary model file.
+//! * [`mod@file`]: the versioned binary model file.
 //! * [`kernels`]: the dot products the step is bound by (bit-identical on every machine).
 //! * [`synthetic`]: a synthetic model of a given size for timing.
 //!
@@ -39,7 +39,7 @@ pub mod synthetic;
 
 pub use error::ModalError;
 
-/// Default cut-off of the modal model [Hz] (about 4× the 20 Hz band of the statistics).
+/// Default cut-off of the modal model \[Hz\] (about 4× the 20 Hz band of the statistics).
 pub const DEFAULT_MAX_FREQUENCY_HZ: f64 = 80.0;
 pub use reduced::ReducedModel;
 

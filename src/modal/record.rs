@@ -49,9 +49,9 @@ pub struct BlockRecorder {
 /// Where the recorder delivers: one value per support per snapshot, one force vector per
 /// dropper sample.
 pub trait RecordSink {
-    /// Uplift of every support at one snapshot, in support order [m].
+    /// Uplift of every support at one snapshot, in support order \[m\].
     fn support_uplift(&mut self, uplift_m: &[f64]);
-    /// Force of every dropper at one sample (0 when slack) [N].
+    /// Force of every dropper at one sample (0 when slack) \[N\].
     fn dropper_forces(&mut self, forces_n: &[f64]);
 }
 

@@ -28,7 +28,7 @@ pub struct ReducedDropper {
     pub stiffness_n_per_m: f64,
     /// Damping of the dropper (its Rayleigh β part) [N·s/m].
     pub damping_n_s_per_m: f64,
-    /// Static tension [N].
+    /// Static tension \[N\].
     pub tension_n: f64,
 }
 
@@ -37,7 +37,7 @@ pub struct ReducedDropper {
 pub struct ReducedModel {
     /// SHA-256 of the line it was built from ([`line_hash`]).
     pub line_hash: [u8; 32],
-    /// Cut-off frequency used to select the modes [Hz].
+    /// Cut-off frequency used to select the modes \[Hz\].
     pub max_frequency_hz: f64,
     /// How many of the modes, at the end, are dropper pseudo-modes (modal truncation
     /// augmentation, [`super::augment`]) rather than eigenmodes below the cut-off.
@@ -46,9 +46,9 @@ pub struct ReducedModel {
     pub omega2: Vec<f64>,
     /// Modal damping cₖ = 2ζₖωₖ [1/s].
     pub damping_per_s: Vec<f64>,
-    /// Station positions [m].
+    /// Station positions \[m\].
     pub station_x_m: Vec<f64>,
-    /// Static contact-wire height at every station [m].
+    /// Static contact-wire height at every station \[m\].
     pub cw_height_m: Vec<f64>,
     /// Static contact-wire slope at every station [-].
     pub cw_slope: Vec<f64>,
@@ -62,13 +62,13 @@ pub struct ReducedModel {
     pub droppers: Vec<ReducedDropper>,
     /// Dropper rows φ(cw) − φ(mw), `dropper × mode`.
     pub dropper_rows: Vec<f64>,
-    /// Reach of the residual flexibility [m].
+    /// Reach of the residual flexibility \[m\].
     pub residual_reach_m: f64,
     /// Residual flexibility of the truncated modes at the interface DOFs.
     pub residual: Residual,
 }
 
-/// Default reach of the residual flexibility [m]: three contact-wire wavelengths at the
+/// Default reach of the residual flexibility \[m\]: three contact-wire wavelengths at the
 /// cut-off, and at least twice the largest gap between neighbouring droppers (across a support
 /// too), so that every dropper is coupled to its neighbours. Measured: on EN 50318 at 80 Hz a
 /// reach of 4.8 m (below the 5.75 m dropper spacing) let slack droppers cascade; 12 m is
@@ -241,7 +241,7 @@ impl ReducedModel {
         self.omega2.len() - self.pseudo_mode_count.min(self.omega2.len())
     }
 
-    /// Length of the line [m].
+    /// Length of the line \[m\].
     pub fn length_m(&self) -> f64 {
         *self.station_x_m.last().unwrap_or(&0.0)
     }
@@ -264,7 +264,7 @@ impl ReducedModel {
         &self.dropper_rows[d * m..(d + 1) * m]
     }
 
-    /// Position of dropper `d` [m].
+    /// Position of dropper `d` \[m\].
     pub fn dropper_x_m(&self, d: usize) -> f64 {
         self.station_x_m[self.droppers[d].station]
     }
@@ -290,7 +290,7 @@ impl ReducedModel {
         (e, crate::fem::element::hermite(h, xi))
     }
 
-    /// Static contact-wire height at `x_m` [m].
+    /// Static contact-wire height at `x_m` \[m\].
     pub fn static_cw_height_m(&self, x_m: f64) -> f64 {
         let (e, w) = self.contact_weights(x_m);
         w[0] * self.cw_height_m[e]

@@ -9,7 +9,7 @@ use crate::dynamics::Newmark;
 use crate::model::Pantograph;
 use crate::reference::en50318;
 
-/// The model, the stepper settings and the two pantographs with their start positions [m].
+/// The model, the stepper settings and the two pantographs with their start positions \[m\].
 #[derive(Debug, Clone)]
 pub struct ShortDoubleCase {
     /// The reduced model of the 4-span line.

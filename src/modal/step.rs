@@ -46,7 +46,7 @@ use crate::pantograph::ChainDynamics;
 pub struct ModalSettings {
     /// Train speed [m/s].
     pub speed_mps: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt_s: f64,
     /// Discretisation of the modes.
     pub scheme: ModalScheme,
@@ -54,9 +54,9 @@ pub struct ModalSettings {
     pub chain_newmark: Newmark,
     /// Maximum active-set iterations per step.
     pub max_iterations: usize,
-    /// Droppers checked behind each pantograph [m].
+    /// Droppers checked behind each pantograph \[m\].
     pub window_behind_m: f64,
-    /// Droppers checked ahead of each pantograph [m].
+    /// Droppers checked ahead of each pantograph \[m\].
     pub window_ahead_m: f64,
     /// Largest number of slack droppers at once (sizes the interface system).
     pub max_slack_droppers: usize,
@@ -80,11 +80,11 @@ impl ModalSettings {
     }
 }
 
-/// Default dropper window behind each pantograph [spans]: slack droppers were found up to
+/// Default dropper window behind each pantograph \[spans\]: slack droppers were found up to
 /// 1.6 spans behind (EN 50318 at 320 km/h); 1.25 spans already changed a run.
 pub const WINDOW_BEHIND_SPANS: f64 = 2.0;
 
-/// Default dropper window ahead of each pantograph [spans]: on the EN 50318 cases a quarter
+/// Default dropper window ahead of each pantograph \[spans\]: on the EN 50318 cases a quarter
 /// span changed nothing; on Beijing–Tianjin at 350 km/h one span moves the statistics by at
 /// most 3·10⁻⁵ relative to checking every dropper.
 pub const WINDOW_AHEAD_SPANS: f64 = 1.0;
@@ -132,7 +132,7 @@ pub enum Coupling {
 
 struct Slot {
     coupling: Coupling,
-    /// External input: the force [N] (`Force`) or the head displacement [m] (`Head`).
+    /// External input: the force \[N\] (`Force`) or the head displacement \[m\] (`Head`).
     input: f64,
     dynamics: ChainDynamics,
     q: Vec<f64>,
@@ -223,11 +223,11 @@ pub struct ModalStepper<'a> {
     dropper_vecs: Vec<InterfaceVector>,
     mark: Vec<u64>,
     stamp: u64,
-    /// Common damping/stiffness ratio of the droppers, if they share one [s].
+    /// Common damping/stiffness ratio of the droppers, if they share one \[s\].
     dropper_ratio_s: Option<f64>,
     forces: Vec<MovingForce>,
     time_s: f64,
-    /// Distance travelled by the train since the start [m].
+    /// Distance travelled by the train since the start \[m\].
     distance_m: f64,
     /// Exact free-response coefficients of each mode over the prediction horizon (empty until
     /// [`ModalStepper::set_prediction_horizon_s`]): q(t+τ) = a₁₁q + a₁₂q̇ + b·p.
@@ -404,7 +404,7 @@ impl<'a> ModalStepper<'a> {
         Ok(s)
     }
 
-    /// Fills the dropper–dropper table for pairs closer than `reach` [m] (at construction: the
+    /// Fills the dropper–dropper table for pairs closer than `reach` \[m\] (at construction: the
     /// two windows together plus the spread of the pantographs, the farthest apart two
     /// checked droppers can be).
     fn build_pair_table(&mut self, reach: f64) {
@@ -626,7 +626,7 @@ impl<'a> ModalStepper<'a> {
         self.model
     }
 
-    /// Time [s].
+    /// Time \[s\].
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
@@ -652,12 +652,12 @@ impl<'a> ModalStepper<'a> {
         self.slots.len()
     }
 
-    /// Contact-point position of pantograph `i` [m].
+    /// Contact-point position of pantograph `i` \[m\].
     pub fn pantograph_x_m(&self, i: usize) -> f64 {
         self.slots[i].start_x_m + self.distance_m
     }
 
-    /// Distance the train has travelled since the start [m].
+    /// Distance the train has travelled since the start \[m\].
     pub fn distance_m(&self) -> f64 {
         self.distance_m
     }
@@ -681,12 +681,12 @@ impl<'a> ModalStepper<'a> {
         self.slots[i].coupling
     }
 
-    /// Static contact force of pantograph `i` at the start [N].
+    /// Static contact force of pantograph `i` at the start \[N\].
     pub fn static_force_n(&self, i: usize) -> f64 {
         self.slots[i].dynamics.static_force_n
     }
 
-    /// Sets the contact force [N] that a [`Coupling::Force`] slot applies in the next step
+    /// Sets the contact force \[N\] that a [`Coupling::Force`] slot applies in the next step
     /// (ignored by other slots).
     ///
     /// # Real-time
@@ -695,7 +695,7 @@ impl<'a> ModalStepper<'a> {
         self.slots[i].input = force_n;
     }
 
-    /// Sets the head displacement from its static pose [m] that a [`Coupling::Head`] slot has
+    /// Sets the head displacement from its static pose \[m\] that a [`Coupling::Head`] slot has
     /// at the end of the next step (ignored by other slots).
     ///
     /// # Real-time
@@ -704,7 +704,7 @@ impl<'a> ModalStepper<'a> {
         self.slots[i].input = head_displacement_m;
     }
 
-    /// Absolute contact-wire height at pantograph `i`'s contact point now [m]: the static
+    /// Absolute contact-wire height at pantograph `i`'s contact point now \[m\]: the static
     /// shape plus the modal and residual displacement.
     ///
     /// # Real-time
@@ -714,7 +714,7 @@ impl<'a> ModalStepper<'a> {
         self.model.static_cw_height_m(x) + self.cw_displacement_m(x)
     }
 
-    /// The part of [`ModalStepper::cw_height_at_pantograph_m`] carried by the kept modes [m]
+    /// The part of [`ModalStepper::cw_height_at_pantograph_m`] carried by the kept modes \[m\]
     /// (static shape plus modal displacement, without the residual flexibility's quasi-static
     /// response to the interface forces).
     ///
@@ -731,7 +731,7 @@ impl<'a> ModalStepper<'a> {
     }
 
     /// Static CW height where pantograph `i`'s contact point will be `ahead_s` seconds from
-    /// now at the present speed [m] (the geometry the pantograph is about to meet: exact).
+    /// now at the present speed \[m\] (the geometry the pantograph is about to meet: exact).
     ///
     /// # Real-time
     /// Real-time safe.
@@ -742,7 +742,7 @@ impl<'a> ModalStepper<'a> {
     }
 
     /// Predicted modal CW displacement at pantograph `i`'s contact point `ahead_s` seconds
-    /// from now [m]: the modal displacement where the contact point will be, extrapolated to
+    /// from now \[m\]: the modal displacement where the contact point will be, extrapolated to
     /// first order in time (q + q̇·t). The residual flexibility's part is left out (it answers
     /// the future force, unknown here), as is the static shape
     /// ([`ModalStepper::static_cw_height_ahead_m`]).
@@ -780,7 +780,7 @@ impl<'a> ModalStepper<'a> {
     }
 
     /// Forecast of the modal CW displacement at pantograph `i`'s contact point one horizon τ
-    /// ahead ([`ModalStepper::set_prediction_horizon_s`]) [m]: each mode propagated exactly over
+    /// ahead ([`ModalStepper::set_prediction_horizon_s`]) \[m\]: each mode propagated exactly over
     /// τ with its present modal force held (no amplification of the high modes, unlike a
     /// Taylor extrapolation), read where the contact point will be. Without a horizon set, the
     /// first-order extrapolation [`ModalStepper::cw_modal_prediction_m`] over 0 s.
@@ -831,7 +831,7 @@ impl<'a> ModalStepper<'a> {
             .sum()
     }
 
-    /// Static height of pantograph `i`'s head at the start [m] (absolute).
+    /// Static height of pantograph `i`'s head at the start \[m\] (absolute).
     pub fn head_static_height_m(&self, i: usize) -> f64 {
         self.slots[i].head_static_height_m
     }
@@ -841,12 +841,12 @@ impl<'a> ModalStepper<'a> {
         self.slots[i].in_contact
     }
 
-    /// Contact force of pantograph `i` [N].
+    /// Contact force of pantograph `i` \[N\].
     pub fn contact_force_n(&self, i: usize) -> f64 {
         self.slots[i].force_n
     }
 
-    /// Head displacement of pantograph `i` from its static pose [m].
+    /// Head displacement of pantograph `i` from its static pose \[m\].
     /// (For a `Head` slot, its input; for a `Force` slot, 0: the head is on the rig.)
     pub fn head_displacement_m(&self, i: usize) -> f64 {
         let s = &self.slots[i];
@@ -869,7 +869,7 @@ impl<'a> ModalStepper<'a> {
         ]
     }
 
-    /// Quasi-static displacement R·f of the current interface forces along `v` [m].
+    /// Quasi-static displacement R·f of the current interface forces along `v` \[m\].
     fn residual_at(&self, v: &InterfaceVector) -> f64 {
         let res = &self.model.residual;
         self.active_vec
@@ -884,7 +884,7 @@ impl<'a> ModalStepper<'a> {
         &self.v
     }
 
-    /// The residual flexibility's part of the CW displacement at station `s` [m]: what
+    /// The residual flexibility's part of the CW displacement at station `s` \[m\]: what
     /// [`Self::cw_station_displacement_m`] adds to the modes' `cw_w_row(s)·q`.
     pub fn cw_station_residual_m(&self, s: usize) -> f64 {
         self.residual_at(&self.model.station_vector(s))
@@ -895,18 +895,18 @@ impl<'a> ModalStepper<'a> {
         self.slack[d]
     }
 
-    /// The residual flexibility's part of dropper `d`'s elongation [m]: what the taut tension
+    /// The residual flexibility's part of dropper `d`'s elongation \[m\]: what the taut tension
     /// adds to the modes' `dropper_row(d)·q`.
     pub fn dropper_residual_m(&self, d: usize) -> f64 {
         self.residual_at(&self.dropper_vecs[d])
     }
 
-    /// Contact-wire displacement at station `s` [m] (modes plus residual flexibility).
+    /// Contact-wire displacement at station `s` \[m\] (modes plus residual flexibility).
     pub fn cw_station_displacement_m(&self, s: usize) -> f64 {
         dot(self.model.cw_w_row(s), &self.q) + self.residual_at(&self.model.station_vector(s))
     }
 
-    /// Contact-wire displacement at `x_m` [m] (allocation-free).
+    /// Contact-wire displacement at `x_m` \[m\] (allocation-free).
     pub fn cw_displacement_m(&self, x_m: f64) -> f64 {
         let modal: f64 = self
             .contact_rows(x_m)
@@ -916,7 +916,7 @@ impl<'a> ModalStepper<'a> {
         modal + self.residual_at(&self.model.contact_vector(x_m))
     }
 
-    /// Dropper forces now (0 when slack) [N]. O(droppers × modes): not for the cycle.
+    /// Dropper forces now (0 when slack) \[N\]. O(droppers × modes): not for the cycle.
     pub fn dropper_forces_into(&self, out: &mut [f64]) {
         for (d, o) in out.iter_mut().enumerate() {
             *o = if self.slack[d] {
@@ -932,7 +932,7 @@ impl<'a> ModalStepper<'a> {
         self.slack_list.len()
     }
 
-    /// Tension dropper `d` would carry if taut, with the current state [N].
+    /// Tension dropper `d` would carry if taut, with the current state \[N\].
     fn taut_tension_n(&self, d: usize) -> f64 {
         let e = self.model.droppers[d];
         let r = self.model.dropper_row(d);

@@ -3,11 +3,11 @@
 /// A tensioned wire (contact or messenger).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Wire {
-    /// Mechanical tension [N].
+    /// Mechanical tension \[N\].
     pub tension_n: f64,
     /// Mass per unit length [kg/m].
     pub line_density_kg_per_m: f64,
-    /// Axial stiffness EA [N]. The vertical-plane model keeps the tension constant, so EA enters
+    /// Axial stiffness EA \[N\]. The vertical-plane model keeps the tension constant, so EA enters
     /// only through reports (wave speeds, stress-free lengths), not the stiffness matrix.
     pub axial_stiffness_n: f64,
     /// Bending stiffness EI [N·m²].
@@ -24,7 +24,7 @@ impl Wire {
 /// How a dropper's axial stiffness is given.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum DropperStiffness {
-    /// Axial rigidity EA [N]; stiffness EA / length follows from the found dropper length.
+    /// Axial rigidity EA \[N\]; stiffness EA / length follows from the found dropper length.
     AxialRigidity(f64),
     /// A fixed axial stiffness [N/m] for every dropper.
     Fixed(f64),
@@ -55,9 +55,9 @@ pub enum SteadyArmStatic {
 /// an optional damper on the contact wire.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SteadyArm {
-    /// Arm length [m].
+    /// Arm length \[m\].
     pub length_m: f64,
-    /// Arm mass [kg].
+    /// Arm mass \[kg\].
     pub mass_kg: f64,
     /// Vertical stiffness at the contact wire [N/m].
     pub vertical_stiffness_n_per_m: f64,
@@ -102,37 +102,37 @@ pub struct Line {
     pub contact: Wire,
     /// Messenger wire.
     pub messenger: Wire,
-    /// Span lengths, first to last [m].
+    /// Span lengths, first to last \[m\].
     pub span_lengths_m: Vec<f64>,
-    /// Dropper positions from the span's first support, same in every span [m].
+    /// Dropper positions from the span's first support, same in every span \[m\].
     pub dropper_positions_m: Vec<f64>,
-    /// Design pre-sag of the contact wire at each dropper [m] (positive downwards).
+    /// Design pre-sag of the contact wire at each dropper \[m\] (positive downwards).
     pub dropper_presag_m: Vec<f64>,
     /// Dropper axial stiffness.
     pub dropper_stiffness: DropperStiffness,
     /// Dropper mass per unit length [kg/m].
     pub dropper_line_density_kg_per_m: f64,
-    /// Clamp mass on the contact wire per dropper [kg].
+    /// Clamp mass on the contact wire per dropper \[kg\].
     pub clamp_mass_contact_kg: f64,
-    /// Clamp mass on the messenger wire per dropper [kg].
+    /// Clamp mass on the messenger wire per dropper \[kg\].
     pub clamp_mass_messenger_kg: f64,
     /// Steady arm at every support.
     pub steady_arm: SteadyArm,
     /// Messenger support at every mast.
     pub messenger_support: MessengerSupport,
-    /// Height of the messenger above the contact wire at the supports [m].
+    /// Height of the messenger above the contact wire at the supports \[m\].
     pub encumbrance_m: f64,
-    /// Stagger (half the zig-zag amplitude) [m]; only used to derive the steady-arm stiffness.
+    /// Stagger (half the zig-zag amplitude) \[m\]; only used to derive the steady-arm stiffness.
     pub stagger_m: f64,
-    /// Design contact-wire height at the supports (the datum of all heights) [m].
+    /// Design contact-wire height at the supports (the datum of all heights) \[m\].
     pub contact_wire_height_m: f64,
     /// Rayleigh mass coefficient α [1/s].
     pub rayleigh_alpha_per_s: f64,
-    /// Rayleigh stiffness coefficient β [s].
+    /// Rayleigh stiffness coefficient β \[s\].
     pub rayleigh_beta_s: f64,
     /// End anchoring of both wires.
     pub anchoring: Anchoring,
-    /// Target finite-element length [m].
+    /// Target finite-element length \[m\].
     pub element_length_m: f64,
 }
 
@@ -142,7 +142,7 @@ impl Line {
         self.span_lengths_m.len()
     }
 
-    /// Support positions along the line, from 0 to the total length [m].
+    /// Support positions along the line, from 0 to the total length \[m\].
     pub fn support_positions_m(&self) -> Vec<f64> {
         let mut x = Vec::with_capacity(self.span_lengths_m.len() + 1);
         let mut acc = 0.0;
@@ -154,7 +154,7 @@ impl Line {
         x
     }
 
-    /// Total length of the modelled line [m].
+    /// Total length of the modelled line \[m\].
     pub fn length_m(&self) -> f64 {
         self.span_lengths_m.iter().sum()
     }

@@ -6,7 +6,7 @@
 pub struct LumpedMass {
     /// Name for reports (`head`, `upper_frame`, …).
     pub name: String,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
     /// Spring to the next mass below [N/m].
     pub stiffness_below_n_per_m: f64,
@@ -19,7 +19,7 @@ pub struct LumpedMass {
 /// Static uplift law F(v) = a + b·v², v in m/s.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StaticUplift {
-    /// Constant part a [N].
+    /// Constant part a \[N\].
     pub constant_n: f64,
     /// Speed-squared coefficient b [N·s²/m²].
     pub speed_coefficient_n_s2_per_m2: f64,
@@ -28,7 +28,7 @@ pub struct StaticUplift {
 }
 
 impl StaticUplift {
-    /// Uplift force at `speed_mps` [N].
+    /// Uplift force at `speed_mps` \[N\].
     pub fn force_n(&self, speed_mps: f64) -> f64 {
         self.constant_n + self.speed_coefficient_n_s2_per_m2 * speed_mps * speed_mps
     }
@@ -53,7 +53,7 @@ impl Pantograph {
         self.masses.len()
     }
 
-    /// External upward force on each mass at `speed_mps`: uplift plus aerodynamics [N].
+    /// External upward force on each mass at `speed_mps`: uplift plus aerodynamics \[N\].
     pub fn external_forces_n(&self, speed_mps: f64) -> Vec<f64> {
         let mut f: Vec<f64> = self
             .masses
@@ -65,7 +65,7 @@ impl Pantograph {
     }
 
     /// Mean contact force in steady running at `speed_mps`: the sum of the external forces
-    /// (the springs to the roof carry no mean force once gravity is balanced by the preset) [N].
+    /// (the springs to the roof carry no mean force once gravity is balanced by the preset) \[N\].
     pub fn mean_contact_force_n(&self, speed_mps: f64) -> f64 {
         self.external_forces_n(speed_mps).iter().sum()
     }

@@ -19,7 +19,7 @@ pub struct ChainDynamics {
     pub damping: DMatrix<f64>,
     /// Inverse of the Newmark effective stiffness K + a0 M + a1 C.
     pub khat_inv: DMatrix<f64>,
-    /// Static contact force at this speed [N].
+    /// Static contact force at this speed \[N\].
     pub static_force_n: f64,
     /// Penalty contact stiffness [N/m].
     pub contact_stiffness_n_per_m: f64,
@@ -76,7 +76,7 @@ impl ChainDynamics {
 /// Per-run state of one pantograph: displacements from the static pose and their rates.
 #[derive(Debug, Clone)]
 pub struct ChainState {
-    /// Displacements [m].
+    /// Displacements \[m\].
     pub q: DVector<f64>,
     /// Velocities [m/s].
     pub v: DVector<f64>,
@@ -117,7 +117,7 @@ impl ChainState {
         self.a = a_new;
     }
 
-    /// Head displacement predicted with the static contact force [m].
+    /// Head displacement predicted with the static contact force \[m\].
     pub fn head_prediction_m(&self) -> f64 {
         self.q_bar[0]
     }

@@ -61,7 +61,7 @@ pub fn case(name: &str) -> Result<Run, ConfigError> {
 pub type Range = (f64, f64);
 
 /// The six double-pantograph ranges of one pantograph: F_m, σ, σ(0–5 Hz), σ(5–20 Hz), F_max,
-/// F_min [N] ([STUDY] Table III, EN 50318:2018 as quoted; pantograph 1 leads).
+/// F_min \[N\] (\[STUDY\] Table III, EN 50318:2018 as quoted; pantograph 1 leads).
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct DoubleRanges {
     /// Mean.
@@ -141,7 +141,7 @@ pub fn pantograph() -> Result<Pantograph, ConfigError> {
 }
 
 /// Static targets at the 11 points of a span (support, droppers 1–9, support).
-/// Pre-sag [mm]: the design parabola (0 at droppers 1 and 9, 55 mm at mid-span) and 0 at the
+/// Pre-sag \[mm\]: the design parabola (0 at droppers 1 and 9, 55 mm at mid-span) and 0 at the
 /// supports. Elasticity [mm/N] under 200 N: the study's "standard values" (positions inferred).
 pub const STATIC_POINTS: [&str; 11] = [
     "support",
@@ -156,7 +156,7 @@ pub const STATIC_POINTS: [&str; 11] = [
     "dropper 9",
     "support",
 ];
-/// Pre-sag targets [mm].
+/// Pre-sag targets \[mm\].
 pub const PRESAG_MM: [f64; 11] = [0.0, 0.0, 24.0, 41.0, 52.0, 55.0, 52.0, 41.0, 24.0, 0.0, 0.0];
 /// Elasticity targets [mm/N].
 pub const ELASTICITY_MM_PER_N: [f64; 11] = [
@@ -170,7 +170,7 @@ pub const PRESAG_TOLERANCE_REL: f64 = 0.01;
 /// Elasticity relative tolerance (project criterion; the study reached 3.22 %, the standard's
 /// is understood to be 10 %).
 pub const ELASTICITY_TOLERANCE_REL: f64 = 0.03;
-/// Nominal dropper lengths of droppers 1–9 [m] ([CODE][CHECK]), reported for comparison.
+/// Nominal dropper lengths of droppers 1–9 \[m\] (\[CODE\]\[CHECK\]), reported for comparison.
 pub const NOMINAL_DROPPER_LENGTHS_M: [f64; 9] = [
     1.017, 0.896, 0.810, 0.758, 0.741, 0.758, 0.810, 0.896, 1.017,
 ];

@@ -21,9 +21,9 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorDynamics {
-    /// Pure (transport) delay from set-point to the low-pass input [s], ≥ 0.
+    /// Pure (transport) delay from set-point to the low-pass input \[s\], ≥ 0.
     pub delay_s: f64,
-    /// Natural frequency of the low-pass, f = ω/2π [Hz], > 0.
+    /// Natural frequency of the low-pass, f = ω/2π \[Hz\], > 0.
     pub bandwidth_hz: f64,
     /// Damping ratio ζ of the low-pass, > 0 (< 1 oscillates, 1 is critical).
     pub damping_ratio: f64,
@@ -95,7 +95,7 @@ impl ActuatorDynamics {
     }
 
     /// Frequency response of the continuous model (delay and low-pass) at `frequency_hz`:
-    /// (gain, phase [rad], negative for a lag).
+    /// (gain, phase \[rad\], negative for a lag).
     pub fn frequency_response(&self, frequency_hz: f64) -> (f64, f64) {
         let w = self.angular_bandwidth_rad_per_s();
         let s = 2.0 * PI * frequency_hz;
@@ -213,7 +213,7 @@ impl ActuatorLimits {
 /// The actuator's output at the end of one cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorOutput {
-    /// Output (position [m] or force [N]).
+    /// Output (position \[m\] or force \[N\]).
     pub value: f64,
     /// Output rate [m/s or N/s].
     pub rate: f64,
@@ -299,12 +299,12 @@ impl Actuator {
         &self.limits
     }
 
-    /// Cycle period [s].
+    /// Cycle period \[s\].
     pub fn dt_s(&self) -> f64 {
         self.dt_s
     }
 
-    /// Length of the delay line [cycles] (see [`ActuatorDynamics::delay_samples`]).
+    /// Length of the delay line \[cycles\] (see [`ActuatorDynamics::delay_samples`]).
     pub fn delay_samples(&self) -> usize {
         self.delay_line.len()
     }

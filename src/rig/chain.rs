@@ -16,13 +16,13 @@ use crate::pantograph::{ChainDynamics, PantographError};
 pub(super) struct Chain {
     n: usize,
     nm: Newmark,
-    /// Diagonal of M [kg].
+    /// Diagonal of M \[kg\].
     mass: Box<[f64]>,
     /// C, row-major [N·s/m].
     damping: Box<[f64]>,
     /// K̂⁻¹ = (K + a0 M + a1 C)⁻¹, row-major [m/N].
     khat_inv: Box<[f64]>,
-    /// Static contact force f_c0 [N].
+    /// Static contact force f_c0 \[N\].
     static_force_n: f64,
     q: Box<[f64]>,
     v: Box<[f64]>,
@@ -58,7 +58,7 @@ impl Chain {
         })
     }
 
-    /// Static contact force f_c0 [N].
+    /// Static contact force f_c0 \[N\].
     pub(super) fn static_force_n(&self) -> f64 {
         self.static_force_n
     }
@@ -68,7 +68,7 @@ impl Chain {
         self.khat_inv[0]
     }
 
-    /// Head displacement from the static pose [m].
+    /// Head displacement from the static pose \[m\].
     pub(super) fn head_displacement_m(&self) -> f64 {
         self.q[0]
     }
@@ -84,7 +84,7 @@ impl Chain {
     }
 
     /// First half of a step: computes q̄ and returns its head entry, the head displacement at
-    /// n+1 if the contact force stayed static [m].
+    /// n+1 if the contact force stayed static \[m\].
     pub(super) fn predict(&mut self) -> f64 {
         let nm = &self.nm;
         let n = self.n;

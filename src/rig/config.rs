@@ -19,10 +19,10 @@ pub const RIG_SCHEMA_VERSION: u32 = 1;
 pub struct RigConfig {
     /// Must equal [`RIG_SCHEMA_VERSION`].
     pub schema_version: u32,
-    /// Lower stop of the actuator tip, absolute height above rail [m].
+    /// Lower stop of the actuator tip, absolute height above rail \[m\].
     #[serde(default = "defaults::stroke_min_m")]
     pub stroke_min_m: f64,
-    /// Upper stop of the actuator tip, absolute height above rail [m].
+    /// Upper stop of the actuator tip, absolute height above rail \[m\].
     #[serde(default = "defaults::stroke_max_m")]
     pub stroke_max_m: f64,
     /// Largest tip speed of the position actuator [m/s].
@@ -32,16 +32,16 @@ pub struct RigConfig {
     /// default limit on the second difference of its CW height command.
     #[serde(default = "defaults::max_acceleration_mps2")]
     pub max_acceleration_mps2: f64,
-    /// Largest force magnitude of the force actuator (displacement-in causality) [N].
+    /// Largest force magnitude of the force actuator (displacement-in causality) \[N\].
     #[serde(default = "defaults::max_force_n")]
     pub max_force_n: f64,
-    /// Mass between the load cell and the contact with the head (the tip) [kg].
+    /// Mass between the load cell and the contact with the head (the tip) \[kg\].
     #[serde(default = "defaults::interface_mass_kg")]
     pub interface_mass_kg: f64,
     /// Add interface mass × measured tip acceleration to the load-cell force.
     #[serde(default = "defaults::inertia_correction")]
     pub inertia_correction: bool,
-    /// Standard deviation of the Gaussian load-cell noise [N].
+    /// Standard deviation of the Gaussian load-cell noise \[N\].
     #[serde(default = "defaults::load_cell_noise_std_n")]
     pub load_cell_noise_std_n: f64,
     /// Seed of the load-cell noise (same seed, same noise).

@@ -57,17 +57,17 @@ pub struct SimulatedRig {
     config: RigConfig,
     causality: Causality,
     chain: Chain,
-    /// Position actuator (tip height [m]) or force actuator (force [N]).
+    /// Position actuator (tip height \[m\]) or force actuator (force \[N\]).
     actuator: Actuator,
     noise: GaussianNoise,
     dt_s: f64,
     contact_stiffness_n_per_m: f64,
     initial_cw_height_m: f64,
     static_head_height_m: f64,
-    /// Set-point in effect: the last accepted command's CW height [m] or force [N].
+    /// Set-point in effect: the last accepted command's CW height \[m\] or force \[N\].
     set_point: f64,
     steps: u64,
-    /// True contact force at the end of the last cycle [N].
+    /// True contact force at the end of the last cycle \[N\].
     contact_force_n: f64,
     pantograph_index: u32,
     rejected_commands: u64,
@@ -289,12 +289,12 @@ impl SimulatedRig {
     }
 
     /// True contact force at the end of the last cycle, without load-cell noise or inertia
-    /// effects (the applied force in displacement-in causality) [N].
+    /// effects (the applied force in displacement-in causality) \[N\].
     pub fn contact_force_n(&self) -> f64 {
         self.contact_force_n
     }
 
-    /// Absolute head height [m].
+    /// Absolute head height \[m\].
     pub fn head_height_m(&self) -> f64 {
         self.static_head_height_m + self.chain.head_displacement_m()
     }
@@ -304,7 +304,7 @@ impl SimulatedRig {
         self.chain.head_velocity_mps()
     }
 
-    /// Absolute tip height [m]: the position actuator's output; in displacement-in causality
+    /// Absolute tip height \[m\]: the position actuator's output; in displacement-in causality
     /// the force actuator moves with the head, and this is the head height.
     pub fn tip_height_m(&self) -> f64 {
         match self.causality {
@@ -313,12 +313,12 @@ impl SimulatedRig {
         }
     }
 
-    /// Head height in the static pose [m]: initial CW height + F0/k_c.
+    /// Head height in the static pose \[m\]: initial CW height + F0/k_c.
     pub fn static_head_height_m(&self) -> f64 {
         self.static_head_height_m
     }
 
-    /// Static contact force F0 at the rig's speed [N].
+    /// Static contact force F0 at the rig's speed \[N\].
     pub fn static_contact_force_n(&self) -> f64 {
         self.chain.static_force_n()
     }
@@ -328,7 +328,7 @@ impl SimulatedRig {
         self.contact_stiffness_n_per_m
     }
 
-    /// The rig's time: cycles stepped × `dt_s` [s].
+    /// The rig's time: cycles stepped × `dt_s` \[s\].
     pub fn time_s(&self) -> f64 {
         self.steps as f64 * self.dt_s
     }
@@ -343,7 +343,7 @@ impl SimulatedRig {
         self.steps
     }
 
-    /// Cycle period [s].
+    /// Cycle period \[s\].
     pub fn dt_s(&self) -> f64 {
         self.dt_s
     }
@@ -368,7 +368,7 @@ impl SimulatedRig {
         self.rejected_commands
     }
 
-    /// The set-point the actuator tracks: last accepted CW height [m] or force [N].
+    /// The set-point the actuator tracks: last accepted CW height \[m\] or force \[N\].
     pub fn set_point(&self) -> f64 {
         self.set_point
     }

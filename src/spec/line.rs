@@ -46,11 +46,11 @@ pub struct LineSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WireSpec {
-    /// Tension [N].
+    /// Tension \[N\].
     pub tension_n: f64,
     /// Mass per length [kg/m].
     pub line_density_kg_per_m: f64,
-    /// EA [N].
+    /// EA \[N\].
     pub axial_stiffness_n: f64,
     /// EI [N·m²].
     pub bending_stiffness_n_m2: f64,
@@ -62,9 +62,9 @@ pub struct WireSpec {
 pub struct SpansSpec {
     /// Number of spans (with `length_m`).
     pub count: Option<usize>,
-    /// Uniform span length [m] (with `count`).
+    /// Uniform span length \[m\] (with `count`).
     pub length_m: Option<f64>,
-    /// Explicit span lengths [m] (instead of `count` and `length_m`).
+    /// Explicit span lengths \[m\] (instead of `count` and `length_m`).
     pub lengths_m: Option<Vec<f64>>,
 }
 
@@ -72,19 +72,19 @@ pub struct SpansSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DroppersSpec {
-    /// Positions from the span's first support [m].
+    /// Positions from the span's first support \[m\].
     pub positions_m: Vec<f64>,
-    /// Design pre-sag of the contact wire at each dropper [m].
+    /// Design pre-sag of the contact wire at each dropper \[m\].
     pub presag_m: Vec<f64>,
-    /// Axial rigidity EA [N] (stiffness EA / length); exclusive with `stiffness_n_per_m`.
+    /// Axial rigidity EA \[N\] (stiffness EA / length); exclusive with `stiffness_n_per_m`.
     pub axial_stiffness_n: Option<f64>,
     /// Fixed axial stiffness [N/m]; exclusive with `axial_stiffness_n`.
     pub stiffness_n_per_m: Option<f64>,
     /// Mass per length [kg/m].
     pub line_density_kg_per_m: f64,
-    /// Clamp mass on the contact wire [kg].
+    /// Clamp mass on the contact wire \[kg\].
     pub clamp_mass_contact_kg: f64,
-    /// Clamp mass on the messenger wire [kg].
+    /// Clamp mass on the messenger wire \[kg\].
     pub clamp_mass_messenger_kg: f64,
 }
 
@@ -102,9 +102,9 @@ pub enum SteadyArmStaticSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SteadyArmSpec {
-    /// Length [m].
+    /// Length \[m\].
     pub length_m: f64,
-    /// Mass [kg]; exclusive with `line_density_kg_per_m`.
+    /// Mass \[kg\]; exclusive with `line_density_kg_per_m`.
     pub mass_kg: Option<f64>,
     /// Mass per length [kg/m]; exclusive with `mass_kg`.
     pub line_density_kg_per_m: Option<f64>,
@@ -138,11 +138,11 @@ pub struct MessengerSupportSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeometrySpec {
-    /// System height at the supports [m].
+    /// System height at the supports \[m\].
     pub encumbrance_m: f64,
-    /// Stagger [m].
+    /// Stagger \[m\].
     pub stagger_m: f64,
-    /// Design contact-wire height [m] (default 5.3 m).
+    /// Design contact-wire height \[m\] (default 5.3 m).
     #[serde(default = "default_cw_height")]
     pub contact_wire_height_m: f64,
 }
@@ -157,7 +157,7 @@ fn default_cw_height() -> f64 {
 pub struct DampingSpec {
     /// α [1/s].
     pub rayleigh_alpha_per_s: f64,
-    /// β [s].
+    /// β \[s\].
     pub rayleigh_beta_s: f64,
 }
 
@@ -185,7 +185,7 @@ pub struct EndsSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshSpec {
-    /// Target element length [m] (default 0.25 m).
+    /// Target element length \[m\] (default 0.25 m).
     #[serde(default = "default_element_length")]
     pub target_element_length_m: f64,
 }

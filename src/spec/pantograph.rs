@@ -30,7 +30,7 @@ pub struct PantographSpec {
 pub struct MassSpec {
     /// Name.
     pub name: String,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
     /// Spring to the next mass below (or the roof) [N/m].
     pub stiffness_below_n_per_m: f64,
@@ -47,9 +47,9 @@ pub struct MassSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct UpliftSpec {
-    /// Constant uplift [N].
+    /// Constant uplift \[N\].
     pub constant_n: Option<f64>,
-    /// a of F = a + b·v² [N].
+    /// a of F = a + b·v² \[N\].
     pub a_n: Option<f64>,
     /// b of F = a + b·v² [N/(km/h)²].
     pub b_n_per_kmh2: Option<f64>,

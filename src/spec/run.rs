@@ -37,7 +37,7 @@ pub struct RunSpec {
 pub struct RunPantographSpec {
     /// Pantograph config, relative to the run file.
     pub config: PathBuf,
-    /// Distance behind the leading pantograph [m] (0 for the leading one).
+    /// Distance behind the leading pantograph \[m\] (0 for the leading one).
     #[serde(default)]
     pub behind_leading_m: f64,
 }
@@ -56,23 +56,23 @@ pub struct SectionSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Time step [s] (default 0.5 ms).
+    /// Time step \[s\] (default 0.5 ms).
     #[serde(default = "default_dt")]
     pub time_step_s: f64,
     /// Newmark γ: 0.5 = average acceleration (default), > 0.5 adds numerical damping.
     #[serde(default = "default_gamma")]
     pub newmark_gamma: f64,
-    /// Contact-point position of the TRAILING pantograph at t = 0 [m]; default: one span
+    /// Contact-point position of the TRAILING pantograph at t = 0 \[m\]; default: one span
     /// from the start of the line.
     pub trailing_start_m: Option<f64>,
-    /// Distance the last pantograph runs past the end of the section [m] (default 30 m), so the
+    /// Distance the last pantograph runs past the end of the section \[m\] (default 30 m), so the
     /// zero-phase filters see the section's end.
     #[serde(default = "default_run_out")]
     pub run_out_m: f64,
     /// Maximum active-set iterations per step (default 100).
     #[serde(default = "default_iter")]
     pub max_iterations: usize,
-    /// Target element length override [m].
+    /// Target element length override \[m\].
     pub element_length_m: Option<f64>,
 }
 
@@ -111,24 +111,24 @@ pub struct Run {
     pub line: Line,
     /// Train speed [m/s].
     pub speed_mps: f64,
-    /// Pantographs and their distance behind the leading one [m], leading first.
+    /// Pantographs and their distance behind the leading one \[m\], leading first.
     pub pantographs: Vec<(Pantograph, f64)>,
-    /// Evaluation section [m].
+    /// Evaluation section \[m\].
     pub section_m: (f64, f64),
-    /// Time step [s].
+    /// Time step \[s\].
     pub time_step_s: f64,
     /// Newmark γ.
     pub newmark_gamma: f64,
-    /// Trailing pantograph start [m].
+    /// Trailing pantograph start \[m\].
     pub trailing_start_m: f64,
-    /// Run-out past the section [m].
+    /// Run-out past the section \[m\].
     pub run_out_m: f64,
     /// Active-set iteration limit.
     pub max_iterations: usize,
 }
 
 impl Run {
-    /// Start positions of the pantographs (leading first) [m].
+    /// Start positions of the pantographs (leading first) \[m\].
     pub fn start_positions_m(&self) -> Vec<f64> {
         let max_behind = self.pantographs.iter().map(|p| p.1).fold(0.0, f64::max);
         self.pantographs
@@ -137,7 +137,7 @@ impl Run {
             .collect()
     }
 
-    /// Simulated duration: until the last pantograph is `run_out_m` past the section [s].
+    /// Simulated duration: until the last pantograph is `run_out_m` past the section \[s\].
     pub fn duration_s(&self) -> f64 {
         (self.section_m.1 + self.run_out_m - self.trailing_start_m) / self.speed_mps
     }

@@ -8,7 +8,7 @@ use crate::fem::{FemError, Structure};
 /// Result of a nonlinear static solve.
 #[derive(Debug, Clone)]
 pub struct NonlinearStatic {
-    /// Displacements from the static state [m].
+    /// Displacements from the static state \[m\].
     pub u: Vec<f64>,
     /// Indices of the droppers that are slack in the solution.
     pub slack: Vec<usize>,

@@ -7,7 +7,7 @@ use crate::fem::factor::Cholesky;
 use crate::fem::{Dof, FemError, Mesh, Structure};
 use crate::model::Line;
 
-/// Default test force for elasticity [N].
+/// Default test force for elasticity \[N\].
 pub const DEFAULT_ELASTICITY_FORCE_N: f64 = 200.0;
 
 /// One evaluation point of the middle span.
@@ -15,13 +15,13 @@ pub const DEFAULT_ELASTICITY_FORCE_N: f64 = 200.0;
 pub struct SpanPoint {
     /// `support`, `dropper 3`, `mid-span`, …
     pub label: String,
-    /// Position from the span's first support [m].
+    /// Position from the span's first support \[m\].
     pub x_in_span_m: f64,
-    /// Position along the line [m].
+    /// Position along the line \[m\].
     pub x_m: f64,
-    /// Pre-sag of the contact wire below its design height at the supports [m].
+    /// Pre-sag of the contact wire below its design height at the supports \[m\].
     pub presag_m: f64,
-    /// Design pre-sag at this point [m] (0 at the supports).
+    /// Design pre-sag at this point \[m\] (0 at the supports).
     pub design_presag_m: f64,
     /// Static uplift under the test force divided by the force [m/N].
     pub elasticity_m_per_n: f64,
@@ -30,9 +30,9 @@ pub struct SpanPoint {
     pub linear_elasticity_m_per_n: f64,
     /// Droppers slack under the test force at this point.
     pub slack_droppers: usize,
-    /// Contact-wire height [m].
+    /// Contact-wire height \[m\].
     pub cw_height_m: f64,
-    /// Messenger height [m].
+    /// Messenger height \[m\].
     pub mw_height_m: f64,
 }
 
@@ -51,15 +51,15 @@ pub struct StaticReport {
     pub shape_iterations: usize,
     /// Index of the evaluated (middle) span.
     pub evaluated_span: usize,
-    /// Test force for the elasticity [N].
+    /// Test force for the elasticity \[N\].
     pub elasticity_force_n: f64,
     /// Droppers of the evaluated span.
     pub droppers: Vec<DropperState>,
     /// Evaluation points of the evaluated span.
     pub points: Vec<SpanPoint>,
-    /// Messenger support force at the evaluated span's first support [N].
+    /// Messenger support force at the evaluated span's first support \[N\].
     pub messenger_support_force_n: f64,
-    /// Steady-arm static force at the evaluated span's first support [N].
+    /// Steady-arm static force at the evaluated span's first support \[N\].
     pub steady_arm_force_n: f64,
 }
 

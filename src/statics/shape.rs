@@ -23,32 +23,32 @@ pub struct DropperState {
     /// Station in the mesh.
     #[serde(skip)]
     pub station: usize,
-    /// Position along the line [m].
+    /// Position along the line \[m\].
     pub x_m: f64,
-    /// Length between the clamps in the static state [m].
+    /// Length between the clamps in the static state \[m\].
     pub length_m: f64,
-    /// Tension at the contact-wire clamp [N].
+    /// Tension at the contact-wire clamp \[N\].
     pub tension_n: f64,
     /// Axial stiffness [N/m].
     pub stiffness_n_per_m: f64,
-    /// Mass of the dropper wire [kg].
+    /// Mass of the dropper wire \[kg\].
     pub mass_kg: f64,
-    /// Length to cut (unstretched, at zero tension) [m].
+    /// Length to cut (unstretched, at zero tension) \[m\].
     pub unstretched_length_m: f64,
 }
 
 /// The static equilibrium of a line under gravity: the reference state of every later analysis.
 #[derive(Debug, Clone)]
 pub struct StaticState {
-    /// Contact-wire height at each station [m].
+    /// Contact-wire height at each station \[m\].
     pub cw_height_m: Vec<f64>,
-    /// Messenger height at each station [m].
+    /// Messenger height at each station \[m\].
     pub mw_height_m: Vec<f64>,
     /// Every dropper.
     pub droppers: Vec<DropperState>,
-    /// Upward force of each messenger support [N].
+    /// Upward force of each messenger support \[N\].
     pub messenger_support_force_n: Vec<f64>,
-    /// Upward force of each steady arm on the contact wire [N].
+    /// Upward force of each steady arm on the contact wire \[N\].
     pub steady_arm_force_n: Vec<f64>,
     /// Iterations of the length/weight fixed point.
     pub iterations: usize,

@@ -10,11 +10,11 @@ use crate::model::Wire;
 /// Result of a single-wire static solve.
 #[derive(Debug, Clone)]
 pub struct WireSolution {
-    /// Height at each station [m].
+    /// Height at each station \[m\].
     pub height_m: Vec<f64>,
     /// Slope at each station [-].
     pub slope: Vec<f64>,
-    /// Upward reaction at each prescribed station, in the order given [N].
+    /// Upward reaction at each prescribed station, in the order given \[N\].
     pub reactions_n: Vec<f64>,
 }
 

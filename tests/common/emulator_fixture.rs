@@ -15,7 +15,7 @@ use catenary::reference::en50318;
 use catenary::statics::prepare;
 use std::sync::OnceLock;
 
-/// The loop period [ns] (2 kHz).
+/// The loop period \[ns\] (2 kHz).
 pub const PERIOD_NS: u64 = 500_000;
 
 /// The reduced model (built once per test binary).

@@ -18,7 +18,7 @@
 //! let plot = LinePlot {
 //!     series: vec![LineSeries::from_xy("uplift", &time_s, &uplift_m, 0)],
 //!     bands: vec![Band { x0: 0.0, x1: 1.2, label: "run-in".into() }],
-//!     ..LinePlot::new("Contact point uplift", "time [s]", "uplift [m]")
+//!     ..LinePlot::new("Contact point uplift", "time \[s\]", "uplift \[m\]")
 //! };
 //! plot.write_png(Path::new("uplift.png"), 1200, 600)?;
 //! write_columns(Path::new("uplift.csv"), &["time_s", "uplift_m"], &[&time_s, &uplift_m])?;

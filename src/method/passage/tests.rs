@@ -5,17 +5,17 @@ use std::f64::consts::PI;
 
 /// Train speed 350 km/h [m/s].
 const SPEED_MPS: f64 = 350.0 / 3.6;
-/// Span length [m].
+/// Span length \[m\].
 const SPAN_M: f64 = 50.0;
-/// Sampling rate [Hz], that of a simulation with a 0.1 ms step.
+/// Sampling rate \[Hz\], that of a simulation with a 0.1 ms step.
 const FS_HZ: f64 = 10_000.0;
-/// Record length [s].
+/// Record length \[s\].
 const DURATION_S: f64 = 8.0;
-/// Time the force passes the first observation point [s].
+/// Time the force passes the first observation point \[s\].
 const T_PASS_S: f64 = 2.0;
 /// Gaussian pulse width `s` [s]: the velocity extrema are at `t_pass ∓ s`.
 const PULSE_WIDTH_S: f64 = 0.1;
-/// Post-passage frequency [Hz].
+/// Post-passage frequency \[Hz\].
 const F_HZ: f64 = 3.0;
 
 /// Deterministic xorshift64 generator, uniform in [-1, 1).
@@ -34,13 +34,13 @@ impl XorShift {
 
 /// One synthetic observation point.
 struct Synthetic {
-    /// Time of passage (pulse centre) [s].
+    /// Time of passage (pulse centre) \[s\].
     pass_time_s: f64,
-    /// Pulse amplitude `A` [m].
+    /// Pulse amplitude `A` \[m\].
     pulse_m: f64,
-    /// Post-passage oscillation amplitude [m].
+    /// Post-passage oscillation amplitude \[m\].
     oscillation_m: f64,
-    /// Its phase [rad].
+    /// Its phase \[rad\].
     phase_rad: f64,
     /// Uniform noise amplitude as a fraction of `A` [-].
     noise_fraction: f64,
