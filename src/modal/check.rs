@@ -23,7 +23,7 @@
 //! Whatever neither decides (a dropper whose tension is within the bounds of zero) the exact
 //! dot decides.
 
-use super::kernels::{dot, dot_f32, dot_single, single_dot_error_bound};
+use super::kernels::{SingleDotBound, dot, dot_f32, dot_single, gamma};
 
 /// Modes per block of the bounds (a divisor of the step's update block).
 pub const BLOCK: usize = 64;
@@ -45,6 +45,12 @@ pub struct CheckCounters {
 pub struct DropperChecks {
     /// Modes.
     m: usize,
+    /// γ over the exact dot's m + 16 roundings, and its underflow term (m + 16 smallest
+    /// subnormals).
+    exact_gamma: f64,
+    exact_underflow: f64,
+    /// The single-precision dot's error bound for rows of m modes.
+    single_bound: SingleDotBound,
     /// Dropper rows in single precision, `dropper × mode`: the checks read only these, which
     /// halves the step's largest memory stream (their error, ≈ 10⁻⁷ of the elongation, moves
     /// the slack threshold by micronewtons).
@@ -102,6 +108,9 @@ impl DropperChecks {
         }
         Self {
             m,
+            exact_gamma: gamma(m as f64 + 16.0, f64::EPSILON / 2.0),
+            exact_underflow: (m as f64 + 16.0) * f64::from_bits(1),
+            single_bound: SingleDotBound::new(m),
             rows,
             nb,
             row_norms,
@@ -184,16 +193,15 @@ impl DropperChecks {
         state: &[f64],
         v: &[f64],
     ) -> bool {
-        let m = self.m;
         let (k, c) = (e.stiffness_n_per_m, e.damping_n_s_per_m);
         let fused = self.state_v.is_empty();
         let norm_r = self.row_norms[d];
         // The exact dot's distance from r·z, given abs ≥ Σ|rₖ zₖ| (eight lanes of ⌈m/8⌉
         // terms, the reduction and the tail: well within γ over m + 16 terms; underflow, at
         // most the smallest subnormal per rounding).
-        let exact_err = |abs: f64| {
-            gamma(m as f64 + 16.0, f64::EPSILON / 2.0) * abs + (m as f64 + 16.0) * f64::from_bits(1)
-        };
+        let (exact_gamma, exact_underflow) = (self.exact_gamma, self.exact_underflow);
+        let exact_err = |abs: f64| exact_gamma * abs + exact_underflow;
+        let single_bound = self.single_bound;
         // t = T − k·(s + u) is decreasing in s: the interval [s_lo, s_hi] of s gives the
         // interval of t, widened by the rounding of the few operations of t itself.
         let decide = |s_lo: f64, s_hi: f64| -> Option<bool> {
@@ -227,7 +235,7 @@ impl DropperChecks {
             // 2. Single precision.
             let abs = self.block_bound(d, &self.state_blocks);
             let s = f64::from(dot_single(self.row(d), &self.state));
-            let b = single_dot_error_bound(m, norm_r, abs);
+            let b = single_bound.bound(norm_r, abs);
             self.remember(d, s, b, abs);
             if let Some(slack) = decide(s - b, s + b) {
                 self.counters.single += 1;
@@ -238,8 +246,8 @@ impl DropperChecks {
             let r = self.row(d);
             let sq = f64::from(dot_single(r, &self.state));
             let sv = f64::from(dot_single(r, &self.state_v));
-            let bq = single_dot_error_bound(m, norm_r, abs);
-            let bv = single_dot_error_bound(m, norm_r, self.block_bound(d, &self.v_blocks));
+            let bq = single_bound.bound(norm_r, abs);
+            let bv = single_bound.bound(norm_r, self.block_bound(d, &self.v_blocks));
             let t = e.tension_n - k * (sq + ures) - c * sv;
             let size = e.tension_n.abs()
                 + k.abs() * (sq.abs() + bq + ures.abs())
@@ -289,16 +297,6 @@ pub struct UpdateBuffers<'a> {
     pub drift_sq: &'a mut [f64],
     /// Per block: Σ of the squares of q̇ (not fused).
     pub v_sq: &'a mut [f64],
-}
-
-/// γₖ = k·u/(1 − k·u), or +∞ once k·u reaches one half.
-fn gamma(k: f64, u: f64) -> f64 {
-    let ku = k * u;
-    if ku < 0.5 {
-        ku / (1.0 - ku)
-    } else {
-        f64::INFINITY
-    }
 }
 
 #[cfg(test)]

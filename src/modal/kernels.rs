@@ -278,24 +278,54 @@ pub fn dot_single(a: &[f32], b: &[f32]) -> f32 {
 /// double-precision reference is within γ⁽⁶⁴⁾ₙ·Σ|aₖ zₖ|. Underflow adds at most 2⁻¹⁵⁰ per
 /// rounding of a tiny value: the absolute term. Returns +∞ when an input is not finite.
 pub fn single_dot_error_bound(n: usize, norm_a: f64, abs_az: f64) -> f64 {
-    let u32_ = f64::from(f32::EPSILON) / 2.0;
-    let u64_ = f64::EPSILON / 2.0;
-    let gamma = |k: f64, u: f64| {
-        let ku = k * u;
-        if ku < 0.5 {
-            ku / (1.0 - ku)
+    SingleDotBound::new(n).bound(norm_a, abs_az)
+}
+
+/// [`single_dot_error_bound`] for one length `n`, with the parts that depend on `n` alone
+/// (two divisions and a square root) computed once: [`SingleDotBound::bound`] gives the same
+/// value bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SingleDotBound {
+    relative: f64,
+    sqrt_n: f64,
+    two_n: f64,
+}
+
+impl SingleDotBound {
+    /// The bound's constants for rows of `n` values.
+    pub fn new(n: usize) -> Self {
+        let u32_ = f64::from(f32::EPSILON) / 2.0;
+        let u64_ = f64::EPSILON / 2.0;
+        let nf = n as f64;
+        let k = n.div_ceil(SINGLE_LANES) as f64 + 64.0;
+        Self {
+            relative: gamma(k, u32_) * (1.0 + u32_) + u32_ + gamma(nf, u64_),
+            sqrt_n: nf.sqrt(),
+            two_n: 2.0 * nf,
+        }
+    }
+
+    /// The bound for a row of norm at most `norm_a`, given `abs_az` ≥ Σ|aₖ zₖ|.
+    #[inline]
+    pub fn bound(&self, norm_a: f64, abs_az: f64) -> f64 {
+        // Evaluated in the order of the formula as written in one expression.
+        let bound = self.relative * abs_az
+            + (self.sqrt_n * norm_a + self.two_n + 64.0) * HALF_SUBNORMAL_F32;
+        // The bound's own arithmetic, rounded up generously.
+        let bound = bound * (1.0 + 1e-9);
+        if bound.is_finite() {
+            bound
         } else {
             f64::INFINITY
         }
-    };
-    let nf = n as f64;
-    let k = n.div_ceil(SINGLE_LANES) as f64 + 64.0;
-    let relative = gamma(k, u32_) * (1.0 + u32_) + u32_ + gamma(nf, u64_);
-    let bound = relative * abs_az + (nf.sqrt() * norm_a + 2.0 * nf + 64.0) * HALF_SUBNORMAL_F32;
-    // The bound's own arithmetic, rounded up generously.
-    let bound = bound * (1.0 + 1e-9);
-    if bound.is_finite() {
-        bound
+    }
+}
+
+/// γₖ = k·u/(1 − k·u), or +∞ once k·u reaches one half.
+pub fn gamma(k: f64, u: f64) -> f64 {
+    let ku = k * u;
+    if ku < 0.5 {
+        ku / (1.0 - ku)
     } else {
         f64::INFINITY
     }
