@@ -19,9 +19,9 @@
 //! The step is bound by the bytes of mode rows it reads, so it reads each as few times as it
 //! can: the entries of the interface system are formed once per step, not once per
 //! active-set iteration (dropper–dropper entries are constant and tabulated at set-up; those
-//! with a contact row are computed in the step's first pass for the droppers slack at its
-//! start, a block of modes at a time with the free response and the contact rows
-//! (`step_prepare.rs`), and when a dropper first goes slack during the step), and the
+//! with a contact row are sums of products per station, cached while the head is on the
+//! station's elements (`step_entries.rs`); the free response, the contact rows and their
+//! products are one pass, a block of modes at a time (`step_prepare.rs`)), and the
 //! dropper checks, the one pass per iteration over every dropper in the windows, read the
 //! dropper rows in single precision (widened exactly; the check only takes the sign of a
 //! tension, and the rows' rounding, ≈ 6·10⁻⁸ relative, moves it by micronewtons). The forces
@@ -34,7 +34,7 @@
 use super::check::DropperChecks;
 use super::discretise::{ModalScheme, mode_step};
 use super::error::ModalError;
-use super::kernels::{dot, dot_f32, dot_scaled2, sum_sq_diff};
+use super::kernels::{dot, dot_f32, sum_sq_diff};
 use super::reduced::ReducedModel;
 use super::residual::InterfaceVector;
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
@@ -110,6 +110,9 @@ pub struct ModalCounters {
     pub single_checks: usize,
     /// Dropper checks left to the exact dot (too close to the slack threshold).
     pub exact_checks: usize,
+    /// Stations whose products with a slack dropper were computed for the entries with a
+    /// contact row (the rest came from the cache, `step_entries.rs`).
+    pub entry_stations: usize,
 }
 
 /// How a pantograph slot is coupled to the catenary.
@@ -204,6 +207,8 @@ pub struct ModalStepper<'a> {
     cd: Vec<f64>,
     dc: Vec<f64>,
     cd_stamp: Vec<u64>,
+    /// The products of the contact rows' stations with the dropper rows (`step_entries.rs`).
+    entries: entries::EntryCache,
     /// Per step, filled when first needed (stamped): the dropper's force under the free
     /// response (k·r_d·z̃, or k·r_d·q̃ + c·r_d·ṽ).
     d_free: Vec<f64>,
@@ -364,6 +369,16 @@ impl<'a> ModalStepper<'a> {
             cd: vec![0.0; np * nd],
             dc: vec![0.0; np * nd],
             cd_stamp: vec![0; np * nd],
+            entries: entries::EntryCache::new(
+                &model.dropper_rows,
+                m,
+                &coef.iter().map(|c| c.b1[0]).collect::<Vec<_>>(),
+                &match dropper_ratio_s {
+                    Some(ratio) => coef.iter().map(|c| c.b1[0] + ratio * c.b1[1]).collect(),
+                    None => coef.iter().map(|c| c.b1[1]).collect::<Vec<_>>(),
+                },
+                np,
+            ),
             d_free: vec![0.0; nd],
             d_free_stamp: vec![0; nd],
             active: Vec::with_capacity(cap),
@@ -638,6 +653,7 @@ impl<'a> ModalStepper<'a> {
             drift_checks: checks.drift,
             single_checks: checks.single,
             exact_checks: checks.exact,
+            entry_stations: self.entries.computed(),
             ..self.counters
         }
     }
@@ -1357,15 +1373,18 @@ impl<'a> ModalStepper<'a> {
 
 impl ModalStepper<'_> {
     /// Fills, once per step, the entries of the interface system that involve a slack
-    /// dropper and a pantograph, and the slack droppers' free-response forces.
+    /// dropper and a pantograph (from the stations' products, `step_entries.rs`), and the
+    /// free-response forces of the droppers that went slack during the step (those slack at
+    /// its start come from the first pass).
+    #[inline(always)]
     fn fill_dropper_entries(&mut self) {
         let m = self.model.mode_count();
         let nd = self.model.droppers.len();
-        let res = &self.model.residual;
-        for &d in &self.slack_list {
+        for j in 0..self.slack_list.len() {
+            let d = self.slack_list[j];
             let e = self.model.droppers[d];
-            let r = &self.model.dropper_row(d)[..m];
             if self.d_free_stamp[d] != self.stamp {
+                let r = &self.model.dropper_row(d)[..m];
                 self.d_free_stamp[d] = self.stamp;
                 self.d_free[d] = match self.dropper_ratio_s {
                     Some(_) => e.stiffness_n_per_m * dot(r, &self.z_pred),
@@ -1375,21 +1394,17 @@ impl ModalStepper<'_> {
                     }
                 };
             }
-            let vd = self.dropper_vecs[d];
-            for (p, s) in self.slots.iter().enumerate() {
+            for p in 0..self.slots.len() {
                 let i = p * nd + d;
                 if self.cd_stamp[i] == self.stamp {
                     continue;
                 }
                 self.cd_stamp[i] = self.stamp;
-                // r_d·(b₁q∘r_p) and r_d·(b₁z∘r_p) (or b₁v) in one pass.
-                let b1d = if self.b1z.is_empty() {
-                    &self.b1v[..m]
-                } else {
-                    &self.b1z[..m]
-                };
-                let (rq, ry) = dot_scaled2(r, &self.b1q[..m], b1d, &s.row[..m]);
-                let rr = res.between(&s.vec, &vd);
+                let (el, w) = self.slots[p].weights;
+                let (a, b) = self.element_products(p, d, el);
+                let sum = |k: usize| w[0] * a[k] + w[1] * a[k + 1] + w[2] * b[k] + w[3] * b[k + 1];
+                // r_d·(b₁q∘r_p), r_d·(b₁z∘r_p) (or b₁v), R(p, d).
+                let (rq, ry, rr) = (sum(0), sum(2), sum(4));
                 self.cd[i] = rq + rr;
                 self.dc[i] = match self.dropper_ratio_s {
                     Some(_) => e.stiffness_n_per_m * (ry + rr),
@@ -1503,6 +1518,9 @@ fn lu_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
 
 #[path = "step_prepare.rs"]
 mod prepare;
+
+#[path = "step_entries.rs"]
+mod entries;
 
 #[cfg(test)]
 #[path = "step_tests.rs"]

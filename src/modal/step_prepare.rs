@@ -3,12 +3,11 @@
 //! of modes at a time.
 //!
 //! Separately these are a pass each: the free response (q̃, ṽ, z̃), one per contact row, one
-//! per dot of a contact row with q̃ and with b₁q∘r (every pair of pantographs), and two per
-//! slack dropper and pantograph (its force under the free response, its entries with the
-//! contact rows). On a run with a few slack droppers near two pantographs that is some sixty
-//! passes over arrays of the modes' length, each read again from the L2 cache or memory.
-//! Here every array is read once: a block of [`PREPARE_BLOCK`] modes is computed and then
-//! used by every product while it is still in the L1 cache.
+//! per dot of a contact row with q̃ and with b₁q∘r (every pair of pantographs), and one per
+//! slack dropper (its force under the free response). Here every array is read once: a block
+//! of [`PREPARE_BLOCK`] modes is computed and then used by every product while it is still
+//! in the L1 cache. (The slack droppers' entries with the contact rows come from products per
+//! station instead, `step_entries.rs`.)
 //!
 //! The products are accumulated in the eight lanes and the order of [`super::kernels::dot`]
 //! and [`super::kernels::dot_scaled2`] (lane i sums the elements 8c + i in order of c; the
@@ -26,13 +25,12 @@ const _: () = assert!(PREPARE_BLOCK % 8 == 0);
 /// Accumulator lanes of one product.
 pub(super) type Lanes = [f64; 8];
 
-/// Products per slack dropper besides its entries with the contact rows: r·z̃ (fused), or
-/// r·q̃ and r·ṽ.
+/// Products per slack dropper: r·z̃ (fused), or r·q̃ and r·ṽ.
 const DROPPER_FREE: usize = 2;
 
 /// The lanes a stepper with `pantographs` and at most `slack` droppers slack needs.
 pub(super) fn lane_count(pantographs: usize, slack: usize) -> usize {
-    pantographs + pantographs * pantographs + slack * (DROPPER_FREE + 2 * pantographs)
+    pantographs + pantographs * pantographs + slack * DROPPER_FREE
 }
 
 /// Σ a·b over whole chunks of eight, into the lanes.
@@ -55,20 +53,6 @@ fn add_scaled(acc: &mut Lanes, a: &[f64], w: &[f64], b: &[f64]) {
     {
         for i in 0..8 {
             acc[i] += x[i] * (u[i] * y[i]);
-        }
-    }
-}
-
-/// Σ a·(w₁·b) and Σ a·(w₂·b) over whole chunks of eight, into two sets of lanes.
-#[inline(always)]
-fn add_scaled2(acc1: &mut Lanes, acc2: &mut Lanes, a: &[f64], w1: &[f64], w2: &[f64], b: &[f64]) {
-    let n = a.len() / 8 * 8;
-    let (a, w1, w2, b) = (&a[..n], &w1[..n], &w2[..n], &b[..n]);
-    for c in 0..n / 8 {
-        for i in 0..8 {
-            let k = 8 * c + i;
-            acc1[i] += a[k] * (w1[k] * b[k]);
-            acc2[i] += a[k] * (w2[k] * b[k]);
         }
     }
 }
@@ -102,31 +86,25 @@ fn finish_scaled(acc: &Lanes, a: &[f64], w: &[f64], b: &[f64], from: usize) -> f
 impl ModalStepper<'_> {
     /// The free response q̃, ṽ (and z̃) at n+1, the contact row of every slot at its weights
     /// (`Slot::weights`, set for n+1), r_p·q̃ and r_p·(b₁q∘r_p') + R(p, p') of every pair, and
-    /// for the droppers slack at the start of the step their free-response force and their
-    /// entries with the contact rows (stamped with the step's stamp, so that
-    /// `fill_dropper_entries` computes only those of droppers that go slack during the
-    /// step). `moving_forces`: whether p_ext holds the moving forces at n+1.
+    /// for the droppers slack at the start of the step their free-response force (stamped
+    /// with the step's stamp, so that `fill_dropper_entries` computes only those of droppers
+    /// that go slack during the step). `moving_forces`: whether p_ext holds the moving forces
+    /// at n+1.
     #[inline(always)]
     pub(super) fn prepare_pass(&mut self, moving_forces: bool) {
         let m = self.model.mode_count();
         let np = self.slots.len();
-        let nd = self.model.droppers.len();
         let model = self.model;
         let mut lanes = std::mem::take(&mut self.lanes);
         let ns = self
             .slack_list
             .len()
-            .min((lanes.len() - np - np * np) / (DROPPER_FREE + 2 * np));
-        let used = np + np * np + ns * (DROPPER_FREE + 2 * np);
+            .min((lanes.len() - np - np * np) / DROPPER_FREE);
+        let used = np + np * np + ns * DROPPER_FREE;
         lanes[..used].iter_mut().for_each(|l| *l = [0.0; 8]);
         let (l_free, rest) = lanes[..used].split_at_mut(np);
         let (l_cc, l_drop) = rest.split_at_mut(np * np);
         let whole = m / 8 * 8;
-        let b1d: &[f64] = if self.b1z.is_empty() {
-            &self.b1v[..m]
-        } else {
-            &self.b1z[..m]
-        };
         let ratio = self.dropper_ratio_s;
         let mut lo = 0;
         while lo < m {
@@ -220,21 +198,15 @@ impl ModalStepper<'_> {
                         add_scaled(&mut l_cc[p * np + p2], row, b1q, &s2.row[lo..c_hi]);
                     }
                 }
-                let b1d = &b1d[lo..c_hi];
                 for (j, &d) in self.slack_list[..ns].iter().enumerate() {
                     let r = &model.dropper_row(d)[lo..c_hi];
-                    let l = &mut l_drop[j * (DROPPER_FREE + 2 * np)..][..DROPPER_FREE + 2 * np];
-                    let (l_f, l_c) = l.split_at_mut(DROPPER_FREE);
+                    let l_f = &mut l_drop[j * DROPPER_FREE..][..DROPPER_FREE];
                     match ratio {
                         Some(_) => add_dot(&mut l_f[0], r, &self.z_pred[lo..c_hi]),
                         None => {
                             add_dot(&mut l_f[0], r, q_pred);
                             add_dot(&mut l_f[1], r, &self.v_pred[lo..c_hi]);
                         }
-                    }
-                    for (p, s) in self.slots.iter().enumerate() {
-                        let (lq, ly) = l_c[2 * p..2 * p + 2].split_at_mut(1);
-                        add_scaled2(&mut lq[0], &mut ly[0], r, b1q, b1d, &s.row[lo..c_hi]);
                     }
                 }
             }
@@ -253,7 +225,7 @@ impl ModalStepper<'_> {
         for (j, &d) in self.slack_list[..ns].iter().enumerate() {
             let e = model.droppers[d];
             let r = &model.dropper_row(d)[..m];
-            let l = &l_drop[j * (DROPPER_FREE + 2 * np)..][..DROPPER_FREE + 2 * np];
+            let l = &l_drop[j * DROPPER_FREE..][..DROPPER_FREE];
             self.d_free_stamp[d] = self.stamp;
             self.d_free[d] = match ratio {
                 Some(_) => e.stiffness_n_per_m * finish_dot(&l[0], r, &self.z_pred[..m], whole),
@@ -262,20 +234,6 @@ impl ModalStepper<'_> {
                         + e.damping_n_s_per_m * finish_dot(&l[1], r, &self.v_pred[..m], whole)
                 }
             };
-            let vd = self.dropper_vecs[d];
-            for (p, s) in self.slots.iter().enumerate() {
-                let i = p * nd + d;
-                self.cd_stamp[i] = self.stamp;
-                let row = &s.row[..m];
-                let rq = finish_scaled(&l[DROPPER_FREE + 2 * p], r, b1q, row, whole);
-                let ry = finish_scaled(&l[DROPPER_FREE + 2 * p + 1], r, b1d, row, whole);
-                let rr = res.between(&s.vec, &vd);
-                self.cd[i] = rq + rr;
-                self.dc[i] = match ratio {
-                    Some(_) => e.stiffness_n_per_m * (ry + rr),
-                    None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * ry,
-                };
-            }
         }
         self.lanes = lanes;
     }

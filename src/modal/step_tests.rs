@@ -84,10 +84,12 @@ fn run_side_by_side(a: &mut ModalStepper, b: &mut ModalStepper, steps: usize) ->
 
 /// The step's first pass (`prepare`) gives, bit for bit, what separate passes over the modes
 /// give: the free response, r_p·q̃ and r_p·(b₁q∘r_p') of the contact rows, and for the
-/// droppers slack at the start of a step their free-response force and their entries with
-/// the contact rows; with the droppers sharing one damping ratio and without.
+/// droppers slack at the start of a step their free-response force; their entries with the
+/// contact rows (from the stations' products) equal the separate pass's within a rounding
+/// bound, and the cached products those computed again bit for bit; with the droppers sharing
+/// one damping ratio and without.
 #[test]
-fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
+fn the_first_pass_and_the_entries_equal_the_separate_passes() {
     use crate::modal::kernels::{dot, dot_scaled2};
     let case = short_double_case();
     let mixed = mixed_damping(&case.model);
@@ -102,6 +104,7 @@ fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
         let mut s = ModalStepper::new(model, &case.starts, &[], case.settings).unwrap();
         let (np, nd) = (s.pantograph_count(), model.droppers.len());
         let mut checked_droppers = 0;
+        let mut pair_steps = 0;
         for step in 0..2500 {
             let (q, v, p0) = (s.q.clone(), s.v.clone(), s.p_prev.clone());
             let slack_before = s.slack_list.clone();
@@ -141,19 +144,64 @@ fn the_first_pass_equals_the_separate_passes_bit_for_bit() {
                 };
                 assert_eq!(bits(s.d_free[d]), bits(free), "step {step}, dropper {d}");
                 for p in 0..np {
+                    // The entries come from the stations' products (`step_entries.rs`), the
+                    // sum associated per DOF row: equal to the separate pass up to rounding,
+                    // within γ over the m + 8 roundings of Σ|r|·|b₁|·Σₖ|wₖ φₖ|.
                     let (rq, ry) = dot_scaled2(r, &s.b1q, b1d, &s.slots[p].row);
                     let rr = res.between(&s.slots[p].vec, &s.dropper_vecs[d]);
                     let dc = match s.dropper_ratio_s {
                         Some(_) => e.stiffness_n_per_m * (ry + rr),
                         None => e.stiffness_n_per_m * (rq + rr) + e.damping_n_s_per_m * ry,
                     };
-                    assert_eq!(bits(s.cd[p * nd + d]), bits(rq + rr), "step {step}");
-                    assert_eq!(bits(s.dc[p * nd + d]), bits(dc), "step {step}");
+                    let (el, w) = s.slots[p].weights;
+                    let abs_row: Vec<f64> = (0..m)
+                        .map(|k| {
+                            w[0].abs() * model.cw_w_row(el)[k].abs()
+                                + w[1].abs() * model.cw_rot_row(el)[k].abs()
+                                + w[2].abs() * model.cw_w_row(el + 1)[k].abs()
+                                + w[3].abs() * model.cw_rot_row(el + 1)[k].abs()
+                        })
+                        .collect();
+                    let scale = |b: &[f64]| -> f64 {
+                        (0..m).map(|k| r[k].abs() * b[k].abs() * abs_row[k]).sum()
+                    };
+                    let gam = 2.0 * (m as f64 + 16.0) * f64::EPSILON;
+                    let tol_q = gam * scale(&s.b1q) + 1e-9 * rr.abs() + 1e-300;
+                    let tol_y = gam * scale(b1d) + 1e-9 * rr.abs() + 1e-300;
+                    let tol_dc = match s.dropper_ratio_s {
+                        Some(_) => e.stiffness_n_per_m * tol_y,
+                        None => e.stiffness_n_per_m * tol_q + e.damping_n_s_per_m * tol_y,
+                    };
+                    let got = s.cd[p * nd + d];
+                    assert!(
+                        (got - (rq + rr)).abs() <= tol_q,
+                        "step {step}, dropper {d}: {got} against {}",
+                        rq + rr
+                    );
+                    let got = s.dc[p * nd + d];
+                    assert!(
+                        (got - dc).abs() <= tol_dc,
+                        "step {step}, dropper {d}: {got} against {dc}"
+                    );
+                    // The cache's values are those computed again, bit for bit.
+                    let (a, b) = (s.station_products(d, el), s.station_products(d, el + 1));
+                    let again = w[0] * a[0] + w[1] * a[1] + w[2] * b[0] + w[3] * b[1];
+                    assert_eq!(
+                        bits(s.cd[p * nd + d]),
+                        bits(again + { w[0] * a[4] + w[1] * a[5] + w[2] * b[4] + w[3] * b[5] })
+                    );
                 }
             }
             checked_droppers = checked_droppers.max(slack_before.len());
+            pair_steps += np * s.slack_list.len();
         }
         assert!(checked_droppers >= 2, "fused {fused}: {checked_droppers}");
+        // A station's products serve the steps the head spends on its two elements.
+        let computed = s.counters().entry_stations;
+        assert!(
+            computed > 0 && 3 * computed < pair_steps,
+            "{computed} stations for {pair_steps} dropper-pantograph steps"
+        );
     }
 }
 

@@ -1,0 +1,164 @@
+//! The entries of the interface system between a contact row and a slack dropper, from
+//! products per station that are cached while the pantograph is near.
+//!
+//! The entry of dropper d with the contact row of pantograph p is r_d·(b₁q∘r_p) (and
+//! r_d·(b₁z∘r_p), or b₁v, for the dropper's row of the system), plus the residual
+//! flexibility R(p, d). Both are linear in the contact row, r_p = Σₖ wₖ φₖ over the four DOF
+//! rows of the element under the head (Hermite weights w): so each entry is Σₖ wₖ times the
+//! product of the dropper's scaled row (r_d∘b₁q, r_d∘b₁z) with the DOF row φₖ, and that
+//! product depends on the station only, not on where in the element the head is.
+//!
+//! A pass over the modes per slack dropper and pantograph every step (four products over
+//! four arrays) becomes four products over the two scaled rows and the two DOF rows of a
+//! station, computed when the head reaches the station and kept, two stations per dropper
+//! and pantograph, for as long as the head is on an element of that station: at 320 km/h,
+//! 0.5 ms and 0.25 m elements a station serves some eleven steps. The values are a function
+//! of the dropper and the station alone, computed in a fixed order, so they are the same bit
+//! for bit whether they come from the cache or are computed again (a replay starting from any
+//! state of the cache gives the same run).
+//!
+//! The entry's value is that of the separate pass up to rounding: the sum is associated per
+//! DOF row first (`tests`: within a rigorous bound of it).
+
+use super::ModalStepper;
+use crate::modal::residual::{InterfaceVector, NONE};
+
+/// A station's products with one dropper: (r∘b₁q)·φ_w, (r∘b₁q)·φ_θ, (r∘b₁d)·φ_w,
+/// (r∘b₁d)·φ_θ, R(w, d), R(θ, d), where b₁d is b₁z (droppers sharing one c/k) or b₁v.
+pub(super) type StationProducts = [f64; 6];
+
+/// The products of one station, or none (`station == usize::MAX`).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct CachedStation {
+    station: usize,
+    products: StationProducts,
+}
+
+impl Default for CachedStation {
+    fn default() -> Self {
+        Self {
+            station: usize::MAX,
+            products: [0.0; 6],
+        }
+    }
+}
+
+/// The scaled dropper rows and, per pantograph and dropper, the products of the two stations
+/// of the element last asked for.
+#[derive(Debug, Clone, Default)]
+pub(super) struct EntryCache {
+    /// r_d∘b₁q, `droppers × modes`.
+    rb_q: Vec<f64>,
+    /// r_d∘b₁d, `droppers × modes`.
+    rb_d: Vec<f64>,
+    /// `pantographs × droppers` pairs of cached stations.
+    slots: Vec<[CachedStation; 2]>,
+    /// Stations computed (both products and residual), for the counters.
+    computed: usize,
+}
+
+impl EntryCache {
+    /// The cache for `pantographs`, with the dropper rows scaled by b₁q and b₁d.
+    pub(super) fn new(
+        dropper_rows: &[f64],
+        modes: usize,
+        b1q: &[f64],
+        b1d: &[f64],
+        pantographs: usize,
+    ) -> Self {
+        let droppers = dropper_rows.len().checked_div(modes).unwrap_or(0);
+        let scale = |b: &[f64]| -> Vec<f64> {
+            dropper_rows
+                .chunks_exact(modes.max(1))
+                .flat_map(|r| r.iter().zip(b).map(|(r, b)| r * b))
+                .collect()
+        };
+        Self {
+            rb_q: scale(b1q),
+            rb_d: scale(b1d),
+            slots: vec![[CachedStation::default(); 2]; pantographs * droppers],
+            computed: 0,
+        }
+    }
+
+    /// Stations whose products were computed since the start.
+    pub(super) fn computed(&self) -> usize {
+        self.computed
+    }
+}
+
+/// (a·x, a·y, b·x, b·y) in eight lanes per product (vectorised without fast-math; the same
+/// operations in the same order on every machine).
+#[inline(always)]
+fn products2x2(a: &[f64], b: &[f64], x: &[f64], y: &[f64]) -> [f64; 4] {
+    let n = a.len().min(b.len()).min(x.len()).min(y.len());
+    let whole = n / 8 * 8;
+    let mut acc = [[0.0f64; 8]; 4];
+    for c in 0..whole / 8 {
+        for i in 0..8 {
+            let k = 8 * c + i;
+            acc[0][i] += a[k] * x[k];
+            acc[1][i] += a[k] * y[k];
+            acc[2][i] += b[k] * x[k];
+            acc[3][i] += b[k] * y[k];
+        }
+    }
+    let mut out = [0.0; 4];
+    for (o, l) in out.iter_mut().zip(&acc) {
+        *o = ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7]));
+    }
+    for k in whole..n {
+        out[0] += a[k] * x[k];
+        out[1] += a[k] * y[k];
+        out[2] += b[k] * x[k];
+        out[3] += b[k] * y[k];
+    }
+    out
+}
+
+impl ModalStepper<'_> {
+    /// The products of `station` with dropper `d` (computed, not cached).
+    #[inline(always)]
+    pub(super) fn station_products(&self, d: usize, station: usize) -> StationProducts {
+        let m = self.model.mode_count();
+        let cache = &self.entries;
+        let (rb_q, rb_d) = (&cache.rb_q[d * m..][..m], &cache.rb_d[d * m..][..m]);
+        let (w, t) = (self.model.cw_w_row(station), self.model.cw_rot_row(station));
+        let [qw, qt, yw, yt] = products2x2(rb_q, rb_d, w, t);
+        let res = &self.model.residual;
+        let index = res.index.get(station).copied().unwrap_or([NONE; 3]);
+        let vd = &self.dropper_vecs[d];
+        let single = |i: u32| InterfaceVector::new([i, NONE, NONE, NONE], [1.0, 0.0, 0.0, 0.0]);
+        let rw = res.between(&single(index[0]), vd);
+        let rt = res.between(&single(index[1]), vd);
+        [qw, qt, yw, yt, rw, rt]
+    }
+
+    /// The products of the element `e`'s two stations with dropper `d` for pantograph `p`,
+    /// from the cache where it holds them.
+    #[inline(always)]
+    pub(super) fn element_products(
+        &mut self,
+        p: usize,
+        d: usize,
+        e: usize,
+    ) -> (StationProducts, StationProducts) {
+        let nd = self.model.droppers.len();
+        let i = p * nd + d;
+        let get = |this: &mut Self, station: usize, keep: usize| -> StationProducts {
+            let slot = this.entries.slots[i];
+            if let Some(c) = slot.iter().find(|c| c.station == station) {
+                return c.products;
+            }
+            let products = this.station_products(d, station);
+            // Replace the entry not holding the element's other station.
+            let victim = usize::from(slot[0].station == keep);
+            this.entries.slots[i][victim] = CachedStation { station, products };
+            this.entries.computed += 1;
+            products
+        };
+        let a = get(self, e, e + 1);
+        let b = get(self, e + 1, e);
+        (a, b)
+    }
+}
