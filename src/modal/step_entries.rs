@@ -143,22 +143,30 @@ impl ModalStepper<'_> {
         d: usize,
         e: usize,
     ) -> (StationProducts, StationProducts) {
-        let nd = self.model.droppers.len();
-        let i = p * nd + d;
-        let get = |this: &mut Self, station: usize, keep: usize| -> StationProducts {
-            let slot = this.entries.slots[i];
-            if let Some(c) = slot.iter().find(|c| c.station == station) {
-                return c.products;
-            }
-            let products = this.station_products(d, station);
-            // Replace the entry not holding the element's other station.
-            let victim = usize::from(slot[0].station == keep);
-            this.entries.slots[i][victim] = CachedStation { station, products };
-            this.entries.computed += 1;
-            products
-        };
-        let a = get(self, e, e + 1);
-        let b = get(self, e + 1, e);
+        let i = p * self.model.droppers.len() + d;
+        let a = self.cached_products(i, d, e, e + 1);
+        let b = self.cached_products(i, d, e + 1, e);
         (a, b)
+    }
+
+    /// The products of `station` with dropper `d` from cache slot `i`, computed into the entry
+    /// that does not hold `keep` (the element's other station) when the slot lacks them.
+    #[inline(always)]
+    fn cached_products(
+        &mut self,
+        i: usize,
+        d: usize,
+        station: usize,
+        keep: usize,
+    ) -> StationProducts {
+        let slot = self.entries.slots[i];
+        if let Some(c) = slot.iter().find(|c| c.station == station) {
+            return c.products;
+        }
+        let products = self.station_products(d, station);
+        let victim = usize::from(slot[0].station == keep);
+        self.entries.slots[i][victim] = CachedStation { station, products };
+        self.entries.computed += 1;
+        products
     }
 }
