@@ -42,9 +42,9 @@ fn main() -> anyhow::Result<()> {
     let dt = run.time_step_s;
     let panto = run.pantographs[0].0.clone();
     println!(
-        "| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | iterations/step | max droppers checked | max slack | checks by drift / single / exact |"
+        "| modes | cut-off [Hz] | pantographs | p50 [µs] | p99 [µs] | max [µs] | steps/s | iterations/step | max droppers checked | max slack | checks by drift / single / exact | entry stations/step |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for &modes in &mode_counts {
         let mut shapes = vec![0.0; n * modes];
         for j in 0..modes {
@@ -68,7 +68,7 @@ fn main() -> anyhow::Result<()> {
                 ModalSettings::for_run(run.speed_mps, dt, 55.0, Newmark::average_acceleration(dt));
             let mut sim = ModalStepper::new(&m, &starts, &[], settings)?;
             let mut t = Vec::with_capacity(steps);
-            let (mut iterations, mut stepped) = (0, 0);
+            let (mut iterations, mut stepped, mut stations) = (0, 0, 0);
             let mut checks = [0usize; 3];
             let t_all = Instant::now();
             for _ in 0..steps {
@@ -77,6 +77,7 @@ fn main() -> anyhow::Result<()> {
                 if sim.pantograph_x_m(0) > m.length_m() - 60.0 {
                     iterations += sim.counters().iterations;
                     stepped += sim.counters().steps;
+                    stations += sim.counters().entry_stations;
                     let c = sim.counters();
                     checks[0] += c.drift_checks;
                     checks[1] += c.single_checks;
@@ -95,7 +96,7 @@ fn main() -> anyhow::Result<()> {
                     .max(1);
             let share = |i: usize, x: usize| (checks[i] + x) as f64 / all as f64;
             println!(
-                "| {modes} | {f_hz:.1} | {np} | {:.1} | {:.1} | {:.1} | {rate:.0} | {:.2} | {} | {} | {:.3} / {:.3} / {:.4} |",
+                "| {modes} | {f_hz:.1} | {np} | {:.1} | {:.1} | {:.1} | {rate:.0} | {:.2} | {} | {} | {:.3} / {:.3} / {:.4} | {:.2} |",
                 t[t.len() / 2],
                 t[t.len() * 99 / 100],
                 t[t.len() - 1],
@@ -104,7 +105,8 @@ fn main() -> anyhow::Result<()> {
                 c.max_slack_droppers,
                 share(0, c.drift_checks),
                 share(1, c.single_checks),
-                share(2, c.exact_checks)
+                share(2, c.exact_checks),
+                (stations + c.entry_stations) as f64 / (stepped + c.steps) as f64
             );
         }
     }

@@ -225,6 +225,116 @@ fn dot_scaled2_lanes(a: &[f64], w1: &[f64], w2: &[f64], b: &[f64]) -> (f64, f64)
     )
 }
 
+/// `[(r∘u)·x, (r∘u)·y, (r∘v)·x, (r∘v)·y]`: bit for bit `dot(r∘u, x)` etc. with the scaled rows
+/// rounded first, without storing them (one pass over the five arrays in [`dot`]'s lanes and
+/// order; AVX chosen at run time, as there). The step's per-station products of a dropper
+/// with the contact wire's w and θ rows.
+#[inline]
+pub fn scaled_products2x2(r: &[f64], u: &[f64], v: &[f64], x: &[f64], y: &[f64]) -> [f64; 4] {
+    let n = r.len().min(u.len()).min(v.len()).min(x.len()).min(y.len());
+    let (r, u, v, x, y) = (&r[..n], &u[..n], &v[..n], &x[..n], &y[..n]);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is available on this CPU (checked just above).
+            return unsafe { scaled_products2x2_avx(r, u, v, x, y) };
+        }
+    }
+    scaled_products2x2_lanes(r, u, v, x, y)
+}
+
+/// [`scaled_products2x2`] with AVX intrinsics, lanes 0–3 and 4–7 of each chunk in two
+/// registers per product, as [`dot_avx`].
+///
+/// # Safety
+/// The CPU must support AVX; the five slices have one length.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn scaled_products2x2_avx(
+    r: &[f64],
+    u: &[f64],
+    v: &[f64],
+    x: &[f64],
+    y: &[f64],
+) -> [f64; 4] {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let n = r.len();
+    let chunks = n / 8;
+    let (pr, pu, pv, px, py) = (r.as_ptr(), u.as_ptr(), v.as_ptr(), x.as_ptr(), y.as_ptr());
+    let mut acc: [[__m256d; 2]; 4] = [[_mm256_setzero_pd(); 2]; 4];
+    for c in 0..chunks {
+        for h in 0..2 {
+            // SAFETY: 8·c + 4·h + 3 < n, the length of all five slices; unaligned loads; AVX.
+            unsafe {
+                let o = 8 * c + 4 * h;
+                let rr = _mm256_loadu_pd(pr.add(o));
+                let a = _mm256_mul_pd(rr, _mm256_loadu_pd(pu.add(o)));
+                let b = _mm256_mul_pd(rr, _mm256_loadu_pd(pv.add(o)));
+                let (xx, yy) = (_mm256_loadu_pd(px.add(o)), _mm256_loadu_pd(py.add(o)));
+                acc[0][h] = _mm256_add_pd(acc[0][h], _mm256_mul_pd(a, xx));
+                acc[1][h] = _mm256_add_pd(acc[1][h], _mm256_mul_pd(a, yy));
+                acc[2][h] = _mm256_add_pd(acc[2][h], _mm256_mul_pd(b, xx));
+                acc[3][h] = _mm256_add_pd(acc[3][h], _mm256_mul_pd(b, yy));
+            }
+        }
+    }
+    let mut lanes = [[0.0f64; 8]; 4];
+    for (l, a) in lanes.iter_mut().zip(&acc) {
+        // SAFETY: each `l` holds eight f64; unaligned stores; AVX enabled.
+        unsafe {
+            _mm256_storeu_pd(l.as_mut_ptr(), a[0]);
+            _mm256_storeu_pd(l.as_mut_ptr().add(4), a[1]);
+        }
+    }
+    products2x2_finish(&lanes, r, u, v, x, y, 8 * chunks)
+}
+
+/// The portable [`scaled_products2x2`]: [`dot_lanes`]' lanes and order.
+#[inline(always)]
+fn scaled_products2x2_lanes(r: &[f64], u: &[f64], v: &[f64], x: &[f64], y: &[f64]) -> [f64; 4] {
+    let n = r.len();
+    let chunks = n / 8;
+    let mut lanes = [[0.0f64; 8]; 4];
+    for c in 0..chunks {
+        for i in 0..8 {
+            let k = 8 * c + i;
+            let (a, b) = (r[k] * u[k], r[k] * v[k]);
+            lanes[0][i] += a * x[k];
+            lanes[1][i] += a * y[k];
+            lanes[2][i] += b * x[k];
+            lanes[3][i] += b * y[k];
+        }
+    }
+    products2x2_finish(&lanes, r, u, v, x, y, 8 * chunks)
+}
+
+/// The lanes of [`scaled_products2x2`] reduced in [`dot`]'s order, then the tail from `from`.
+#[inline(always)]
+fn products2x2_finish(
+    lanes: &[[f64; 8]; 4],
+    r: &[f64],
+    u: &[f64],
+    v: &[f64],
+    x: &[f64],
+    y: &[f64],
+    from: usize,
+) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (o, l) in out.iter_mut().zip(lanes) {
+        *o = ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7]));
+    }
+    for k in from..r.len() {
+        let (a, b) = (r[k] * u[k], r[k] * v[k]);
+        out[0] += a * x[k];
+        out[1] += a * y[k];
+        out[2] += b * x[k];
+        out[3] += b * y[k];
+    }
+    out
+}
+
 /// The lanes of a scaled dot reduced in [`dot_lanes`]' order, then the tail from `from` on.
 #[inline(always)]
 fn scaled_finish(acc: &[f64; 8], a: &[f64], w: &[f64], b: &[f64], from: usize) -> f64 {
@@ -403,7 +513,7 @@ mod dot_tests {
     use super::dot_single_fma;
     use super::{
         dot, dot_f32, dot_lanes, dot_scaled2, dot_scaled2_lanes, dot_single, dot_single_lanes,
-        single_dot_error_bound,
+        scaled_products2x2, scaled_products2x2_lanes, single_dot_error_bound,
     };
 
     /// Lengths around the lane width, and the model sizes the step runs.
@@ -500,6 +610,22 @@ mod dot_tests {
                 (s1.to_bits(), s2.to_bits()),
                 "n = {n}"
             );
+        }
+    }
+
+    #[test]
+    fn the_scaled_products_are_bit_identical_to_dots_with_the_stored_rows() {
+        let mut next = values(0x3c6e_f372_fe94_f82b);
+        for n in LENGTHS {
+            let v: Vec<Vec<f64>> = (0..5).map(|_| (0..n).map(|_| next()).collect()).collect();
+            let (r, u, w, x, y) = (&v[0], &v[1], &v[2], &v[3], &v[4]);
+            let ru: Vec<f64> = r.iter().zip(u).map(|(a, b)| a * b).collect();
+            let rw: Vec<f64> = r.iter().zip(w).map(|(a, b)| a * b).collect();
+            let expect = [dot(&ru, x), dot(&ru, y), dot(&rw, x), dot(&rw, y)].map(f64::to_bits);
+            let got = scaled_products2x2(r, u, w, x, y).map(f64::to_bits);
+            let portable = scaled_products2x2_lanes(r, u, w, x, y).map(f64::to_bits);
+            assert_eq!(got, expect, "n = {n}");
+            assert_eq!(portable, expect, "n = {n}");
         }
     }
 

@@ -369,16 +369,7 @@ impl<'a> ModalStepper<'a> {
             cd: vec![0.0; np * nd],
             dc: vec![0.0; np * nd],
             cd_stamp: vec![0; np * nd],
-            entries: entries::EntryCache::new(
-                &model.dropper_rows,
-                m,
-                &coef.iter().map(|c| c.b1[0]).collect::<Vec<_>>(),
-                &match dropper_ratio_s {
-                    Some(ratio) => coef.iter().map(|c| c.b1[0] + ratio * c.b1[1]).collect(),
-                    None => coef.iter().map(|c| c.b1[1]).collect::<Vec<_>>(),
-                },
-                np,
-            ),
+            entries: entries::EntryCache::new(np, nd),
             d_free: vec![0.0; nd],
             d_free_stamp: vec![0; nd],
             active: Vec::with_capacity(cap),

@@ -21,6 +21,7 @@
 //! DOF row first (`tests`: within a rigorous bound of it).
 
 use super::ModalStepper;
+use crate::modal::kernels::scaled_products2x2;
 use crate::modal::residual::{InterfaceVector, NONE};
 
 /// A station's products with one dropper: (r∘b₁q)·φ_w, (r∘b₁q)·φ_θ, (r∘b₁d)·φ_w,
@@ -43,14 +44,10 @@ impl Default for CachedStation {
     }
 }
 
-/// The scaled dropper rows and, per pantograph and dropper, the products of the two stations
-/// of the element last asked for.
+/// Per pantograph and dropper, the products of the two stations of the element last asked
+/// for.
 #[derive(Debug, Clone, Default)]
 pub(super) struct EntryCache {
-    /// r_d∘b₁q, `droppers × modes`.
-    rb_q: Vec<f64>,
-    /// r_d∘b₁d, `droppers × modes`.
-    rb_d: Vec<f64>,
     /// `pantographs × droppers` pairs of cached stations.
     slots: Vec<[CachedStation; 2]>,
     /// Stations computed (both products and residual), for the counters.
@@ -58,24 +55,9 @@ pub(super) struct EntryCache {
 }
 
 impl EntryCache {
-    /// The cache for `pantographs`, with the dropper rows scaled by b₁q and b₁d.
-    pub(super) fn new(
-        dropper_rows: &[f64],
-        modes: usize,
-        b1q: &[f64],
-        b1d: &[f64],
-        pantographs: usize,
-    ) -> Self {
-        let droppers = dropper_rows.len().checked_div(modes).unwrap_or(0);
-        let scale = |b: &[f64]| -> Vec<f64> {
-            dropper_rows
-                .chunks_exact(modes.max(1))
-                .flat_map(|r| r.iter().zip(b).map(|(r, b)| r * b))
-                .collect()
-        };
+    /// The cache for `pantographs` and `droppers`, empty.
+    pub(super) fn new(pantographs: usize, droppers: usize) -> Self {
         Self {
-            rb_q: scale(b1q),
-            rb_d: scale(b1d),
             slots: vec![[CachedStation::default(); 2]; pantographs * droppers],
             computed: 0,
         }
@@ -87,44 +69,19 @@ impl EntryCache {
     }
 }
 
-/// (a·x, a·y, b·x, b·y) in eight lanes per product (vectorised without fast-math; the same
-/// operations in the same order on every machine).
-#[inline(always)]
-fn products2x2(a: &[f64], b: &[f64], x: &[f64], y: &[f64]) -> [f64; 4] {
-    let n = a.len().min(b.len()).min(x.len()).min(y.len());
-    let whole = n / 8 * 8;
-    let mut acc = [[0.0f64; 8]; 4];
-    for c in 0..whole / 8 {
-        for i in 0..8 {
-            let k = 8 * c + i;
-            acc[0][i] += a[k] * x[k];
-            acc[1][i] += a[k] * y[k];
-            acc[2][i] += b[k] * x[k];
-            acc[3][i] += b[k] * y[k];
-        }
-    }
-    let mut out = [0.0; 4];
-    for (o, l) in out.iter_mut().zip(&acc) {
-        *o = ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7]));
-    }
-    for k in whole..n {
-        out[0] += a[k] * x[k];
-        out[1] += a[k] * y[k];
-        out[2] += b[k] * x[k];
-        out[3] += b[k] * y[k];
-    }
-    out
-}
-
 impl ModalStepper<'_> {
     /// The products of `station` with dropper `d` (computed, not cached).
     #[inline(always)]
     pub(super) fn station_products(&self, d: usize, station: usize) -> StationProducts {
         let m = self.model.mode_count();
-        let cache = &self.entries;
-        let (rb_q, rb_d) = (&cache.rb_q[d * m..][..m], &cache.rb_d[d * m..][..m]);
+        let r = &self.model.dropper_row(d)[..m];
+        let b1d = if self.b1z.is_empty() {
+            &self.b1v[..m]
+        } else {
+            &self.b1z[..m]
+        };
         let (w, t) = (self.model.cw_w_row(station), self.model.cw_rot_row(station));
-        let [qw, qt, yw, yt] = products2x2(rb_q, rb_d, w, t);
+        let [qw, qt, yw, yt] = scaled_products2x2(r, &self.b1q[..m], b1d, w, t);
         let res = &self.model.residual;
         let index = res.index.get(station).copied().unwrap_or([NONE; 3]);
         let vd = &self.dropper_vecs[d];
