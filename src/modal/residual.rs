@@ -70,6 +70,92 @@ impl InterfaceVector {
     pub fn weights(&self) -> [f64; 4] {
         self.w
     }
+
+    /// Smallest and largest interface index with a non-zero weight, `None` for a vector
+    /// without any.
+    pub fn index_range(&self) -> Option<(u32, u32)> {
+        (self.lo <= self.hi).then_some((self.lo, self.hi))
+    }
+}
+
+/// The interface vectors of a set of forces ordered by their lowest index, so that the few
+/// within the band of another vector are found without a look at every pair.
+///
+/// The step asks, for every dropper it checks, for Σⱼ fⱼ·aᵀRbⱼ over the active forces: with
+/// fifty droppers checked and twenty forces active that is a thousand pairs per active-set
+/// iteration, nearly all farther apart than the band. Allocation-free after
+/// [`BandIndex::with_capacity`].
+#[derive(Debug, Clone, Default)]
+pub struct BandIndex {
+    /// Indices of the vectors with a non-zero weight, by their lowest interface index.
+    order: Vec<usize>,
+    /// Their lowest interface indices, in that order.
+    lows: Vec<u32>,
+    /// The candidates of one query, in the order of the vectors.
+    near: Vec<usize>,
+    /// Largest hi − lo of the vectors.
+    span: u32,
+}
+
+impl BandIndex {
+    /// An index for up to `n` vectors.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            order: Vec::with_capacity(n),
+            lows: Vec::with_capacity(n),
+            near: Vec::with_capacity(n),
+            span: 0,
+        }
+    }
+
+    /// Indexes `vecs` (at most the capacity: beyond it the vectors are still found, with
+    /// an allocation).
+    pub fn rebuild(&mut self, vecs: &[InterfaceVector]) {
+        self.order.clear();
+        self.span = 0;
+        for (j, v) in vecs.iter().enumerate() {
+            if let Some((lo, hi)) = v.index_range() {
+                self.order.push(j);
+                self.span = self.span.max(hi - lo);
+            }
+        }
+        self.order.sort_unstable_by_key(|&j| (vecs[j].lo, j));
+        self.lows.clear();
+        self.lows.extend(self.order.iter().map(|&j| vecs[j].lo));
+    }
+
+    /// Σⱼ fⱼ·aᵀR(vecs)ⱼ over the indexed `vecs` (those of the last [`BandIndex::rebuild`]),
+    /// the non-zero terms summed in the order of `vecs`: the sum over every pair, but for
+    /// the sign of a zero result.
+    pub fn weighted_between(
+        &mut self,
+        res: &Residual,
+        a: &InterfaceVector,
+        vecs: &[InterfaceVector],
+        f: &[f64],
+    ) -> f64 {
+        let Some((lo, hi)) = a.index_range() else {
+            return 0.0;
+        };
+        let band = u32::try_from(res.band).unwrap_or(u32::MAX);
+        // A vector b within the band has b.lo ≤ a.hi + band and b.lo ≥ b.hi − span ≥
+        // a.lo − band − span.
+        let from = lo.saturating_sub(band.saturating_add(self.span));
+        let to = hi.saturating_add(band);
+        let start = self.lows.partition_point(|&l| l < from);
+        self.near.clear();
+        for (&l, &j) in self.lows[start..].iter().zip(&self.order[start..]) {
+            if l > to {
+                break;
+            }
+            self.near.push(j);
+        }
+        self.near.sort_unstable();
+        self.near
+            .iter()
+            .map(|&j| f[j] * res.between(a, &vecs[j]))
+            .sum()
+    }
 }
 
 impl Residual {
@@ -222,4 +308,67 @@ pub fn residual_flexibility(
         band,
         values,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BandIndex, InterfaceVector, NONE, Residual};
+
+    /// The indexed sum equals the sum over every pair (to the sign of a zero), for vectors
+    /// scattered over a banded R, near each other and far apart, with empty ones among them.
+    #[test]
+    fn the_band_index_finds_every_pair_within_the_band() {
+        let (n, band) = (400usize, 7usize);
+        let w = 2 * band + 1;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut values = vec![0.0; n * w];
+        for i in 0..n {
+            for j in i.saturating_sub(band)..=(i + band).min(n - 1) {
+                values[i * w + band + j - i] = next() - 0.5;
+            }
+        }
+        let res = Residual {
+            index: Vec::new(),
+            band,
+            values,
+        };
+        let random_vector = |next: &mut dyn FnMut() -> f64| {
+            let base = (next() * (n - 4) as f64) as u32;
+            let mut idx = [NONE; 4];
+            let mut wt = [0.0; 4];
+            for p in 0..4 {
+                if next() < 0.8 {
+                    idx[p] = base + (next() * 4.0) as u32;
+                    wt[p] = if next() < 0.1 { 0.0 } else { next() - 0.5 };
+                }
+            }
+            InterfaceVector::new(idx, wt)
+        };
+        let mut index = BandIndex::with_capacity(32);
+        let mut compared = 0;
+        for _ in 0..200 {
+            let count = 1 + (next() * 30.0) as usize;
+            let vecs: Vec<_> = (0..count).map(|_| random_vector(&mut next)).collect();
+            let f: Vec<f64> = (0..count).map(|_| 100.0 * (next() - 0.5)).collect();
+            index.rebuild(&vecs);
+            for _ in 0..20 {
+                let a = random_vector(&mut next);
+                let all: f64 = vecs
+                    .iter()
+                    .zip(&f)
+                    .map(|(b, f)| f * res.between(&a, b))
+                    .sum();
+                let got = index.weighted_between(&res, &a, &vecs, &f);
+                assert!(got == all, "{got} against {all}");
+                compared += usize::from(all != 0.0);
+            }
+        }
+        assert!(compared > 1000, "{compared} non-zero sums");
+    }
 }

@@ -36,7 +36,7 @@ use super::discretise::{ModalScheme, mode_step};
 use super::error::ModalError;
 use super::kernels::{dot, dot_f32, sum_sq_diff};
 use super::reduced::ReducedModel;
-use super::residual::InterfaceVector;
+use super::residual::{BandIndex, InterfaceVector};
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
 use crate::model::Pantograph;
 use crate::pantograph::ChainDynamics;
@@ -217,6 +217,8 @@ pub struct ModalStepper<'a> {
     active: Vec<usize>,
     /// Interface vectors of the active forces.
     active_vec: Vec<InterfaceVector>,
+    /// The active forces' vectors by interface index, for the residual part of the checks.
+    active_band: BandIndex,
     mat: Vec<f64>,
     rhs: Vec<f64>,
     slots: Vec<Slot>,
@@ -374,6 +376,7 @@ impl<'a> ModalStepper<'a> {
             d_free_stamp: vec![0; nd],
             active: Vec::with_capacity(cap),
             active_vec: Vec::with_capacity(cap),
+            active_band: BandIndex::with_capacity(cap),
             mat: vec![0.0; cap * cap],
             rhs: vec![0.0; cap],
             slots,
@@ -1179,6 +1182,7 @@ impl<'a> ModalStepper<'a> {
             if na > 0 && !lu_solve_in_place(&mut self.mat[..na * na], na, &mut self.rhs[..na]) {
                 return Err(SimulationError::Singular { step: step_index });
             }
+            self.active_band.rebuild(&self.active_vec);
             // q = q̃ + b₁ ∘ Σ rⱼ fⱼ, a block of modes at a time: g of the block is summed over
             // the active rows (in their order, as a pass per row would) and used while it is
             // still in the L1 cache.
@@ -1271,12 +1275,9 @@ impl<'a> ModalStepper<'a> {
                     }
                 } else {
                     s.force_n = 0.0;
-                    let ures: f64 = self
-                        .active_vec
-                        .iter()
-                        .zip(&self.rhs)
-                        .map(|(a, f)| f * res.between(&s.vec, a))
-                        .sum();
+                    let ures =
+                        self.active_band
+                            .weighted_between(res, &s.vec, &self.active_vec, &self.rhs);
                     let gap = s.head_static_height_m + s.head_free_m
                         - s.static_cw_m
                         - dot(&s.row, &self.q)
@@ -1293,12 +1294,9 @@ impl<'a> ModalStepper<'a> {
                 }
                 let e = self.model.droppers[d];
                 let vd = self.dropper_vecs[d];
-                let ures: f64 = self
-                    .active_vec
-                    .iter()
-                    .zip(&self.rhs)
-                    .map(|(a, f)| f * res.between(&vd, a))
-                    .sum();
+                let ures = self
+                    .active_band
+                    .weighted_between(res, &vd, &self.active_vec, &self.rhs);
                 let state = match self.dropper_ratio_s {
                     Some(_) => &self.z,
                     None => &self.q,
