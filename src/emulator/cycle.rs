@@ -13,7 +13,7 @@ use super::record::{ChannelInput, CycleRecord};
 use super::speed::SpeedProfile;
 use super::supervisor::{Supervisor, SupervisorConfig, Verdict};
 use crate::dynamics::SimulationError;
-use crate::modal::step::{Coupling, ModalStepper};
+use crate::modal::step::{ContactReadout, Coupling, ModalStepper};
 use catenary_bridges::{CommandMode, RigCommand, StatusFlags};
 
 /// Which quantity the rig measures and which the emulator returns.
@@ -102,6 +102,8 @@ pub struct Emulator<'m> {
     cycle: u64,
     run_cycles: u64,
     dt_s: f64,
+    /// The contact points' readouts of this cycle, one per pantograph.
+    readouts: Vec<ContactReadout>,
 }
 
 impl<'m> Emulator<'m> {
@@ -165,11 +167,13 @@ impl<'m> Emulator<'m> {
                 }
             })
             .collect();
+        let readouts = vec![ContactReadout::default(); stepper.pantograph_count()];
         Ok(Self {
             stepper,
             settings,
             profile,
             channels,
+            readouts,
             state: State::Configured,
             reason: Reason::None,
             cycle: 0,
@@ -295,6 +299,8 @@ impl<'m> Emulator<'m> {
             }
         }
         let mut iterations = 0u32;
+        // Whether the readouts were taken after a step of this cycle.
+        let mut stepped = false;
         if self.state == State::Running {
             let t = self.run_cycles as f64 * self.dt_s;
             let speed = self.profile.speed_mps(t);
@@ -310,12 +316,12 @@ impl<'m> Emulator<'m> {
                     iterations = it as u32;
                     self.run_cycles += 1;
                     let limit = self.settings.supervisor.divergence_limit_m;
-                    let diverged = (0..n).any(|i| {
-                        let d = self.stepper.cw_height_at_pantograph_m(i)
-                            - self
-                                .stepper
-                                .model()
-                                .static_cw_height_m(self.stepper.pantograph_x_m(i));
+                    for (i, r) in self.readouts.iter_mut().enumerate() {
+                        *r = self.stepper.contact_readout(i);
+                    }
+                    stepped = true;
+                    let diverged = self.readouts.iter().any(|r| {
+                        let d = r.height_m - r.static_height_m;
                         d.is_nan() || d.abs() > limit
                     });
                     if diverged {
@@ -331,15 +337,15 @@ impl<'m> Emulator<'m> {
             }
         }
         let state = self.state;
+        if !stepped {
+            for (i, r) in self.readouts.iter_mut().enumerate() {
+                *r = self.stepper.contact_readout(i);
+            }
+        }
         for i in 0..n {
+            let readout = self.readouts[i];
             let (output, rate) = match self.settings.causality {
-                Causality::ForceIn => {
-                    let x = self.stepper.pantograph_x_m(i);
-                    (
-                        self.stepper.cw_height_at_pantograph_m(i),
-                        self.stepper.cw_velocity_mps(x),
-                    )
-                }
+                Causality::ForceIn => (readout.height_m, readout.velocity_mps),
                 Causality::DisplacementIn => {
                     let f = self.stepper.contact_force_n(i);
                     (f, (f - self.channels[i].prev_output) / self.dt_s)
@@ -365,7 +371,7 @@ impl<'m> Emulator<'m> {
                     // since the limiter clipping them made the coupling ring (docs/hil.md).
                     (Some(p), Causality::ForceIn) => {
                         let st = &self.stepper;
-                        let modal = st.cw_modal_height_at_pantograph_m(i);
+                        let modal = readout.modal_height_m;
                         let tau = p.model().delay_s;
                         let y = st.static_cw_height_ahead_m(i, tau)
                             + st.cw_modal_forecast_m(i)

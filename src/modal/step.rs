@@ -115,6 +115,20 @@ pub struct ModalCounters {
     pub entry_stations: usize,
 }
 
+/// The contact wire at a pantograph's contact point after a step
+/// ([`ModalStepper::contact_readout`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactReadout {
+    /// Static CW height there \[m\].
+    pub static_height_m: f64,
+    /// CW height: static shape, modes and residual flexibility \[m\].
+    pub height_m: f64,
+    /// The part of the height the kept modes carry (static shape plus modes) \[m\].
+    pub modal_height_m: f64,
+    /// Vertical CW velocity (modes) [m/s].
+    pub velocity_mps: f64,
+}
+
 /// How a pantograph slot is coupled to the catenary.
 ///
 /// The two external couplings are the two causalities of hardware-in-the-loop emulation: the
@@ -722,6 +736,32 @@ impl<'a> ModalStepper<'a> {
     pub fn cw_height_at_pantograph_m(&self, i: usize) -> f64 {
         let x = self.pantograph_x_m(i);
         self.model.static_cw_height_m(x) + self.cw_displacement_m(x)
+    }
+
+    /// What the emulator reads at pantograph `i`'s contact point after a step, each row's dot
+    /// computed once: the values of [`ModalStepper::cw_height_at_pantograph_m`],
+    /// [`ModalStepper::cw_modal_height_at_pantograph_m`] and [`ModalStepper::cw_velocity_mps`]
+    /// there, bit for bit (the same dots summed in the same order), for half the reads of the
+    /// mode rows and a third of those of q.
+    ///
+    /// # Real-time
+    /// Real-time safe: O(modes + active interface forces).
+    pub fn contact_readout(&self, i: usize) -> ContactReadout {
+        let x = self.pantograph_x_m(i);
+        let rows = self.contact_rows(x);
+        let (wq, wv) = (
+            rows.map(|(w, r)| w * dot(r, &self.q)),
+            rows.map(|(w, r)| w * dot(r, &self.v)),
+        );
+        let modal: f64 = wq.iter().sum();
+        let static_m = self.model.static_cw_height_m(x);
+        let displacement = modal + self.residual_at(&self.model.contact_vector(x));
+        ContactReadout {
+            static_height_m: static_m,
+            height_m: static_m + displacement,
+            modal_height_m: static_m + modal,
+            velocity_mps: wv.iter().sum(),
+        }
     }
 
     /// The part of [`ModalStepper::cw_height_at_pantograph_m`] carried by the kept modes \[m\]

@@ -233,3 +233,37 @@ fn the_window_check_finds_slack_droppers_outside_a_too_narrow_window() {
     assert_eq!(found[0], 0, "the run's windows hold");
     assert!(found[1] > 0, "a 1 m window misses slack droppers");
 }
+
+/// The emulator's readout at a contact point is the separate readings' values, bit for bit.
+#[test]
+fn the_contact_readout_equals_the_separate_readings() {
+    let case = short_double_case();
+    let mut s = ModalStepper::new(&case.model, &case.starts, &[], case.settings).unwrap();
+    for step in 0..600 {
+        s.step().unwrap();
+        for i in 0..s.pantograph_count() {
+            let r = s.contact_readout(i);
+            let x = s.pantograph_x_m(i);
+            let bits = |v: f64| v.to_bits();
+            assert_eq!(
+                bits(r.height_m),
+                bits(s.cw_height_at_pantograph_m(i)),
+                "step {step}"
+            );
+            assert_eq!(
+                bits(r.modal_height_m),
+                bits(s.cw_modal_height_at_pantograph_m(i)),
+                "step {step}"
+            );
+            assert_eq!(
+                bits(r.velocity_mps),
+                bits(s.cw_velocity_mps(x)),
+                "step {step}"
+            );
+            assert_eq!(
+                bits(r.static_height_m),
+                bits(case.model.static_cw_height_m(x))
+            );
+        }
+    }
+}
