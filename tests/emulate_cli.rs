@@ -154,13 +154,18 @@ fn short_wall_clock_run_reports_its_timing() {
             "--duration-s",
             "0.5",
             "--no-offline",
+            "--spin-us",
+            "100",
         ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
     // Timing is reported, never asserted (shared machine): only that the report is there.
-    assert!(stdout.contains("emulator loop:"), "{stdout}");
+    assert!(
+        stdout.contains("emulator loop (spinning the last 100 µs of each period):"),
+        "{stdout}"
+    );
     assert!(stdout.contains("bare sleep loop"), "{stdout}");
     assert!(stdout.contains("deviation"), "{stdout}");
 }
@@ -184,6 +189,17 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("rate_hzz"), "{err}");
+    // A spin margin as long as the period (0.5 ms at 2 kHz), refused before the model is built.
+    let out = catenary()
+        .args(["emulate", "--spin-us", "500"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("--spin-us 500") && err.contains("[0, 500) µs"),
+        "{err}"
+    );
     // An unknown transport, and a CAN bus that cannot carry the loop (refused before the model
     // is built or any link opened).
     let out = catenary()

@@ -81,6 +81,11 @@ pub struct EmulateArgs {
     /// later as Linux allows normal threads); the bare reference loop runs with it too.
     #[arg(long)]
     pub timer_slack_ns: Option<u64>,
+    /// Busy-wait the last SPIN_US microseconds before each deadline instead of sleeping
+    /// through them: the core stays awake and the cycle's data in its caches, for a CPU
+    /// kept busy (must be shorter than the period; the bare reference loop still sleeps).
+    #[arg(long)]
+    pub spin_us: Option<f64>,
     /// Lock memory (mlockall).
     #[arg(long)]
     pub lock_memory: bool,
@@ -132,6 +137,20 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
     Ok(spec.resolve(&file)?)
 }
 
+/// The loop's spin margin from `--spin-us` \[ns\] (0 without it).
+fn spin_margin_ns(spin_us: Option<f64>, period_ns: u64) -> Result<u64> {
+    match spin_us {
+        None => Ok(0),
+        Some(us) if us.is_finite() && us >= 0.0 && (us * 1e3).round() < period_ns as f64 => {
+            Ok((us * 1e3).round() as u64)
+        }
+        Some(us) => bail!(
+            "--spin-us {us}: expected a time in [0, {}) µs, shorter than the loop period",
+            period_ns as f64 / 1e3
+        ),
+    }
+}
+
 /// Runs the command.
 pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     let link = super::links::parse(&args.link)?;
@@ -148,6 +167,7 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         );
     }
     let e = resolve(args)?;
+    spin_margin_ns(args.spin_us, e.period_ns())?;
     // The bus-load check before the model is built and any link is opened.
     let budget_warning =
         super::links::check_budget(&link, e.run.pantographs.len(), e.spec.rate_hz)?;
@@ -305,7 +325,14 @@ fn emulate<C: Clock + Clone>(
     // Per pantograph: running cycles whose command the limiter clipped (range, rate,
     // acceleration).
     let mut clipped = vec![[0u64; 3]; n];
-    let mut rt = FixedRateLoop::new(clock, LoopConfig::with_period_ns(period_ns))?;
+    let spin_margin_ns = spin_margin_ns(args.spin_us, period_ns)?;
+    let mut rt = FixedRateLoop::new(
+        clock,
+        LoopConfig {
+            spin_margin_ns,
+            ..LoopConfig::with_period_ns(period_ns)
+        },
+    )?;
     let options = SessionOptions {
         arm_cycles: e.spec.arm_cycles,
         safe_hold_cycles: (2.0 * e.spec.rate_hz) as u64,
@@ -376,7 +403,7 @@ fn emulate<C: Clock + Clone>(
     } else {
         Some(super::emulate_report::full_reference(e)?)
     };
-    EmulateReport::build(
+    let mut report = EmulateReport::build(
         e,
         model,
         &emu,
@@ -389,7 +416,9 @@ fn emulate<C: Clock + Clone>(
         dropped,
         recording,
         rt_warnings,
-    )
+    )?;
+    report.spin_us = spin_margin_ns as f64 / 1e3;
+    Ok(report)
 }
 
 /// Loads the recording's spec (used by `catenary replay`).

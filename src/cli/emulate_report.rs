@@ -140,6 +140,8 @@ pub struct EmulateReport {
     pub final_reason: Reason,
     /// When and how the emulator left running.
     pub left_running: Option<(u64, State, Reason)>,
+    /// Busy-wait before each deadline (`--spin-us`; 0: the loop sleeps to the deadline) \[µs\].
+    pub spin_us: f64,
     /// Loop timing.
     pub timing: TimingReport,
     /// Bare sleep loop timing on the same clock, same rate and cycle count.
@@ -251,6 +253,7 @@ impl EmulateReport {
             causality: format!("{:?}", e.spec.causality),
             compensation: e.spec.compensation.enabled,
             invert_lag: e.spec.compensation.enabled && e.spec.compensation.invert_lag,
+            spin_us: 0.0,
             cycles: outcome.cycles,
             running_cycles: emu.run_cycles(),
             final_state: outcome.state,
@@ -330,7 +333,14 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
     if let Some((c, s, why)) = r.left_running {
         println!("left running at cycle {c}: {s:?} ({why:?})");
     }
-    println!("\nemulator loop:\n{}", r.timing);
+    if r.spin_us > 0.0 {
+        println!(
+            "\nemulator loop (spinning the last {} µs of each period):\n{}",
+            r.spin_us, r.timing
+        );
+    } else {
+        println!("\nemulator loop:\n{}", r.timing);
+    }
     if let Some(b) = &r.bare {
         println!("bare sleep loop (same clock, rate and cycle count, just before):\n{b}");
     }
