@@ -9,7 +9,7 @@
 //!   next deadline skips (and counts) the missed periods, it never bursts;
 //! * [`CycleStats`] / [`TimingReport`]: deviation (wake − deadline) and
 //!   compute time (end − wake) in pre-allocated log-linear histograms;
-//! * [`bare_sleep_loop`]: the same grid with no work, as a reference;
+//! * [`bare_sleep_loop`] / [`bare_loop`]: the same grid with no work, as a reference;
 //! * [`RtSetup`]: SCHED_FIFO, `mlockall`, CPU affinity, reported per step;
 //! * [`rt_check::check`]: preemption model, limits, isolation, clocksource…;
 //! * [`telemetry`]: bounded queue from the cycle to a [`telemetry::Recorder`];
@@ -69,7 +69,7 @@ mod sim_clock;
 mod stats;
 pub mod telemetry;
 
-pub use bare_loop::bare_sleep_loop;
+pub use bare_loop::{bare_loop, bare_sleep_loop};
 pub use clock::Clock;
 pub use cycle_info::CycleInfo;
 pub use error::{ConfigError, TelemetryError};

@@ -4,7 +4,8 @@ use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use catenary_realtime::{
-    Clock, CycleInfo, FixedRateLoop, LoopConfig, RunUntil, SimClock, StopReason, bare_sleep_loop,
+    Clock, CycleInfo, FixedRateLoop, LoopConfig, RunUntil, SimClock, StopReason, bare_loop,
+    bare_sleep_loop,
 };
 
 const PERIOD_NS: u64 = 1_000_000;
@@ -181,6 +182,30 @@ fn bare_loop_on_sim_clock() {
     assert_eq!(stats.deviation().max_ns(), Some(0));
     assert_eq!(clock.now_ns(), 100 * PERIOD_NS);
     assert!(bare_sleep_loop(&clock, 0, 1).is_err());
+}
+
+#[test]
+fn bare_loop_spins_the_margin_like_the_loop() {
+    let clock = SimClock::new();
+    // Every sleep wakes 30 µs late: without a spin margin that is the deviation; with a
+    // 50 µs margin the sleep ends before the deadline and the spin lands on it exactly.
+    clock.set_wake_latency_ns(30_000);
+    let sleeping = bare_loop(&clock, &LoopConfig::with_period_ns(PERIOD_NS), 50).unwrap();
+    assert_eq!(sleeping.deviation().max_ns(), Some(30_000));
+    let spins_before = clock.spin_count();
+    let config = LoopConfig {
+        spin_margin_ns: 50_000,
+        ..LoopConfig::with_period_ns(PERIOD_NS)
+    };
+    let spinning = bare_loop(&clock, &config, 50).unwrap();
+    assert_eq!(spinning.cycles(), 50);
+    assert_eq!(spinning.deviation().max_ns(), Some(0));
+    assert_eq!(clock.spin_count() - spins_before, 50);
+    let too_long = LoopConfig {
+        spin_margin_ns: PERIOD_NS,
+        ..LoopConfig::with_period_ns(PERIOD_NS)
+    };
+    assert!(bare_loop(&clock, &too_long, 1).is_err());
 }
 
 #[test]

@@ -16,7 +16,7 @@ use catenary_bridges::loopback::{self, FaultConfig};
 use catenary_bridges::{Link, LinkSpec};
 use catenary_realtime::recording::{McapWriter, record_to_mcap};
 use catenary_realtime::{
-    Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_sleep_loop, telemetry,
+    Clock, FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, SimClock, bare_loop, telemetry,
 };
 use clap::Args;
 use std::collections::BTreeMap;
@@ -83,7 +83,7 @@ pub struct EmulateArgs {
     pub timer_slack_ns: Option<u64>,
     /// Busy-wait the last SPIN_US microseconds before each deadline instead of sleeping
     /// through them: the core stays awake and the cycle's data in its caches, for a CPU
-    /// kept busy (must be shorter than the period; the bare reference loop still sleeps).
+    /// kept busy (must be shorter than the period; the bare reference loop spins the same).
     #[arg(long)]
     pub spin_us: Option<f64>,
     /// Lock memory (mlockall).
@@ -264,13 +264,18 @@ fn emulate<C: Clock + Clone>(
         .map_err(|err| anyhow::anyhow!("real-time set-up: {err}"))?;
     let mut rt_warnings = rt_report.warnings();
     rt_warnings.extend(budget_warning);
-    // The bare sleep loop on the same clock, just before, for as many cycles as the run (not
-    // the time allowed for a remote rig to answer).
+    // The bare loop on the same clock, just before, for as many cycles as the run (not the
+    // time allowed for a remote rig to answer), waiting as the loop will (the spin margin).
+    let spin_margin_ns = spin_margin_ns(args.spin_us, period_ns)?;
+    let loop_config = LoopConfig {
+        spin_margin_ns,
+        ..LoopConfig::with_period_ns(period_ns)
+    };
     let bare = if args.sim_clock {
         None
     } else {
         let run_cycles = e.spec.arm_cycles + (e.duration_s() * e.spec.rate_hz).ceil() as u64 + 10;
-        Some(bare_sleep_loop(&clock, period_ns, run_cycles)?.report())
+        Some(bare_loop(&clock, &loop_config, run_cycles)?.report())
     };
     let (tx, rx) = telemetry::channel::<CycleRecord>(1 << 15)?;
     let recorder = match &args.record {
@@ -325,14 +330,7 @@ fn emulate<C: Clock + Clone>(
     // Per pantograph: running cycles whose command the limiter clipped (range, rate,
     // acceleration).
     let mut clipped = vec![[0u64; 3]; n];
-    let spin_margin_ns = spin_margin_ns(args.spin_us, period_ns)?;
-    let mut rt = FixedRateLoop::new(
-        clock,
-        LoopConfig {
-            spin_margin_ns,
-            ..LoopConfig::with_period_ns(period_ns)
-        },
-    )?;
+    let mut rt = FixedRateLoop::new(clock, loop_config)?;
     let options = SessionOptions {
         arm_cycles: e.spec.arm_cycles,
         safe_hold_cycles: (2.0 * e.spec.rate_hz) as u64,

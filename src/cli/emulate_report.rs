@@ -342,7 +342,9 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
         println!("\nemulator loop:\n{}", r.timing);
     }
     if let Some(b) = &r.bare {
-        println!("bare sleep loop (same clock, rate and cycle count, just before):\n{b}");
+        println!(
+            "bare sleep loop (same clock, rate, spin margin and cycle count, just before):\n{b}"
+        );
     }
     if let Some(x) = r.p99_ratio {
         println!("p99 deviation ratio (ours / bare): {x:.2}");
