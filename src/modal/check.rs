@@ -12,7 +12,8 @@
 //!    every update of the state since (Cauchy–Schwarz per block). A dropper far from slack
 //!    stays decided for many steps.
 //! 2. **Single precision**: r·z in single precision ([`dot_single`], twice the elements per
-//!    instruction, no widening), within [`single_dot_error_bound`] of the exact dot.
+//!    instruction, no widening), within
+//!    [`single_dot_error_bound`](super::kernels::single_dot_error_bound) of the exact dot.
 //!
 //! The blocks matter: a dropper's elongation is a small difference of the wires'
 //! displacements, so |r·z| is about 10⁻⁴ of ‖r‖·‖z‖ on EN 50318, and the bound over one
