@@ -170,60 +170,49 @@ fn short_wall_clock_run_reports_its_timing() {
     assert!(stdout.contains("deviation"), "{stdout}");
 }
 
+/// Runs `catenary ARGS`: its exit status and its standard error.
+fn status_and_stderr(args: &[&str]) -> (std::process::ExitStatus, String) {
+    let out = catenary().args(args).output().unwrap();
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 #[test]
 fn bad_configs_and_links_are_refused_with_clear_errors() {
     let dir = common::scratch("emulate-bad");
     let cfg = dir.join("bad.toml");
     std::fs::write(&cfg, "schema_version = 1\nrate_hz = 2\n").unwrap();
-    let out = catenary()
-        .args(["emulate", cfg.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    let (status, err) = status_and_stderr(&["emulate", cfg.to_str().unwrap()]);
+    assert!(!status.success());
     assert!(err.contains("bad.toml") && err.contains("rate_hz"), "{err}");
     std::fs::write(&cfg, "schema_version = 1\nrate_hzz = 2000\n").unwrap();
-    let out = catenary()
-        .args(["emulate", cfg.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    let (_, err) = status_and_stderr(&["emulate", cfg.to_str().unwrap()]);
     assert!(err.contains("rate_hzz"), "{err}");
     // A spin margin as long as the period (0.5 ms at 2 kHz), refused before the model is built.
-    let out = catenary()
-        .args(["emulate", "--spin-us", "500"])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    let (status, err) = status_and_stderr(&["emulate", "--spin-us", "500"]);
+    assert!(!status.success());
     assert!(
         err.contains("--spin-us 500") && err.contains("[0, 500) µs"),
         "{err}"
     );
     // An unknown transport, and a CAN bus that cannot carry the loop (refused before the model
     // is built or any link opened).
-    let out = catenary()
-        .args(["emulate", "--link", "udp:9000"])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    let (status, err) = status_and_stderr(&["emulate", "--link", "udp:9000"]);
+    assert!(!status.success());
     assert!(
         err.contains("udp:9000") && err.contains("expected one of"),
         "{err}"
     );
-    let out = catenary()
-        .args([
-            "emulate",
-            "--link",
-            "can:vcan0,bitrate=500000",
-            "--rate-hz",
-            "1000",
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let (status, err) = status_and_stderr(&[
+        "emulate",
+        "--link",
+        "can:vcan0,bitrate=500000",
+        "--rate-hz",
+        "1000",
+    ]);
+    assert_eq!(status.code(), Some(2), "{err}");
     assert!(
         err.contains("can:vcan0,bitrate=500000")
             && err.contains("500 kbit/s")
