@@ -495,3 +495,32 @@ fn parse_error_line_is_the_line_of_the_key() {
     let msg = error_message(Kind::Line, &text).expect("rejected");
     assert!(msg.contains("line 12: unknown field `colour`"), "{msg}");
 }
+
+/// The supervisor's created-power check: a negative limit or an empty window is refused with
+/// the file and the key; 0 turns the check off.
+#[test]
+fn the_created_power_limit_is_checked_and_zero_turns_it_off() {
+    use catenary::emulator::config::EmulateSpec;
+    let file = Path::new("power.toml");
+    let parse = |supervisor: &str| {
+        let text = format!("schema_version = 1\n[supervisor]\n{supervisor}\n");
+        EmulateSpec::parse(file, &text).and_then(|s| s.resolve(file).map(|_| s))
+    };
+    for (line, want) in [
+        (
+            "max_created_power_w = -1.0",
+            "supervisor.max_created_power_w = -1",
+        ),
+        (
+            "created_power_window_s = 0.0",
+            "supervisor.created_power_window_s = 0",
+        ),
+    ] {
+        let msg = parse(line).expect_err(line).to_string();
+        assert!(msg.contains("power.toml") && msg.contains(want), "{msg}");
+    }
+    let off = parse("max_created_power_w = 0.0").expect("0 disables");
+    assert_eq!(off.supervisor.max_created_power_w, 0.0);
+    let default = parse("").expect("default");
+    assert!(default.supervisor.max_created_power_w > 0.0);
+}

@@ -101,6 +101,12 @@ pub struct PantographForces {
     pub full_raw: Option<RawForceStats>,
     /// Running cycles whose command the limiter clipped.
     pub command_clipped: ClippedCycles,
+    /// Interface energy (rig − model) at the end \[J\]; negative: energy the interface
+    /// created.
+    pub interface_energy_j: f64,
+    /// The largest power the interface created over the supervisor's window \[W\] (`None`:
+    /// the run was shorter than the window).
+    pub largest_created_power_w: Option<f64>,
 }
 
 /// Running cycles in which the command limiter clipped a command, by limit (a cycle can count
@@ -156,8 +162,13 @@ pub struct EmulateReport {
     pub full_reference: bool,
     /// Contact force per pantograph (leading first), emulation against offline.
     pub pantographs: Vec<PantographForces>,
-    /// Interface energy (rig − model) at the end, and the largest magnitude \[J\].
+    /// Interface energy (rig − model) of the first pantograph at the end, and the largest
+    /// magnitude \[J\] (each pantograph's in `pantographs`).
     pub interface_energy_j: (f64, f64),
+    /// The supervisor's created-power limit \[W\] (0: off) and its window as realised \[s\].
+    pub created_power_limit_w: f64,
+    /// See `created_power_limit_w`.
+    pub created_power_window_s: f64,
     /// Link counters.
     pub links: Vec<LinkStats>,
     /// The cycle at which running was requested (every rig had answered); `None` when a rig
@@ -235,6 +246,16 @@ impl EmulateReport {
                             acceleration: c[2],
                         }
                     }),
+                    interface_energy_j: if i < emu.channel_count() {
+                        emu.energy(i).difference_j()
+                    } else {
+                        0.0
+                    },
+                    largest_created_power_w: if i < emu.channel_count() {
+                        emu.created_power(i).largest_w()
+                    } else {
+                        None
+                    },
                 }
             })
             .collect();
@@ -267,6 +288,8 @@ impl EmulateReport {
             full_reference: full.is_some(),
             pantographs,
             interface_energy_j: (en.difference_j(), en.max_abs_difference_j),
+            created_power_limit_w: e.spec.supervisor.max_created_power_w,
+            created_power_window_s: emu.created_power(0).window_s(),
             started_at_cycle: outcome.started_at,
             links: outcome.links,
             telemetry_dropped,
@@ -411,6 +434,19 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
             pct(c.rate),
             pct(c.acceleration)
         );
+        let largest = p
+            .largest_created_power_w
+            .map_or("—".to_string(), |w| format!("{w:.1} W"));
+        let limit = if r.created_power_limit_w > 0.0 {
+            format!("safe state above {:.0} W", r.created_power_limit_w)
+        } else {
+            "no limit".to_string()
+        };
+        println!(
+            "  interface: energy (rig − model) {:+.2} J at the end (negative: created); created \
+             power over {:.2} s: largest {largest} ({limit})",
+            p.interface_energy_j, r.created_power_window_s
+        );
         for (limit, k) in [
             ("range", c.range),
             ("rate", c.rate),
@@ -426,10 +462,6 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
             }
         }
     }
-    println!(
-        "interface energy (rig − model): {:+.4} J at the end, largest |·| {:.4} J",
-        r.interface_energy_j.0, r.interface_energy_j.1
-    );
     if let Some(c) = &r.recording {
         println!("recording: {c:?}");
     }

@@ -5,7 +5,7 @@
 //! per channel, the link's poll result and counters): nothing reads a clock or a socket here,
 //! so a recording of the inputs re-runs bit-exactly ([`super::replay`]).
 
-use super::energy::EnergyMonitor;
+use super::energy::{CreatedPowerWatch, EnergyMonitor};
 use super::lifecycle::{Reason, State};
 use super::limits::{CommandLimiter, CommandLimits};
 use super::predictor::{Predictor, PredictorModel};
@@ -66,6 +66,7 @@ struct Channel {
     predictor: Option<Predictor>,
     limiter: CommandLimiter,
     energy: EnergyMonitor,
+    power: CreatedPowerWatch,
     input: f64,
     last_command: f64,
     /// The predicted CW height and its rate of the previous cycle (force in, lag inversion).
@@ -158,6 +159,7 @@ impl<'m> Emulator<'m> {
                     predictor: settings.compensation.map(|m| Predictor::new(m, dt_s)),
                     limiter,
                     energy: EnergyMonitor::default(),
+                    power: CreatedPowerWatch::new(settings.supervisor.created_power_window_s, dt_s),
                     input,
                     last_command: output,
                     lag_state: None,
@@ -210,6 +212,11 @@ impl<'m> Emulator<'m> {
     /// Energy balance of channel `i`.
     pub fn energy(&self, i: usize) -> EnergyMonitor {
         self.channels[i].energy
+    }
+
+    /// The created-power watch of channel `i` (its largest power so far).
+    pub fn created_power(&self, i: usize) -> &CreatedPowerWatch {
+        &self.channels[i].power
     }
 
     /// Cycles spent running.
@@ -337,6 +344,8 @@ impl<'m> Emulator<'m> {
             }
         }
         let state = self.state;
+        // Whether an interface created more power than allowed (safe state after this cycle).
+        let mut active = false;
         if !stepped {
             for (i, r) in self.readouts.iter_mut().enumerate() {
                 *r = self.stepper.contact_readout(i);
@@ -463,6 +472,10 @@ impl<'m> Emulator<'m> {
                         c.energy.update(output, c.input, f, c.input);
                     }
                 }
+                let max_w = s.supervisor.max_created_power_w;
+                if let Some(p) = c.power.push(c.energy.difference_j()) {
+                    active |= max_w > 0.0 && p > max_w;
+                }
             }
             commands[i] = command;
             let r = &mut records[i];
@@ -485,6 +498,9 @@ impl<'m> Emulator<'m> {
             r.model_energy_j = c.energy.model_energy_j;
             r.rig_energy_j = c.energy.rig_energy_j;
             r.iterations = iterations;
+        }
+        if active {
+            self.enter(State::Safe, Reason::ActiveInterface);
         }
         self.cycle += 1;
     }

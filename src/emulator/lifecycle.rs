@@ -14,7 +14,8 @@ pub enum State {
     Armed,
     /// Running: the model is stepped every cycle with the rig's data.
     Running,
-    /// Safe state: the rig's data went stale, or the link degraded; the model is frozen and the
+    /// Safe state: the rig's data went stale, the link degraded, or the interface created too
+    /// much power; the model is frozen and the
     /// command ramps to the configured safe value. Latches until stop.
     Safe,
     /// Fault: non-finite or implausible input, a rig fault flag, or model divergence; as the
@@ -67,10 +68,13 @@ pub enum Reason {
     EndOfRun,
     /// Stopped by the operator.
     Operator,
+    /// The interface created more power than allowed over the supervisor's window: the
+    /// coupling is active (delay or lag beyond what it takes).
+    ActiveInterface,
 }
 
 impl Reason {
-    /// Small integer code for telemetry (0–9 in declaration order).
+    /// Small integer code for telemetry (0–10 in declaration order).
     pub fn code(self) -> u8 {
         self as u8
     }
@@ -87,6 +91,7 @@ impl Reason {
         "model_divergence",
         "end_of_run",
         "operator",
+        "active_interface",
     ];
 }
 
@@ -129,6 +134,7 @@ mod tests {
             R::ModelDivergence,
             R::EndOfRun,
             R::Operator,
+            R::ActiveInterface,
         ];
         assert_eq!(reasons.len(), Reason::NAMES.len());
         for r in reasons {

@@ -8,6 +8,10 @@
 //! budget of a leaky bucket of `anomaly_window_cycles` (→ safe, `LinkDegraded`); any frame
 //! rejected for a non-finite value (→ fault); a measured force or head displacement outside
 //! its plausible range (→ fault); rig status ESTOP / ACTUATOR_FAULT / SENSOR_FAULT (→ fault).
+//!
+//! The emulator adds one check of the coupling itself (it needs the model's side): the
+//! interface created more than `max_created_power_w` over the last `created_power_window_s`
+//! (→ safe, `ActiveInterface`; [`super::energy::CreatedPowerWatch`]).
 
 use super::lifecycle::Reason;
 use catenary_bridges::{LinkStats, Poll, RigMeasurement, StatusFlags};
@@ -35,6 +39,11 @@ pub struct SupervisorConfig {
     pub safe_ramp_mps: f64,
     /// Rate of the ramp to the safe force [N/s].
     pub safe_ramp_n_per_s: f64,
+    /// Largest power the interface may create (−Δ(rig − model energy) over the window) before
+    /// the safe state \[W\]; 0 disables the check.
+    pub max_created_power_w: f64,
+    /// Window of the created power \[s\].
+    pub created_power_window_s: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -49,6 +58,11 @@ impl Default for SupervisorConfig {
             divergence_limit_m: 0.5,
             safe_ramp_mps: 0.05,
             safe_ramp_n_per_s: 200.0,
+            // docs/hil.md, "How much delay the coupling takes": stable runs of the EN 50318
+            // and Beijing–Tianjin cases create at most 57 W over 0.25 s, unstable ones
+            // 190–300 W within a second or two.
+            max_created_power_w: 150.0,
+            created_power_window_s: 0.25,
         }
     }
 }
@@ -75,10 +89,17 @@ impl SupervisorConfig {
             ("divergence_limit_m", self.divergence_limit_m),
             ("safe_ramp_mps", self.safe_ramp_mps),
             ("safe_ramp_n_per_s", self.safe_ramp_n_per_s),
+            ("created_power_window_s", self.created_power_window_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("supervisor.{k} = {v}: expected a finite value > 0"));
             }
+        }
+        let p = self.max_created_power_w;
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(format!(
+                "supervisor.max_created_power_w = {p}: expected a finite value ≥ 0 (0 disables)"
+            ));
         }
         Ok(())
     }
