@@ -70,6 +70,9 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
     assert_eq!(report["recording"]["dropped"].as_u64(), Some(0));
     // Both pantographs, each over its own part of the section, emulated and offline, 0–20 Hz
     // and unfiltered.
+    let limit_w = report["created_power_limit_w"].as_f64().unwrap();
+    assert_eq!(limit_w, 150.0);
+    assert_eq!(report["created_power_window_s"].as_f64(), Some(0.25));
     let pantographs = report["pantographs"]
         .as_array()
         .expect("per-pantograph forces");
@@ -106,6 +109,13 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
             p["section_m"][1].as_f64().unwrap(),
         );
         assert!(a >= 150.0 && b > a, "pantograph {i}: {p}");
+        // The interface's energy balance and the largest power it created, per pantograph:
+        // a run that ended normally stayed below the supervisor's limit.
+        assert!(p["interface_energy_j"].as_f64().unwrap().is_finite(), "{p}");
+        let largest = p["largest_created_power_w"]
+            .as_f64()
+            .expect("a whole window");
+        assert!(largest < limit_w, "pantograph {i}: {largest} W");
     }
 
     if let Some(python) = python_peer() {
