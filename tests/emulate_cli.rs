@@ -70,6 +70,10 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
     assert_eq!(report["recording"]["dropped"].as_u64(), Some(0));
     // Both pantographs, each over its own part of the section, emulated and offline, 0–20 Hz
     // and unfiltered.
+    // The model's counters: one step per running cycle, at least one iteration each.
+    let mc = &report["model_counters"];
+    assert_eq!(mc["steps"], report["running_cycles"], "{mc}");
+    assert!(mc["iterations"].as_u64() >= mc["steps"].as_u64(), "{mc}");
     let limit_w = report["created_power_limit_w"].as_f64().unwrap();
     assert_eq!(limit_w, 150.0);
     assert_eq!(report["created_power_window_s"].as_f64(), Some(0.25));

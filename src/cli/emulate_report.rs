@@ -10,6 +10,7 @@ use catenary::emulator::session::SessionOutcome;
 use catenary::emulator::{Emulator, Reason, State};
 use catenary::modal::ReducedModel;
 use catenary::modal::simulate::{ModalRunOptions, simulate_modal};
+use catenary::modal::step::ModalCounters;
 use catenary_bridges::LinkStats;
 use catenary_realtime::TimingReport;
 use catenary_realtime::recording::RecordingCounts;
@@ -180,6 +181,9 @@ pub struct EmulateReport {
     pub recording: Option<RecordingCounts>,
     /// Real-time set-up warnings.
     pub rt_warnings: Vec<String>,
+    /// The reduced model's counters over the run (steps, active-set iterations, slack
+    /// droppers, dropper checks by what decided them): what the cycle's compute time follows.
+    pub model_counters: ModalCounters,
 }
 
 impl EmulateReport {
@@ -295,6 +299,7 @@ impl EmulateReport {
             telemetry_dropped,
             recording,
             rt_warnings,
+            model_counters: emu.stepper().counters(),
         })
     }
 
@@ -373,6 +378,19 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
         println!("p99 deviation ratio (ours / bare): {x:.2}");
     }
     println!("deadline misses: {:.3} % of cycles", r.misses_percent);
+    let mc = &r.model_counters;
+    let per_step = |n: usize| n as f64 / mc.steps.max(1) as f64;
+    println!(
+        "model: {} steps, {:.2} active-set iterations per step (at most {}), at most {} slack \
+         droppers, dropper checks per step by drift / single / exact {:.1} / {:.1} / {:.3}",
+        mc.steps,
+        per_step(mc.iterations),
+        mc.max_iterations_in_step,
+        mc.max_slack_droppers,
+        per_step(mc.drift_checks),
+        per_step(mc.single_checks),
+        per_step(mc.exact_checks)
+    );
     let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
     let raw = |s: &Option<RawForceStats>, f: fn(&RawForceStats) -> f64| s.as_ref().map(f);
     for (i, p) in r.pantographs.iter().enumerate() {
