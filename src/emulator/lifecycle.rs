@@ -15,8 +15,8 @@ pub enum State {
     /// Running: the model is stepped every cycle with the rig's data.
     Running,
     /// Safe state: the rig's data went stale, the link degraded, or the interface created too
-    /// much power; the model is frozen and the
-    /// command ramps to the configured safe value. Latches until stop.
+    /// much power; the model is frozen and the command ramps to the configured safe value.
+    /// Latches until stop.
     Safe,
     /// Fault: non-finite or implausible input, a rig fault flag, or model divergence; as the
     /// safe state. Latches until stop.
