@@ -1,7 +1,7 @@
 //! Force in against the simulated rig on the simulated clock, with an actuator delay the
 //! uncompensated coupling does not take: the interface creates energy, and the supervisor's
-//! created-power check (`max_created_power_w`) takes the emulator to the safe state long
-//! with every command within the limits. With the check off the same run goes on: it creates
+//! created-power check (`max_created_power_w`) takes the emulator to the safe state, with
+//! every command within the limits. With the check off the same run goes on: it creates
 //! several times the energy and loses contact in several times the cycles of the compensated
 //! run. With the delay compensated the run ends normally, well below the limit.
 
@@ -10,15 +10,11 @@ mod fixture;
 
 use catenary::emulator::predictor::PredictorModel;
 use catenary::emulator::record::CycleRecord;
-use catenary::emulator::session::{SessionOptions, SessionOutcome, run_session};
+use catenary::emulator::session::SessionOutcome;
 use catenary::emulator::supervisor::SupervisorConfig;
 use catenary::emulator::{Causality, Reason, State};
-use catenary::reference::en50318;
-use catenary::rig::{self, ActuatorDynamics, RigConfig, SimulatedRig};
-use catenary_bridges::Link;
-use catenary_bridges::loopback::{self, FaultConfig};
-use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
-use fixture::{PERIOD_NS, emulator_with, limits};
+use catenary::rig::{ActuatorDynamics, RigConfig};
+use fixture::{PERIOD_NS, emulator_with, limits, run_against_simulated_rig};
 
 /// What a run left: the session's outcome, every record, the largest created power [W].
 struct Run {
@@ -50,54 +46,7 @@ fn run(delay_s: f64, compensated: bool, max_w: f64) -> Run {
         ..SupervisorConfig::default()
     };
     let mut emu = emulator_with(Causality::ForceIn, supervisor, compensation, limits());
-    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
-    e.open().unwrap();
-    r.open().unwrap();
-    let panto = en50318::case("single_320").unwrap().pantographs[0]
-        .0
-        .clone();
-    let mut rig: Option<SimulatedRig> = None;
-    let mut rt =
-        FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
-    let mut records = Vec::new();
-    let options = SessionOptions {
-        arm_cycles: 50,
-        safe_hold_cycles: 10,
-        max_cycles: 20_000,
-        start_timeout_cycles: 1_000,
-        operator_start: false,
-    };
-    let mut links = [e];
-    let outcome = run_session(
-        &mut rt,
-        &mut emu,
-        &mut links,
-        options,
-        |now| {
-            let command = r.poll_latest().message();
-            if rig.is_none()
-                && let Some(c) = &command
-            {
-                rig = Some(
-                    SimulatedRig::new(
-                        &panto,
-                        20.0,
-                        dt,
-                        &rig_config,
-                        rig::Causality::ForceInDisplacementOut,
-                        c.cw_height_m,
-                    )
-                    .unwrap(),
-                );
-            }
-            if let Some(rig) = rig.as_mut() {
-                let mut m = rig.step(command.as_ref());
-                m.timestamp_ns = now;
-                r.send(&m).unwrap();
-            }
-        },
-        |recs| records.extend_from_slice(recs),
-    );
+    let (outcome, records) = run_against_simulated_rig(&mut emu, &rig_config);
     let largest_w = emu.created_power(0).largest_w();
     Run {
         outcome,

@@ -9,15 +9,10 @@ mod fixture;
 use catenary::emulator::limits::CommandLimits;
 use catenary::emulator::predictor::PredictorModel;
 use catenary::emulator::record::CycleRecord;
-use catenary::emulator::session::{SessionOptions, run_session};
 use catenary::emulator::supervisor::SupervisorConfig;
 use catenary::emulator::{Causality, Reason, State};
-use catenary::reference::en50318;
-use catenary::rig::{self, RigConfig, SimulatedRig};
-use catenary_bridges::Link;
-use catenary_bridges::loopback::{self, FaultConfig};
-use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
-use fixture::{PERIOD_NS, emulator_with};
+use catenary::rig::RigConfig;
+use fixture::{PERIOD_NS, emulator_with, run_against_simulated_rig};
 
 /// Generous limits: the test is about the lag, not about clipping.
 fn limits() -> CommandLimits {
@@ -52,59 +47,15 @@ fn run(invert_lag: bool) -> Vec<CycleRecord> {
         Some(compensation),
         limits(),
     );
-    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
-    e.open().unwrap();
-    r.open().unwrap();
-    let panto = en50318::case("single_320").unwrap().pantographs[0]
-        .0
-        .clone();
-    let mut rig: Option<SimulatedRig> = None;
-    let mut rt =
-        FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
-    let mut records = Vec::new();
-    let options = SessionOptions {
-        arm_cycles: 50,
-        safe_hold_cycles: 10,
-        max_cycles: 20_000,
-        start_timeout_cycles: 1_000,
-        operator_start: false,
-    };
-    let mut links = [e];
-    let outcome = run_session(
-        &mut rt,
-        &mut emu,
-        &mut links,
-        options,
-        |now| {
-            let command = r.poll_latest().message();
-            if rig.is_none()
-                && let Some(c) = &command
-            {
-                rig = Some(
-                    SimulatedRig::new(
-                        &panto,
-                        20.0,
-                        dt,
-                        &rig_config,
-                        rig::Causality::ForceInDisplacementOut,
-                        c.cw_height_m,
-                    )
-                    .unwrap(),
-                );
-            }
-            if let Some(rig) = rig.as_mut() {
-                let mut m = rig.step(command.as_ref());
-                m.timestamp_ns = now;
-                r.send(&m).unwrap();
-            }
-        },
-        |recs| records.extend(recs.iter().filter(|c| c.state == State::Running).copied()),
-    );
+    let (outcome, records) = run_against_simulated_rig(&mut emu, &rig_config);
     assert_eq!(
         (outcome.state, outcome.reason),
         (State::Stopped, Reason::EndOfRun)
     );
     records
+        .into_iter()
+        .filter(|c| c.state == State::Running)
+        .collect()
 }
 
 /// RMS over the run of the measured tip position minus the model's CW height of the same

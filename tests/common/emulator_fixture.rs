@@ -5,6 +5,8 @@
 use catenary::dynamics::Newmark;
 use catenary::emulator::limits::CommandLimits;
 use catenary::emulator::predictor::PredictorModel;
+use catenary::emulator::record::CycleRecord;
+use catenary::emulator::session::{SessionOptions, SessionOutcome, run_session};
 use catenary::emulator::speed::SpeedProfile;
 use catenary::emulator::supervisor::SupervisorConfig;
 use catenary::emulator::{Causality, Emulator, EmulatorSettings};
@@ -12,7 +14,11 @@ use catenary::modal::ReducedModel;
 use catenary::modal::line_modes::line_modes;
 use catenary::modal::step::{ModalSettings, ModalStepper};
 use catenary::reference::en50318;
+use catenary::rig::{self, RigConfig, SimulatedRig};
 use catenary::statics::prepare;
+use catenary_bridges::Link;
+use catenary_bridges::loopback::{self, FaultConfig};
+use catenary_realtime::{FixedRateLoop, LoopConfig, SimClock};
 use std::sync::OnceLock;
 
 /// The loop period \[ns\] (2 kHz).
@@ -93,4 +99,63 @@ pub fn emulator_with(
         SpeedProfile::constant(speed),
     )
     .unwrap()
+}
+
+/// Runs `emu` (force in) against the simulated rig of `rig_config` carrying the EN 50318
+/// pantograph at the fixture's 20 m/s, over the loopback link on the simulated clock (at most
+/// 20 000 cycles); the session's outcome and every record.
+pub fn run_against_simulated_rig(
+    emu: &mut Emulator<'_>,
+    rig_config: &RigConfig,
+) -> (SessionOutcome, Vec<CycleRecord>) {
+    let dt = PERIOD_NS as f64 * 1e-9;
+    let (mut e, mut r) = loopback::pair(16, FaultConfig::NONE).unwrap();
+    e.open().unwrap();
+    r.open().unwrap();
+    let panto = en50318::case("single_320").unwrap().pantographs[0]
+        .0
+        .clone();
+    let mut rig: Option<SimulatedRig> = None;
+    let mut rt =
+        FixedRateLoop::new(SimClock::new(), LoopConfig::with_period_ns(PERIOD_NS)).unwrap();
+    let mut records = Vec::new();
+    let options = SessionOptions {
+        arm_cycles: 50,
+        safe_hold_cycles: 10,
+        max_cycles: 20_000,
+        start_timeout_cycles: 1_000,
+        operator_start: false,
+    };
+    let mut links = [e];
+    let outcome = run_session(
+        &mut rt,
+        emu,
+        &mut links,
+        options,
+        |now| {
+            let command = r.poll_latest().message();
+            if rig.is_none()
+                && let Some(c) = &command
+            {
+                rig = Some(
+                    SimulatedRig::new(
+                        &panto,
+                        20.0,
+                        dt,
+                        rig_config,
+                        rig::Causality::ForceInDisplacementOut,
+                        c.cw_height_m,
+                    )
+                    .unwrap(),
+                );
+            }
+            if let Some(rig) = rig.as_mut() {
+                let mut m = rig.step(command.as_ref());
+                m.timestamp_ns = now;
+                r.send(&m).unwrap();
+            }
+        },
+        |recs| records.extend_from_slice(recs),
+    );
+    (outcome, records)
 }
