@@ -283,3 +283,55 @@ fn emulate_with_dropper_pseudo_modes_records_and_replays() {
     assert!(cache.iter().any(|n| n.ends_with("hz.modal")), "{cache:?}");
     assert_replay_reproduces(&dir, &mcap);
 }
+
+/// A rig whose actuator delay (5 ms) the uncompensated coupling does not take: the run ends
+/// in the safe state on the created-power check, exits 1 and says why (with `--json` too).
+#[test]
+fn an_active_coupling_ends_in_the_safe_state_and_says_why() {
+    let dir = common::scratch("emulate-active");
+    let cfg = config(&dir);
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
+    let rig = std::fs::read_to_string(reference)
+        .unwrap()
+        .replace("delay_s = 0.002 ", "delay_s = 0.005 ");
+    assert!(
+        rig.contains("delay_s = 0.005 "),
+        "the reference rig's delay key moved"
+    );
+    std::fs::write(dir.join("slow-rig.toml"), rig).unwrap();
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("rig = ") {
+                "rig = \"slow-rig.toml\"".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&cfg, text + "\n").unwrap();
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+            "--no-full-reference",
+            "--no-compensation",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON report");
+    assert_eq!(report["left_running"][1], "safe", "{report}");
+    assert_eq!(report["left_running"][2], "active_interface", "{report}");
+    assert!(
+        err.contains("created more than 150 W over 0.25 s") && err.contains("max_created_power_w"),
+        "{err}"
+    );
+}

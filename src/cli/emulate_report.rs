@@ -335,6 +335,15 @@ fn row(name: &str, a: Option<f64>, b: Option<f64>, full: Option<Option<f64>>) ->
 
 /// Prints the report (table or JSON).
 pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
+    if let Some((_, _, Reason::ActiveInterface)) = r.left_running {
+        eprintln!(
+            "the rig interface created more than {:.0} W over {:.2} s: the coupling is active, \
+             the rig's delay or lag more than it takes (docs/hil.md, \"How much delay the \
+             coupling takes\"); check the compensation's actuator model against the rig, or \
+             set [supervisor] max_created_power_w",
+            r.created_power_limit_w, r.created_power_window_s
+        );
+    }
     if json {
         println!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());
