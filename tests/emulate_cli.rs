@@ -11,10 +11,20 @@ fn catenary() -> Command {
     Command::new(env!("CARGO_BIN_EXE_catenary"))
 }
 
-/// A small emulation: the 8-span run of the common helpers at 1 kHz for 2.5 s, 30 Hz modes.
+/// A small emulation: the 8-span run of the common helpers at 1 kHz for 2.5 s, 30 Hz modes,
+/// against the reference rig.
 fn config(dir: &Path) -> PathBuf {
+    config_with_rig(dir, &reference_rig())
+}
+
+/// `configs/rigs/reference-rig.toml`.
+fn reference_rig() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml")
+}
+
+/// [`config`] against the rig config `rig`.
+fn config_with_rig(dir: &Path, rig: &Path) -> PathBuf {
     common::small_run(dir);
-    let rig = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
     let text = format!(
         "schema_version = 1\nrun = \"run.toml\"\nrig = \"{}\"\nrate_hz = 1000.0\nduration_s = 2.5\nmax_hz = 30.0\narm_cycles = 50\n",
         rig.display()
@@ -289,29 +299,16 @@ fn emulate_with_dropper_pseudo_modes_records_and_replays() {
 #[test]
 fn an_active_coupling_ends_in_the_safe_state_and_says_why() {
     let dir = common::scratch("emulate-active");
-    let cfg = config(&dir);
-    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/rigs/reference-rig.toml");
-    let rig = std::fs::read_to_string(reference)
+    let rig = std::fs::read_to_string(reference_rig())
         .unwrap()
         .replace("delay_s = 0.002 ", "delay_s = 0.005 ");
     assert!(
         rig.contains("delay_s = 0.005 "),
         "the reference rig's delay key moved"
     );
-    std::fs::write(dir.join("slow-rig.toml"), rig).unwrap();
-    let text = std::fs::read_to_string(&cfg)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            if l.starts_with("rig = ") {
-                "rig = \"slow-rig.toml\"".to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    std::fs::write(&cfg, text + "\n").unwrap();
+    let slow = dir.join("slow-rig.toml");
+    std::fs::write(&slow, rig).unwrap();
+    let cfg = config_with_rig(&dir, &slow);
     let out = catenary()
         .current_dir(&dir)
         .args([
