@@ -5,7 +5,7 @@
 //! differs from a valid file by exactly one mistake.
 
 use catenary::reference::en50318;
-use catenary::spec::{LineSpec, PantographSpec};
+use catenary::spec::{ConfigError, LineSpec, PantographSpec, RunSpec};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -146,6 +146,8 @@ fn a_missing_file_names_the_file() {
 enum Kind {
     Line,
     Pantograph,
+    /// The EN 50318 double 320 km/h run, naming the built-in line and pantograph.
+    Run,
 }
 
 /// One invalid config: the edit made to the shipped EN 50318 text and the substrings its
@@ -384,7 +386,158 @@ const CASES: &[Case] = &[
             "expected 1 (the version this build reads), found 2",
         ],
     },
+    // --- runs -------------------------------------------------------------------------------
+    Case {
+        what: "run: unknown key",
+        kind: Kind::Run,
+        edits: &[("speed_kmh = 320.0", "speed_khm = 320.0")],
+        expect: &[
+            "unknown field `speed_khm`",
+            "expected one of `schema_version`",
+        ],
+    },
+    Case {
+        what: "run: schema_version 2",
+        kind: Kind::Run,
+        edits: &[("schema_version = 1", "schema_version = 2")],
+        expect: &[
+            "key `schema_version`",
+            "expected 1 (the version this build reads), found 2",
+        ],
+    },
+    Case {
+        what: "run: negative speed",
+        kind: Kind::Run,
+        edits: &[("speed_kmh = 320.0", "speed_kmh = -320.0")],
+        expect: &[
+            "key `speed_kmh`",
+            "expected a finite number > 0, found -320",
+        ],
+    },
+    Case {
+        what: "run: speed above the contact wire's wave speed",
+        kind: Kind::Run,
+        edits: &[("speed_kmh = 320.0", "speed_kmh = 500.0")],
+        expect: &[
+            "key `speed_kmh`",
+            "expected a speed below the contact-wire wave speed (459.6 km/h), found 500",
+        ],
+    },
+    Case {
+        what: "run: negative spacing",
+        kind: Kind::Run,
+        edits: &[("behind_leading_m = 200.0", "behind_leading_m = -200.0")],
+        expect: &[
+            "key `pantographs[1].behind_leading_m`",
+            "expected a finite number >= 0, found -200",
+        ],
+    },
+    Case {
+        what: "run: the first pantograph is not the leading one",
+        kind: Kind::Run,
+        edits: &[
+            ("behind_leading_m = 0.0", "behind_leading_m = 200.0"),
+            ("behind_leading_m = 200.0 ", "behind_leading_m = 0.0 "),
+        ],
+        expect: &[
+            "key `pantographs[0].behind_leading_m`",
+            "expected 0 (the first pantograph is the leading one), found 200",
+        ],
+    },
+    Case {
+        what: "run: two pantographs at one place",
+        kind: Kind::Run,
+        edits: &[("behind_leading_m = 200.0", "behind_leading_m = 0.5")],
+        expect: &[
+            "key `pantographs[1].behind_leading_m`",
+            "expected a position at least 1 m from every other pantograph's, found 0.5 m behind, 0.5 m from pantographs[0]",
+        ],
+    },
+    Case {
+        what: "run: section reversed",
+        kind: Kind::Run,
+        edits: &[("last_support = 15", "last_support = 5")],
+        expect: &[
+            "key `section`",
+            "expected 0 <= first_support < last_support <= 20 (the line's supports), found 7 and 5",
+        ],
+    },
+    Case {
+        what: "run: section beyond the line",
+        kind: Kind::Run,
+        edits: &[("last_support = 15", "last_support = 21")],
+        expect: &[
+            "key `section`",
+            "expected 0 <= first_support < last_support <= 20 (the line's supports), found 7 and 21",
+        ],
+    },
+    Case {
+        what: "run: the leading pantograph would leave the line",
+        kind: Kind::Run,
+        edits: &[("last_support = 15", "last_support = 19")],
+        expect: &[
+            "key `section.last_support`",
+            "expected the leading pantograph to stay on the line: it would reach 1275.0 m of a 1100.0 m line",
+        ],
+    },
+    Case {
+        what: "run: trailing start inside the section",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\ntrailing_start_m = 400.0")],
+        expect: &[
+            "key `simulation.trailing_start_m`",
+            "expected a start before the section (385.0 m), found 400.0 m",
+        ],
+    },
+    Case {
+        what: "run: zero time step",
+        kind: Kind::Run,
+        edits: &[("time_step_s = 0.0005", "time_step_s = 0.0")],
+        expect: &[
+            "key `simulation.time_step_s`",
+            "expected a finite number > 0, found 0",
+        ],
+    },
+    Case {
+        what: "run: Newmark gamma below 0.5",
+        kind: Kind::Run,
+        edits: &[("newmark_gamma = 0.5", "newmark_gamma = 0.4")],
+        expect: &[
+            "key `simulation.newmark_gamma`",
+            "expected 0.5 <= gamma <= 1, found 0.4",
+        ],
+    },
+    Case {
+        what: "run: zero element length",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\nelement_length_m = 0.0")],
+        expect: &[
+            "key `simulation.element_length_m`",
+            "expected a finite number > 0, found 0",
+        ],
+    },
 ];
+
+/// The EN 50318 line and pantograph a run names, from the texts built into the library.
+fn built_in_file(path: &Path) -> Result<String, ConfigError> {
+    let name = path.to_string_lossy();
+    if name.ends_with("lines/en50318-2018.toml") {
+        Ok(en50318::LINE_TOML.to_string())
+    } else if name.ends_with("pantographs/en50318-2018.toml") {
+        Ok(en50318::PANTOGRAPH_TOML.to_string())
+    } else {
+        panic!("the run names an unexpected file: {name}")
+    }
+}
+
+/// The shipped text a case of `kind` edits.
+fn shipped_text(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Line => en50318::LINE_TOML,
+        Kind::Pantograph => en50318::PANTOGRAPH_TOML,
+        Kind::Run => en50318::CASES[3].1,
+    }
+}
 
 /// Parses `text` as `kind` from `bad.toml` and returns the error message.
 fn error_message(kind: Kind, text: &str) -> Result<String, String> {
@@ -392,6 +545,7 @@ fn error_message(kind: Kind, text: &str) -> Result<String, String> {
     match kind {
         Kind::Line => LineSpec::parse(path, text).map(|_| ()),
         Kind::Pantograph => PantographSpec::parse(path, text).map(|_| ()),
+        Kind::Run => RunSpec::parse_with(path, text, &built_in_file).map(|_| ()),
     }
     .map_or_else(|e| Ok(e.to_string()), |()| Err("accepted".to_string()))
 }
@@ -401,11 +555,7 @@ fn invalid_configs_are_rejected_naming_file_key_and_expectation() {
     assert!(CASES.len() >= 12);
     let mut failures = Vec::new();
     for case in CASES {
-        let shipped = match case.kind {
-            Kind::Line => en50318::LINE_TOML,
-            Kind::Pantograph => en50318::PANTOGRAPH_TOML,
-        };
-        let text = edit(shipped, case.edits);
+        let text = edit(shipped_text(case.kind), case.edits);
         match error_message(case.kind, &text) {
             Err(_) => failures.push(format!("{}: the invalid config was accepted", case.what)),
             Ok(msg) => {
@@ -441,6 +591,10 @@ fn the_unedited_texts_are_valid() {
     // Guards the table above: each case fails because of its edit, not because of the base.
     assert!(LineSpec::parse(Path::new(FILE), en50318::LINE_TOML).is_ok());
     assert!(PantographSpec::parse(Path::new(FILE), en50318::PANTOGRAPH_TOML).is_ok());
+    assert_eq!(en50318::CASES[3].0, "double_320");
+    let run = RunSpec::parse_with(Path::new(FILE), shipped_text(Kind::Run), &built_in_file)
+        .expect("the double 320 km/h run");
+    assert_eq!(run.pantographs.len(), 2);
 }
 
 /// Regression (was a gap): errors raised while deserialising (unknown key, missing key, wrong

@@ -244,6 +244,14 @@ fn bad_range_and_shard_arguments_are_explained() {
         err.contains("spacing 120 m") && err.contains("leading pantograph"),
         "{err}"
     );
+    // A spacing of zero would put both heads on one point: refused before running, too.
+    let out = catenary(&["sweep", run, "--spacing-m", "0:40:20", "--no-wave"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("spacing 0 m") && err.contains("pantographs[1].behind_leading_m"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 /// Schema version of run files this build reads.
 pub const RUN_SCHEMA_VERSION: u32 = 1;
 
+/// Smallest distance between two pantographs of a run \[m\]. Pantographs of a train stand
+/// metres apart; two heads closer than this would act as one collector with twice the uplift.
+pub const MIN_SPACING_M: f64 = 1.0;
+
 /// A run as written in TOML.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -142,12 +146,15 @@ impl Run {
         (self.section_m.1 + self.run_out_m - self.trailing_start_m) / self.speed_mps
     }
 
-    /// Checks that every pantograph stays on the line; `file` names the source in errors.
+    /// Checks that the pantographs are listed leading first at distinct positions and that
+    /// every one stays on the line; `file` names the source in errors.
     pub fn check_geometry(&self, file: &Path) -> Result<(), ConfigError> {
         let c = Checker { file };
+        self.check_order(&c)?;
         let len = self.line.length_m();
         let starts = self.start_positions_m();
-        let lead_end = starts[0] + self.speed_mps * self.duration_s();
+        let lead_start = starts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lead_end = lead_start + self.speed_mps * self.duration_s();
         if lead_end > len - 1.0 {
             return Err(c.fail(
                 "section.last_support",
@@ -162,6 +169,32 @@ impl Run {
                     self.section_m.0, self.trailing_start_m
                 ),
             ));
+        }
+        Ok(())
+    }
+
+    /// The first pantograph leads (0 m behind); the others are behind it, no two at the same
+    /// place: two heads on one point would each carry the other's force.
+    fn check_order(&self, c: &Checker) -> Result<(), ConfigError> {
+        let lead = self.pantographs[0].1;
+        if lead != 0.0 {
+            return Err(c.fail(
+                "pantographs[0].behind_leading_m",
+                format!("expected 0 (the first pantograph is the leading one), found {lead}"),
+            ));
+        }
+        for (i, (_, behind)) in self.pantographs.iter().enumerate().skip(1) {
+            if let Some(j) =
+                (0..i).find(|&j| (self.pantographs[j].1 - behind).abs() < MIN_SPACING_M)
+            {
+                return Err(c.fail(
+                    &format!("pantographs[{i}].behind_leading_m"),
+                    format!(
+                        "expected a position at least {MIN_SPACING_M} m from every other pantograph's, found {behind} m behind, {} m from pantographs[{j}]",
+                        (self.pantographs[j].1 - behind).abs()
+                    ),
+                ));
+            }
         }
         Ok(())
     }
