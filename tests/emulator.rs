@@ -144,7 +144,13 @@ fn cycles_to_safe(o: &Outcome, fault_at: u64) -> u64 {
         .iter()
         .find(|r| r.state.is_safe_or_fault())
         .unwrap_or_else(|| panic!("never left running: {:?}", o.session));
-    first.cycle.saturating_sub(start)
+    assert!(
+        first.cycle >= start,
+        "left running at cycle {}, before the fault at cycle {start}: {:?}",
+        first.cycle,
+        o.session
+    );
+    first.cycle - start
 }
 
 fn check_fault(

@@ -12,7 +12,9 @@
 //! The test asserts every in-range value stays in range and every known gap stays within 2 %
 //! (or 2 N) of the value documented, so a change of the physics shows up here either way.
 //! The same checks run on the default reduced modal model (80 Hz with the dropper
-//! pseudo-modes): it must give the full model's verdicts, value for value.
+//! pseudo-modes): it must give the full model's verdicts, value for value, and every
+//! statistic within the reduced model's documented accuracy of the full model's
+//! (docs/validation.md: 2 %, F_min 2.5 %).
 
 use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
 use catenary::modal::ReducedModel;
@@ -32,10 +34,22 @@ const KNOWN_GAPS: [(&str, usize, &str, f64); 8] = [
     ("double_320", 1, "F_min", 46.6),
 ];
 
+/// The full model's outcome of a double case, computed once per test process (the full and
+/// the modal tests share it).
+fn full(name: &str) -> &'static RunOutcome {
+    static CASES: [(&str, OnceLock<RunOutcome>); 2] = [
+        ("double_275", OnceLock::new()),
+        ("double_320", OnceLock::new()),
+    ];
+    let (_, cell) = CASES.iter().find(|(c, _)| *c == name).unwrap();
+    cell.get_or_init(|| {
+        let run = en::case(name).unwrap();
+        simulate(&run, RecordOptions { dropper_every: 0 }, &mut |_| {}).unwrap()
+    })
+}
+
 fn check_case(name: &str) {
-    let run = en::case(name).unwrap();
-    let out = simulate(&run, RecordOptions { dropper_every: 0 }, &mut |_| {}).unwrap();
-    check_outcome(name, &out, 0.0);
+    check_outcome(name, full(name), 0.0);
 }
 
 /// The default reduced model of the reference line, built once for the modal tests.
@@ -64,10 +78,40 @@ fn check_case_modal(name: &str) {
     // (raw force); the modal model loses it for 4 samples (0.035 %; 12 samples without the
     // pseudo-modes). Allow that, not more.
     check_outcome(name, &out.outcome, 0.05);
+    // Value for value against the full model: the accuracy docs/validation.md reports for
+    // the default model (every statistic within 2 % but F_min, within 2.3 %; 2.5 % allowed).
+    let reference = full(name);
+    assert_eq!(out.outcome.stats.len(), reference.stats.len());
+    let mut report = Vec::new();
+    for (m, f) in out.outcome.stats.iter().zip(&reference.stats) {
+        let (m, f, p) = (&m.force, &f.force, m.index + 1);
+        for (q, modal, full, tolerance) in [
+            ("F_m", m.mean_n, f.mean_n, 0.02),
+            ("sigma", m.std_n, f.std_n, 0.02),
+            ("sigma(0-5 Hz)", m.std_0_5hz_n, f.std_0_5hz_n, 0.02),
+            ("sigma(5-20 Hz)", m.std_5_20hz_n, f.std_5_20hz_n, 0.02),
+            ("F_max", m.max_n, f.max_n, 0.02),
+            ("F_min", m.min_n, f.min_n, 0.025),
+        ] {
+            let relative = (modal - full) / full;
+            if relative.abs() > tolerance {
+                report.push(format!(
+                    "{name} p{p} {q}: modal {modal:.2} N, full {full:.2} N ({:+.2} %)",
+                    100.0 * relative
+                ));
+            }
+        }
+    }
+    assert!(report.is_empty(), "{}", report.join("\n"));
 }
 
 fn check_outcome(name: &str, out: &RunOutcome, max_contact_loss_percent: f64) {
     let (_, ranges) = en::DOUBLE_RANGES.iter().find(|(c, _)| *c == name).unwrap();
+    assert_eq!(
+        out.stats.len(),
+        ranges.len(),
+        "{name}: one result per pantograph"
+    );
     let mut report = Vec::new();
     for (p, r) in out.stats.iter().zip(ranges) {
         let f = &p.force;

@@ -109,16 +109,16 @@ fn dropper_tensions_match_the_reference_calculation() {
     }
 }
 
-/// Dropper lengths within 6 mm of the nominal ones. Ours are 4–5 mm longer: our messenger
+/// Dropper lengths 3.5–4.5 mm longer than the nominal ones (measured 3.9–4.2 mm): our messenger
 /// carries its bending stiffness (EI = 131.7 N·m²), which the nominal (cable) calculation did
 /// not, so the messenger sags less between its supports; the difference is in the model, not in
 /// the shape-finding.
 #[test]
-fn dropper_lengths_within_6_mm_of_nominal() {
+fn dropper_lengths_4_mm_longer_than_nominal() {
     for (d, nominal) in report().droppers.iter().zip(en::NOMINAL_DROPPER_LENGTHS_M) {
         let diff = mm(d.length_m - nominal);
         assert!(
-            diff.abs() < 6.0,
+            (3.5..4.5).contains(&diff),
             "dropper {}: {:.4} m vs {nominal} m ({diff:+.2} mm)",
             d.index + 1,
             d.length_m
@@ -127,7 +127,7 @@ fn dropper_lengths_within_6_mm_of_nominal() {
 }
 
 /// The nominal lengths are those of a messenger without bending stiffness: with EI = 0 the
-/// lengths come much closer (the 4–5 mm above is the bending stiffness, not an error).
+/// lengths come within 1.5 mm (most of the 4 mm above is the bending stiffness, not an error).
 #[test]
 fn dropper_lengths_without_messenger_bending_are_closer_to_nominal() {
     let mut cable = line();
@@ -147,6 +147,14 @@ fn dropper_lengths_without_messenger_bending_are_closer_to_nominal() {
             cable_diff < beam_diff,
             "dropper {}: {cable_diff} vs {beam_diff}",
             d.index + 1
+        );
+        // Measured: 1.0–1.5 mm with EI = 0, against 3.9–4.2 mm with it.
+        assert!(
+            mm(cable_diff) < 2.0 && mm(beam_diff - cable_diff) > 2.0,
+            "dropper {}: {:.2} mm without bending stiffness, {:.2} mm with",
+            d.index + 1,
+            mm(cable_diff),
+            mm(beam_diff)
         );
     }
 }
@@ -259,8 +267,7 @@ fn larger_force_slackens_more_droppers() {
         .iter()
         .map(|&f| uplift_and_slack(&p, mid, f).1)
         .collect();
-    assert!(counts.windows(2).all(|w| w[1] > w[0]), "{counts:?}");
-    assert_eq!(counts[1], 1, "{counts:?}");
+    assert_eq!(counts, [0, 1, 3, 5]);
 }
 
 /// Under 40 N, below every dropper's static tension (≥ 50.7 N), no dropper slackens and the

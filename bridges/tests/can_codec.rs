@@ -37,6 +37,8 @@ fn dbc_file_matches_the_layouts() {
     let want = can_common::dbc::dbc();
     if std::env::var_os("CATENARY_WRITE_DBC").is_some() {
         std::fs::write(path, &want).expect("write DBC");
+        // Comparing the file with what was just written could not fail: say so instead.
+        panic!("rewrote {path} from the Rust layouts; run again without CATENARY_WRITE_DBC");
     }
     let have = std::fs::read_to_string(path).expect("configs/can/catenary.dbc");
     assert_eq!(

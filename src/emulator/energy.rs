@@ -136,11 +136,38 @@ mod tests {
             lag.update(f, y, f, 0.01 * (w * (t - 0.003)).sin());
         }
         assert!(same.difference_j().abs() < 1e-12);
-        assert!(same.model_energy_j > 0.1);
-        assert!(lag.max_abs_difference_j > 0.01);
+        // Closed forms over t ∈ [0, T] of ∫(F₀ + B cos ωt)·d(A sin ω(t − τ)), τ = 0 (model)
+        // and τ = 3 ms (rig).
+        let (a, f0, b, tau) = (0.01, 100.0, 500.0, 0.003);
+        let t_end = 3999.0 * dt;
+        let work = |tau: f64| {
+            f0 * a * ((w * (t_end - tau)).sin() + (w * tau).sin())
+                + b * a
+                    * w
+                    * (t_end * (w * tau).cos() / 2.0
+                        + ((w * (2.0 * t_end - tau)).sin() + (w * tau).sin()) / (4.0 * w))
+        };
+        let (model_j, rig_j) = (work(0.0), work(tau));
+        assert!(
+            (same.model_energy_j - model_j).abs() < 1e-4 * model_j,
+            "{} J, closed form {model_j} J",
+            same.model_energy_j
+        );
+        assert!(
+            (lag.rig_energy_j - rig_j).abs() < 1e-4 * rig_j,
+            "{}",
+            lag.rig_energy_j
+        );
         // The rig lagging a damper-like load: the pantograph gives less than the model gets,
-        // so the interface created energy and the balance is negative.
-        assert!(lag.difference_j() < -0.01, "{}", lag.difference_j());
+        // so the interface created energy and the balance is negative (−0.70 J here).
+        let want = rig_j - model_j;
+        assert!(want < -0.5, "{want}");
+        assert!(
+            (lag.difference_j() - want).abs() < 0.01 * want.abs(),
+            "{} J, closed form {want} J",
+            lag.difference_j()
+        );
+        assert!(lag.max_abs_difference_j >= want.abs() * 0.99);
     }
 
     #[test]

@@ -307,15 +307,30 @@ mod tests {
         let mut lim = CommandLimiter::new(l, dt);
         lim.reset(5.3);
         let w = 2.0 * std::f64::consts::PI * 20.0;
-        let mut peak_late: f64 = 0.0;
+        let (mut peak_early, mut peak_late): (f64, f64) = (0.0, 0.0);
         for k in 0..20_000 {
             let wanted = 5.3 + 1e-3 * (w * k as f64 * dt).sin();
             let (y, _, _) = lim.position(wanted);
-            if k > 10_000 {
-                peak_late = peak_late.max((y - 5.3).abs());
+            let deviation = (y - 5.3).abs();
+            match k {
+                5_000..10_000 => peak_early = peak_early.max(deviation),
+                15_000..20_000 => peak_late = peak_late.max(deviation),
+                _ => {}
             }
         }
-        assert!(peak_late < 1.2e-3, "command amplitude {peak_late}");
+        // Not growing: the second window's peak is the first's.
+        assert!(
+            peak_late <= peak_early * 1.001,
+            "grows: {peak_early} then {peak_late}"
+        );
+        // Followed as closely as the limit allows: bang-bang at ±a over each half period T/2
+        // swings a·T²/32 = 0.781 mm either side (more than the 0.63 mm of a sine at a, less
+        // than the wanted 1 mm).
+        let bang_bang_m = 10.0 * 0.05_f64.powi(2) / 32.0;
+        assert!(
+            (peak_late - bang_bang_m).abs() < 0.01 * bang_bang_m,
+            "command amplitude {peak_late}, bang-bang {bang_bang_m}"
+        );
     }
 
     #[test]

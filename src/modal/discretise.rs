@@ -198,8 +198,23 @@ mod tests {
         let nm = Newmark::average_acceleration(1e-3);
         let w = 40.0;
         let ms = mode_step(w * w, 0.0, 1e-3, ModalScheme::Newmark(nm));
-        // Average acceleration conserves the energy amplitude of a free undamped oscillator.
-        let (q, v) = run(&ms, 1.0, 0.0, |_| 0.0, 1e-3, 5000);
-        assert!(((q * q + (v / w) * (v / w)).sqrt() - 1.0).abs() < 1e-10);
+        // Average acceleration is the trapezoidal rule on (q, v): on a free undamped
+        // oscillator it rotates (q, v/ω) by exactly θ = 2·atan(ω·dt/2) per step, i.e. the
+        // period elongates (0.027 rad behind the exact solution after these 5000 steps).
+        let steps = 5000;
+        let (q, v) = run(&ms, 1.0, 0.0, |_| 0.0, 1e-3, steps);
+        let theta = 2.0 * (w * 1e-3 / 2.0).atan() * steps as f64;
+        assert!((q - theta.cos()).abs() < 1e-9, "{q} vs {}", theta.cos());
+        assert!(
+            (v / w + theta.sin()).abs() < 1e-9,
+            "{} vs {}",
+            v / w,
+            -theta.sin()
+        );
+        let exact = w * 1e-3 * steps as f64;
+        assert!(
+            (q - exact.cos()).abs() > 1e-3,
+            "indistinguishable from the exact step"
+        );
     }
 }

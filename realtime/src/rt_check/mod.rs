@@ -61,7 +61,32 @@ mod tests {
         let report = check();
         assert_eq!(report.items.len(), 9);
         assert!(report.item("clocksource").is_some());
-        assert!(!report.to_string().is_empty());
-        let _ = report.worst();
+        let mut names: Vec<&str> = report.items.iter().map(|i| i.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 9, "item names are not distinct: {names:?}");
+        let text = report.to_string();
+        for item in &report.items {
+            assert!(text.contains(item.name), "`{}` not in:\n{text}", item.name);
+        }
+        // The worst verdict is one of the items'.
+        let worst = report.worst();
+        assert!(report.items.iter().any(|i| i.verdict == worst));
+    }
+
+    #[test]
+    fn the_worst_verdict_ranks_bad_over_warn_over_unknown_over_ok() {
+        let report = |verdicts: &[Verdict]| RtCheckReport {
+            items: verdicts
+                .iter()
+                .map(|&v| RtCheckItem::new("item", "", v, ""))
+                .collect(),
+        };
+        use Verdict::{Bad, Ok, Unknown, Warn};
+        assert_eq!(report(&[Ok, Ok]).worst(), Ok);
+        assert_eq!(report(&[Ok, Unknown, Ok]).worst(), Unknown);
+        assert_eq!(report(&[Unknown, Warn, Ok]).worst(), Warn);
+        assert_eq!(report(&[Warn, Bad, Unknown]).worst(), Bad);
+        assert_eq!(report(&[]).worst(), Unknown);
     }
 }
