@@ -187,8 +187,8 @@ const FILE: &str = "bad.toml";
 
 const CASES: &[Case] = &[
     // --- deserialisation errors (serde / toml) ---------------------------------------------
-    // The key is named by its field name and the line; see `parse_errors_name_the_dotted_key_path`
-    // for the dotted path these messages still lack.
+    // The dotted key path and the line are asserted by `parse_errors_name_the_dotted_key_path`
+    // and `parse_error_line_is_the_line_of_the_key`.
     Case {
         what: "unknown key",
         kind: Kind::Line,
@@ -196,7 +196,6 @@ const CASES: &[Case] = &[
             "tension_n = 22000.0",
             "tension_n = 22000.0\ncolour = \"red\"",
         )],
-        // The line is not asserted: see `parse_error_line_is_the_line_of_the_key`.
         expect: &["unknown field `colour`", "expected one of `tension_n`"],
     },
     Case {
@@ -597,12 +596,9 @@ fn the_unedited_texts_are_valid() {
     assert_eq!(run.pantographs.len(), 2);
 }
 
-/// Regression (was a gap): errors raised while deserialising (unknown key, missing key, wrong
-/// type) carry an empty key path; the message names the field and the line but not the table,
-/// so `colour` under `[contact_wire]` is not reported as `contact_wire.colour`. The toml crate
-/// tracks the path internally but does not expose it; `spec::error::parse_toml` would have to
-/// recover it (the last table header before the error's span, or `serde_path_to_error`).
-/// Un-ignore when fixed.
+/// Regression: errors raised while deserialising (unknown key, missing key, wrong type) once
+/// carried an empty key path, naming the field and the line but not the table (`colour`
+/// under `[contact_wire]` was not reported as `contact_wire.colour`).
 #[test]
 fn parse_errors_name_the_dotted_key_path() {
     let cases: [(&[(&str, &str)], &str); 3] = [
@@ -628,10 +624,8 @@ fn parse_errors_name_the_dotted_key_path() {
     }
 }
 
-/// Regression (was a bug): `spec::error::parse_toml` computes the line as
-/// `text[..span.start].lines().count()`, which is one short when the span starts at the
-/// beginning of a line (an unknown key): `colour` on line 12 is reported on line 11. Spans that
-/// start inside a line (a value of the wrong type) are right. Un-ignore when fixed.
+/// Regression: the line of an error once came out one short when the error's span started at
+/// the beginning of a line (an unknown key on line 12 was reported on line 11).
 #[test]
 fn parse_error_line_is_the_line_of_the_key() {
     let text = edit(

@@ -78,6 +78,29 @@ fn moving_force_gives_passing_stage_and_post_passage_frequency() {
         assert!(r.peak_uplift_m > 0.0);
         assert!((r.peak_uplift_time_s - r.pass_time_s).abs() < span_m / speed_mps);
     }
+    // ... and not only near one: f_c is within one bin of the post-passage spectrum of a
+    // natural frequency of this line (its eigenvalues, droppers taut).
+    let modes = catenary::modal::line_modes::line_modes(&prepared.structure, 4.0 * span_hz)
+        .expect("modes below 4 c/(2L)");
+    for p in &analysis.points {
+        let r = &p.report;
+        let bin_hz = 1.0 / (r.spectrum_window.end_s - r.spectrum_window.start_s);
+        let nearest = modes
+            .omega2
+            .iter()
+            .map(|w2| w2.sqrt() / (2.0 * std::f64::consts::PI))
+            .fold(f64::INFINITY, |d, f| d.min((f - r.f_c_hz).abs()));
+        eprintln!(
+            "{}: f_c {} Hz, nearest mode {nearest} Hz away, bin {bin_hz} Hz",
+            p.name, r.f_c_hz
+        );
+        assert!(
+            nearest < bin_hz,
+            "{}: f_c {} Hz is {nearest} Hz from the nearest natural frequency (bin {bin_hz} Hz)",
+            p.name,
+            r.f_c_hz
+        );
+    }
     // Robust to the choice of observation point (issue 4): the passing stage is the drop
     // through the passage at both points, so their L_c agree.
     let (support, mid) = (&analysis.points[0].report, &analysis.points[1].report);
