@@ -672,3 +672,104 @@ fn the_created_power_limit_is_checked_and_zero_turns_it_off() {
     let default = parse("").expect("default");
     assert!(default.supervisor.max_created_power_w > 0.0);
 }
+
+#[test]
+fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
+    use catenary::emulator::config::EmulateSpec;
+    let file = Path::new("emulate.toml");
+    let resolve = |text: &str| {
+        let text = format!("schema_version = 1\n{text}\n");
+        EmulateSpec::parse(file, &text).and_then(|s| s.resolve(file).map(|_| ()))
+    };
+    // The reference rig: stroke 5.0–5.6 m, 1 m/s, 200 m/s², 1000 N.
+    let limits = |edit: &str| {
+        let mut keys = vec![
+            "cw_height_min_m = 5.0",
+            "cw_height_max_m = 5.6",
+            "velocity_max_mps = 1.0",
+            "acceleration_max_mps2 = 200.0",
+            "force_max_n = 1000.0",
+            "force_rate_max_n_per_s = 2e5",
+        ];
+        let key = edit.split('=').next().unwrap().trim();
+        keys.retain(|k| !k.starts_with(key));
+        keys.push(edit);
+        format!("[limits]\n{}", keys.join("\n"))
+    };
+    assert_eq!(resolve(&limits("force_max_n = 1000.0")), Ok(()));
+    for (text, want) in [
+        (
+            limits("cw_height_max_m = 10.0"),
+            "key `limits.cw_height_max_m`: expected a limit within the rig's `stroke_max_m` = 5.6 (the built-in reference rig), found 10",
+        ),
+        (
+            limits("cw_height_min_m = 4.0"),
+            "key `limits.cw_height_min_m`: expected a limit within the rig's `stroke_min_m` = 5",
+        ),
+        (
+            limits("velocity_max_mps = 100.0"),
+            "key `limits.velocity_max_mps`: expected a limit within the rig's `max_velocity_mps` = 1",
+        ),
+        (
+            limits("acceleration_max_mps2 = 1e6"),
+            "key `limits.acceleration_max_mps2`",
+        ),
+        (limits("force_max_n = 5e4"), "key `limits.force_max_n`"),
+        (
+            "safe_cw_height_m = 9.0".into(),
+            "key `safe_cw_height_m`: expected a height within the command limits, 5 to 5.6 m, found 9",
+        ),
+        ("safe_cw_height_m = nan".into(), "key `safe_cw_height_m`"),
+        (
+            "safe_force_n = 5000.0".into(),
+            "key `safe_force_n`: expected a force within the command limits, 0 to 1000 N, found 5000",
+        ),
+        ("safe_force_n = nan".into(), "key `safe_force_n`"),
+        (
+            "[compensation]\nactuator = { delay_s = nan, bandwidth_hz = 40.0, damping_ratio = 0.7 }".into(),
+            "key `compensation.actuator.delay_s`: expected a finite number >= 0, found NaN",
+        ),
+        (
+            "[compensation]\nactuator = { delay_s = 0.002, bandwidth_hz = 0.0, damping_ratio = 0.7 }".into(),
+            "key `compensation.actuator.bandwidth_hz`",
+        ),
+        (
+            "[compensation]\nactuator = { delay_s = 1e6, bandwidth_hz = 40.0, damping_ratio = 0.7 }".into(),
+            "key `compensation.actuator.delay_s`: expected a delay of at most 1 s, found 1000000",
+        ),
+        (
+            "[compensation]\nextra_delay_s = -1.0".into(),
+            "key `compensation.extra_delay_s`: expected a delay of 0 to 1 s, found -1",
+        ),
+        ("[compensation]\nextra_delay_s = nan".into(), "key `compensation.extra_delay_s`"),
+        (
+            "[supervisor]\nstale_after_cycles = 1000000000000".into(),
+            "key `supervisor.stale_after_cycles`: expected at most one second of cycles (2000 at 2000 Hz)",
+        ),
+        (
+            "[supervisor]\nmax_input_age_cycles = 5000".into(),
+            "key `supervisor.max_input_age_cycles`",
+        ),
+        (
+            "[supervisor]\nanomaly_window_cycles = 1000000000".into(),
+            "key `supervisor.anomaly_window_cycles`: expected at most a minute of cycles",
+        ),
+        (
+            "[supervisor]\ncreated_power_window_s = 1e9".into(),
+            "key `supervisor.created_power_window_s`: expected one period (0.0005 s) to 10 s",
+        ),
+    ] {
+        let msg = resolve(&text).expect_err(&text).to_string();
+        assert!(
+            msg.starts_with("emulate.toml") && msg.contains(want),
+            "{text}:\n{msg}\nwanted: {want}"
+        );
+    }
+    // A rig file's delay has the same bound.
+    let rig = catenary::rig::RigConfig::parse(
+        Path::new("rig.toml"),
+        "schema_version = 1\n[actuator]\ndelay_s = 1e6\nbandwidth_hz = 40.0\ndamping_ratio = 0.7",
+    )
+    .expect_err("a delay of 11 days");
+    assert!(rig.to_string().contains("key `actuator.delay_s`"), "{rig}");
+}

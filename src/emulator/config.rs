@@ -224,15 +224,170 @@ impl EmulateSpec {
             Some(p) => RigConfig::load(p)?,
             None => RigConfig::default(),
         };
-        Ok(Emulation {
+        let emulation = Emulation {
             spec: self.clone(),
             run,
             rig,
-        })
+        };
+        emulation.check_against_rig(file)?;
+        self.check_rates(file)?;
+        Ok(emulation)
+    }
+
+    /// The compensation's values and the supervisor's times at this rate.
+    fn check_rates(&self, file: &Path) -> Result<(), ConfigError> {
+        let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
+        if let Some(a) = self.compensation.actuator {
+            a.validate().map_err(|e| {
+                bad(
+                    &format!("compensation.actuator.{}", e.field),
+                    format!("expected {}, found {}", e.expected, e.found),
+                )
+            })?;
+        }
+        if let Some(d) = self.compensation.extra_delay_s
+            && !(d.is_finite() && (0.0..=MAX_DELAY_S).contains(&d))
+        {
+            return Err(bad(
+                "compensation.extra_delay_s",
+                format!("expected a delay of 0 to {MAX_DELAY_S} s, found {d}"),
+            ));
+        }
+        // A watchdog or window longer than this is no watchdog: a rig silent for a second
+        // must not be driven on.
+        let s = &self.supervisor;
+        let second = self.rate_hz.round() as u64;
+        for (key, cycles) in [
+            ("stale_after_cycles", s.stale_after_cycles),
+            ("max_input_age_cycles", s.max_input_age_cycles),
+        ] {
+            if cycles > second {
+                return Err(bad(
+                    &format!("supervisor.{key}"),
+                    format!(
+                        "expected at most one second of cycles ({second} at {} Hz), found {cycles}",
+                        self.rate_hz
+                    ),
+                ));
+            }
+        }
+        if s.anomaly_window_cycles > 60 * second {
+            return Err(bad(
+                "supervisor.anomaly_window_cycles",
+                format!(
+                    "expected at most a minute of cycles ({} at {} Hz), found {}",
+                    60 * second,
+                    self.rate_hz,
+                    s.anomaly_window_cycles
+                ),
+            ));
+        }
+        let w = s.created_power_window_s;
+        if !(1.0 / self.rate_hz..=MAX_CREATED_POWER_WINDOW_S).contains(&w) {
+            return Err(bad(
+                "supervisor.created_power_window_s",
+                format!(
+                    "expected one period ({} s) to {MAX_CREATED_POWER_WINDOW_S} s, found {w} s",
+                    1.0 / self.rate_hz
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
+/// Longest delay a compensation may cancel \[s\] (the rig's own delay has the same bound).
+pub const MAX_DELAY_S: f64 = crate::rig::MAX_DELAY_S;
+
+/// Longest window of the created-power check \[s\].
+pub const MAX_CREATED_POWER_WINDOW_S: f64 = 10.0;
+
 impl Emulation {
+    /// The command limits and the safe values must lie within what the rig can do: the
+    /// limiter is the last thing between the model and the actuator.
+    fn check_against_rig(&self, file: &Path) -> Result<(), ConfigError> {
+        let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
+        let rig = &self.rig;
+        let rig_file = self.spec.rig.as_ref().map_or_else(
+            || "the built-in reference rig".to_string(),
+            |p| p.display().to_string(),
+        );
+        let l = self.limits();
+        for (key, value, rig_key, rig_value, above) in [
+            (
+                "cw_height_min_m",
+                l.cw_height_min_m,
+                "stroke_min_m",
+                rig.stroke_min_m,
+                false,
+            ),
+            (
+                "cw_height_max_m",
+                l.cw_height_max_m,
+                "stroke_max_m",
+                rig.stroke_max_m,
+                true,
+            ),
+            (
+                "velocity_max_mps",
+                l.velocity_max_mps,
+                "max_velocity_mps",
+                rig.max_velocity_mps,
+                true,
+            ),
+            (
+                "acceleration_max_mps2",
+                l.acceleration_max_mps2,
+                "max_acceleration_mps2",
+                rig.max_acceleration_mps2,
+                true,
+            ),
+            (
+                "force_max_n",
+                l.force_max_n,
+                "max_force_n",
+                rig.max_force_n,
+                true,
+            ),
+        ] {
+            let outside = if above {
+                value > rig_value
+            } else {
+                value < rig_value
+            };
+            if outside {
+                return Err(bad(
+                    &format!("limits.{key}"),
+                    format!(
+                        "expected a limit within the rig's `{rig_key}` = {rig_value} ({rig_file}), found {value}"
+                    ),
+                ));
+            }
+        }
+        if let Some(h) = self.spec.safe_cw_height_m
+            && !(h.is_finite() && (l.cw_height_min_m..=l.cw_height_max_m).contains(&h))
+        {
+            return Err(bad(
+                "safe_cw_height_m",
+                format!(
+                    "expected a height within the command limits, {} to {} m, found {h}",
+                    l.cw_height_min_m, l.cw_height_max_m
+                ),
+            ));
+        }
+        let f = self.spec.safe_force_n;
+        if !(f.is_finite() && (0.0..=l.force_max_n).contains(&f)) {
+            return Err(bad(
+                "safe_force_n",
+                format!(
+                    "expected a force within the command limits, 0 to {} N, found {f}",
+                    l.force_max_n
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Loop period \[ns\].
     pub fn period_ns(&self) -> u64 {
         (1e9 / self.spec.rate_hz).round() as u64

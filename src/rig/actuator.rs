@@ -29,6 +29,10 @@ pub struct ActuatorDynamics {
     pub damping_ratio: f64,
 }
 
+/// Longest actuator delay a config may give \[s\]: the delay line holds one sample per cycle,
+/// and a coupling through a second of delay is no coupling (docs/hil.md: unstable from 10 ms).
+pub const MAX_DELAY_S: f64 = 1.0;
+
 /// An invalid actuator parameter: names the field, what was expected and what was found.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("actuator `{field}`: expected {expected}, found {found}")]
@@ -69,7 +73,7 @@ fn positive(field: &'static str, v: f64) -> Result<(), ActuatorError> {
 }
 
 impl ActuatorDynamics {
-    /// Checks every field: `delay_s` finite and ≥ 0, `bandwidth_hz` and `damping_ratio`
+    /// Checks every field: `delay_s` finite, ≥ 0 and at most [`MAX_DELAY_S`], `bandwidth_hz` and `damping_ratio`
     /// finite and > 0.
     ///
     /// # Errors
@@ -77,6 +81,13 @@ impl ActuatorDynamics {
     /// [`ActuatorError`] naming the first invalid field.
     pub fn validate(&self) -> Result<(), ActuatorError> {
         non_negative("delay_s", self.delay_s)?;
+        if self.delay_s > MAX_DELAY_S {
+            return Err(ActuatorError::new(
+                "delay_s",
+                "a delay of at most 1 s",
+                self.delay_s,
+            ));
+        }
         positive("bandwidth_hz", self.bandwidth_hz)?;
         positive("damping_ratio", self.damping_ratio)
     }

@@ -24,7 +24,9 @@ mod error;
 pub mod noise;
 pub mod simulated;
 
-pub use actuator::{Actuator, ActuatorDynamics, ActuatorError, ActuatorLimits, ActuatorOutput};
+pub use actuator::{
+    Actuator, ActuatorDynamics, ActuatorError, ActuatorLimits, ActuatorOutput, MAX_DELAY_S,
+};
 pub use config::{RIG_SCHEMA_VERSION, RigConfig};
 pub use error::RigError;
 pub use noise::GaussianNoise;
