@@ -332,3 +332,59 @@ fn an_active_coupling_ends_in_the_safe_state_and_says_why() {
         "{err}"
     );
 }
+
+/// Ctrl-C during a run is the operator's stop: the run ends `Stopped (Operator)`, the report is
+/// printed, the recording is finished and replays bit for bit, and the exit status is the
+/// shell's 130.
+#[test]
+fn sigint_stops_the_run_and_finishes_the_report_and_the_recording() {
+    let dir = common::scratch("emulate-sigint");
+    let cfg = config(&dir);
+    let mcap = dir.join("interrupted.mcap");
+    let child = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--no-offline",
+            "--no-full-reference",
+            "--record",
+            mcap.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The recording is created when the loop starts (after the model and the bare loop).
+    let started = std::time::Instant::now();
+    while !mcap.exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(300),
+            "the run did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("{stdout}\n{stderr}");
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("SIGINT: stopping"), "{stderr}");
+    assert!(
+        stdout.contains("final state Stopped (Operator)"),
+        "{stdout}"
+    );
+    // Stopped before the end: fewer running cycles than the 2.5 s of the config.
+    let running: u64 = stdout
+        .split(" running)")
+        .next()
+        .and_then(|s| s.rsplit('(').next())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no running-cycle count in:\n{stdout}"));
+    assert!(running < 2_500, "{running} running cycles");
+    assert_replay_reproduces(&dir, &mcap);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -184,6 +184,9 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         emulate(&e, &model, MonotonicClock, args, &link, budget_warning)?
     };
     print_report(&report, args.json)?;
+    if let Some(signal) = super::interrupt::received() {
+        return Ok(ExitCode::from((128 + signal) as u8));
+    }
     if report.started_at_cycle.is_none() {
         let silent: Vec<String> = report
             .links
@@ -339,12 +342,21 @@ fn emulate<C: Clock + Clone>(
         operator_start: args.operator_start,
     };
     let record = args.record.is_some();
+    // Ctrl-C and SIGTERM stop the run through a panel: the transport's (ROS 2) or our own.
+    let ros2_panel = panel.is_some();
+    let panel = panel.unwrap_or_else(|| {
+        catenary_bridges::OperatorPanel::new(
+            catenary::emulator::State::NAMES,
+            catenary::emulator::Reason::NAMES,
+        )
+    });
+    let on_signal = super::interrupt::StopOnSignal::install(panel.clone())?;
     let outcome = run_session_with_operator(
         &mut rt,
         &mut emu,
         &mut emu_ends,
         options,
-        panel.as_ref(),
+        Some(&panel),
         |now| {
             for (rig, end) in rigs.iter_mut().zip(rig_ends.iter_mut()) {
                 let cmd = end.poll_latest().message();
@@ -377,10 +389,11 @@ fn emulate<C: Clock + Clone>(
             }
         },
     );
+    on_signal.loop_ended();
     for l in emu_ends.iter_mut() {
         let _ = l.close();
     }
-    if panel.is_some() {
+    if ros2_panel {
         // The DDS thread answers the call that stopped the run and publishes the final state
         // on its own schedule; give it a moment before the node goes.
         std::thread::sleep(std::time::Duration::from_millis(200));

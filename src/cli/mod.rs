@@ -4,6 +4,7 @@ mod damper;
 mod emulate;
 mod emulate_model;
 mod emulate_report;
+mod interrupt;
 mod intervals;
 mod links;
 mod modes;
@@ -146,6 +147,12 @@ enum ValidateTarget {
 /// Runs the program; the exit code is non-zero on failure or on a failed validation.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(
+        cli.command,
+        None | Some(Command::Emulate(_)) | Some(Command::Rig(_))
+    ) {
+        default_sigpipe();
+    }
     let result = match cli.command {
         Some(Command::Static {
             line,
@@ -196,5 +203,16 @@ pub fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
+    }
+}
+
+/// An offline command whose output is piped into `head` ends quietly when the pipe closes, as
+/// Unix tools do, instead of panicking on the failed print (Rust ignores SIGPIPE). Not for
+/// the commands with a loop and links: a closed socket must be an error there, not the end
+/// of the process.
+fn default_sigpipe() {
+    // SAFETY: restoring a signal's default disposition at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
