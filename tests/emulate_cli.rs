@@ -214,6 +214,30 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
     std::fs::write(&cfg, "schema_version = 1\nrate_hzz = 2000\n").unwrap();
     let (_, err) = status_and_stderr(&["emulate", cfg.to_str().unwrap()]);
     assert!(err.contains("rate_hzz"), "{err}");
+    // A recording never replaces a config, nor an existing file without --overwrite.
+    let good = config(&dir);
+    let existing = dir.join("earlier.mcap");
+    std::fs::write(&existing, b"an earlier measurement").unwrap();
+    for (record, expected) in [
+        (good.clone(), "that is the input"),
+        (dir.join("run.toml"), "that is the input"),
+        (existing.clone(), "the file exists; pass --overwrite"),
+        (dir.clone(), "is a directory"),
+    ] {
+        let (status, err) = status_and_stderr(&[
+            "emulate",
+            good.to_str().unwrap(),
+            "--record",
+            record.to_str().unwrap(),
+        ]);
+        assert!(!status.success(), "--record {}", record.display());
+        assert!(
+            err.contains(expected),
+            "--record {}: {err}",
+            record.display()
+        );
+    }
+    assert_eq!(std::fs::read(&existing).unwrap(), b"an earlier measurement");
     // A spin margin as long as the period (0.5 ms at 2 kHz), refused before the model is built.
     let (status, err) = status_and_stderr(&["emulate", "--spin-us", "500"]);
     assert!(!status.success());

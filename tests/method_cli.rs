@@ -126,6 +126,42 @@ fn sharded_sweep_merges_to_the_unsharded_sweep_byte_for_byte() {
         assert!(dir.join("whole").join(png).is_file(), "{png}");
         assert!(dir.join("merged").join(png).is_file(), "{png}");
     }
+    // The output may not replace a shard, by its CSV name or by the JSON written next to it,
+    // and a .json name would have the JSON overwrite the CSV.
+    let shard_1 = read("shards/shard-1-of-3.json");
+    let all = [
+        d("shards/shard-1-of-3.json"),
+        d("shards/shard-2-of-3.json"),
+        d("shards/shard-3-of-3.json"),
+    ];
+    for (output, expected) in [
+        (
+            d("shards/shard-1-of-3.json"),
+            "expected the CSV table's name",
+        ),
+        (d("shards/shard-1-of-3.csv"), "that is the input"),
+        (d("merged/other.json"), "expected the CSV table's name"),
+    ] {
+        let out = catenary(
+            &[
+                &["sweep-merge"][..],
+                &all.iter().map(String::as_str).collect::<Vec<_>>(),
+                &["-o", &output],
+            ]
+            .concat(),
+        );
+        assert!(!out.status.success(), "-o {output}");
+        assert!(
+            text(&out.stderr).contains(expected),
+            "-o {output}: {}",
+            text(&out.stderr)
+        );
+    }
+    assert_eq!(
+        read("shards/shard-1-of-3.json"),
+        shard_1,
+        "a shard was touched"
+    );
     // An incomplete set of shards is refused.
     let out = catenary(&[
         "sweep-merge",

@@ -48,6 +48,22 @@ fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
     ]);
     let text_plain = String::from_utf8_lossy(&out.stdout).to_string();
     assert!(!text_plain.contains("pseudo-modes"), "{text_plain}");
+    // `-o` replaces a model file, never the line it was given nor another kind of file.
+    let line_text = std::fs::read(&line).unwrap();
+    for (target, expected) in [(&line, "that is the input"), (&run, "is not a model file")] {
+        let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
+            .args(["reduce", &s(&line), "--max-hz", "30", "-o", &s(target)])
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expected), "{err}");
+    }
+    assert_eq!(
+        std::fs::read(&line).unwrap(),
+        line_text,
+        "the line config was touched"
+    );
 
     let sim = |file: Option<&Path>, extra: &[&str], out: &Path| -> serde_json::Value {
         let mut args = vec![

@@ -92,9 +92,12 @@ pub struct EmulateArgs {
     /// Pin the loop to this CPU.
     #[arg(long)]
     pub cpu: Option<usize>,
-    /// Record every cycle to this MCAP file.
+    /// Record every cycle to this MCAP file (a new file: see `--overwrite`).
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Let `--record` replace an existing file.
+    #[arg(long, requires = "record")]
+    pub overwrite: bool,
     /// Skip the offline reference simulations (the modal one and the full FEM).
     #[arg(long)]
     pub no_offline: bool,
@@ -167,6 +170,9 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         );
     }
     let e = resolve(args)?;
+    if let Some(path) = &args.record {
+        check_record_path(path, args, &e)?;
+    }
     spin_margin_ns(args.spin_us, e.period_ns())?;
     // The bus-load check before the model is built and any link is opened.
     let budget_warning =
@@ -207,6 +213,33 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// A recording never replaces one of the run's configs, nor, without `--overwrite`, any file
+/// (an earlier recording is a measurement).
+fn check_record_path(path: &Path, args: &EmulateArgs, e: &Emulation) -> Result<()> {
+    let configs: Vec<&Path> = [
+        args.config.as_deref(),
+        e.spec.run.as_deref(),
+        e.spec.rig.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    super::overwrite::not_an_input("--record", path, &configs)?;
+    if path.is_dir() {
+        bail!(
+            "--record {}: is a directory, expected a file name",
+            path.display()
+        );
+    }
+    if path.exists() && !args.overwrite {
+        bail!(
+            "--record {}: the file exists; pass --overwrite to replace it, or choose another name",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 fn emulate<C: Clock + Clone>(

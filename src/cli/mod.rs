@@ -9,6 +9,7 @@ mod intervals;
 mod links;
 mod modes;
 mod output;
+mod overwrite;
 mod progress;
 mod reduce;
 mod replay;

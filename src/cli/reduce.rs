@@ -19,6 +19,8 @@ pub fn run(
     out: &Path,
     augment_droppers: bool,
 ) -> Result<ExitCode> {
+    super::overwrite::not_an_input("-o", out, &[line_path])?;
+    super::overwrite::only_replaces("-o", out, catenary::modal::file::MAGIC, "a model file")?;
     let mut line = LineSpec::load(line_path)?;
     if let Some(h) = element_length_m {
         anyhow::ensure!(h > 0.0, "--element-length-m must be > 0, found {h}");

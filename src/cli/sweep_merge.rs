@@ -23,6 +23,18 @@ pub struct SweepMergeArgs {
 
 /// Runs the command.
 pub fn run(args: &SweepMergeArgs) -> Result<ExitCode> {
+    // The JSON goes next to the CSV under the same name: neither may be a shard.
+    let json = args.output.with_extension("json");
+    if args.output == json {
+        anyhow::bail!(
+            "-o {}: expected the CSV table's name (the merged JSON is written next to it, as              {})",
+            args.output.display(),
+            json.display()
+        );
+    }
+    let inputs: Vec<&std::path::Path> = args.shards.iter().map(PathBuf::as_path).collect();
+    super::overwrite::not_an_input("-o", &args.output, &inputs)?;
+    super::overwrite::not_an_input("-o (its JSON)", &json, &inputs)?;
     let parts = args
         .shards
         .iter()
