@@ -498,6 +498,25 @@ const CASES: &[Case] = &[
         ],
     },
     Case {
+        what: "run: a time step too long for the 20 Hz statistics",
+        kind: Kind::Run,
+        edits: &[("time_step_s = 0.0005", "time_step_s = 0.1")],
+        expect: &[
+            "key `simulation.time_step_s`",
+            "expected at most 0.01 s (the 20 Hz statistics need 100 samples per second), found 0.1",
+        ],
+    },
+    Case {
+        what: "run: too many steps (a crawling train)",
+        kind: Kind::Run,
+        edits: &[("speed_kmh = 320.0", "speed_kmh = 1e-6")],
+        expect: &[
+            "key `simulation.time_step_s`",
+            "expected at most 10000000 steps",
+            "at 0.000001 km/h",
+        ],
+    },
+    Case {
         what: "run: Newmark gamma below 0.5",
         kind: Kind::Run,
         edits: &[("newmark_gamma = 0.5", "newmark_gamma = 0.4")],
@@ -743,6 +762,14 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
         ),
         ("[compensation]\nextra_delay_s = nan".into(), "key `compensation.extra_delay_s`"),
         (
+            "duration_s = 1e6".into(),
+            "key `duration_s`: expected at most 20000000 cycles (10000 s at 2000 Hz), found 1000000 s",
+        ),
+        (
+            "max_hz = 1e300".into(),
+            "key `max_hz`: expected a cut-off above 0 and at most 1000 Hz",
+        ),
+        (
             "[supervisor]\nstale_after_cycles = 1000000000000".into(),
             "key `supervisor.stale_after_cycles`: expected at most one second of cycles (2000 at 2000 Hz)",
         ),
@@ -772,4 +799,27 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
     )
     .expect_err("a delay of 11 days");
     assert!(rig.to_string().contains("key `actuator.delay_s`"), "{rig}");
+}
+
+#[test]
+fn a_mesh_too_fine_to_build_is_refused_before_it_is_built() {
+    use catenary::fem::mesh::{MAX_STATIONS, Mesh};
+    let line = en50318::line().expect("line");
+    // The bound holds (the real mesh has no more stations) and is not loose.
+    let stations = Mesh::new(&line).x_m.len() as f64;
+    let bound = Mesh::station_bound(&line);
+    assert!(
+        bound >= stations && bound < 1.2 * stations,
+        "{bound} for {stations}"
+    );
+    // 1 100 m in 10 µm elements: 1.1e8 stations, refused without allocating them.
+    let fine = line.with_element_length(1e-5);
+    assert!(Mesh::station_bound(&fine) > MAX_STATIONS as f64);
+    let err = catenary::statics::prepare(&fine)
+        .expect_err("too fine")
+        .to_string();
+    assert!(
+        err.contains("mesh too large") && err.contains("mesh.target_element_length_m"),
+        "{err}"
+    );
 }

@@ -214,8 +214,35 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
     std::fs::write(&cfg, "schema_version = 1\nrate_hzz = 2000\n").unwrap();
     let (_, err) = status_and_stderr(&["emulate", cfg.to_str().unwrap()]);
     assert!(err.contains("rate_hzz"), "{err}");
-    // A recording never replaces a config, nor an existing file without --overwrite.
+    // A command-line override is blamed on its option, not on the config file.
     let good = config(&dir);
+    for (args, expected) in [
+        (
+            &["--rate-hz", "0"][..],
+            "--rate-hz 0: expected 10–100000 Hz",
+        ),
+        (
+            &["--duration-s", "1e6"][..],
+            "--duration-s 1000000: expected at most 20000000 cycles (20000 s at 1000 Hz)",
+        ),
+        (
+            &["--max-hz", "0"][..],
+            "--max-hz 0: expected a cut-off above 0",
+        ),
+        (
+            &["--connect-timeout-s", "1e12"][..],
+            "--connect-timeout-s: expected a number of seconds above 0 and at most 3600",
+        ),
+    ] {
+        let (status, err) =
+            status_and_stderr(&[&["emulate", good.to_str().unwrap()][..], args].concat());
+        assert!(!status.success(), "{args:?}");
+        assert!(
+            err.contains(expected) && !err.contains("emulate.toml"),
+            "{args:?}: {err}"
+        );
+    }
+    // A recording never replaces a config, nor an existing file without --overwrite.
     let existing = dir.join("earlier.mcap");
     std::fs::write(&existing, b"an earlier measurement").unwrap();
     for (record, expected) in [

@@ -109,19 +109,31 @@ pub struct EmulateArgs {
     pub json: bool,
 }
 
+/// Longest `--connect-timeout-s` \[s\].
+const MAX_CONNECT_TIMEOUT_S: f64 = 3600.0;
+
 /// Resolves the spec with the command-line overrides.
 pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
     let (mut spec, file) = match &args.config {
         Some(p) => (EmulateSpec::load(p)?, p.clone()),
         None => (EmulateSpec::default(), PathBuf::from("<built-in>")),
     };
+    // The overrides are checked here, so that an error names the option, not the file.
+    use catenary::emulator::config::{MAX_CUT_OFF_HZ, MAX_RATE_HZ, MIN_RATE_HZ, check_duration};
     if let Some(r) = args.rate_hz {
+        if !(r.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&r)) {
+            bail!("--rate-hz {r}: expected {MIN_RATE_HZ}–{MAX_RATE_HZ} Hz");
+        }
         spec.rate_hz = r;
     }
     if let Some(d) = args.duration_s {
+        check_duration(d, spec.rate_hz).map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
         spec.duration_s = Some(d);
     }
     if let Some(m) = args.max_hz {
+        if !(m.is_finite() && m > 0.0 && m <= MAX_CUT_OFF_HZ) {
+            bail!("--max-hz {m}: expected a cut-off above 0 and at most {MAX_CUT_OFF_HZ} Hz");
+        }
         spec.max_hz = m;
     }
     if let Some(c) = &args.causality {
@@ -157,9 +169,13 @@ fn spin_margin_ns(spin_us: Option<f64>, period_ns: u64) -> Result<u64> {
 /// Runs the command.
 pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     let link = super::links::parse(&args.link)?;
-    if !(args.connect_timeout_s.is_finite() && args.connect_timeout_s > 0.0) {
+    if !(args.connect_timeout_s.is_finite()
+        && args.connect_timeout_s > 0.0
+        && args.connect_timeout_s <= MAX_CONNECT_TIMEOUT_S)
+    {
         bail!(
-            "--connect-timeout-s: expected a number of seconds > 0, found {}",
+            "--connect-timeout-s: expected a number of seconds above 0 and at most \
+             {MAX_CONNECT_TIMEOUT_S}, found {}",
             args.connect_timeout_s
         );
     }
@@ -360,9 +376,10 @@ fn emulate<C: Clock + Clone>(
         None => None,
     };
     // Per pantograph: (x, contact force) of every running cycle.
-    let mut history: Vec<Vec<(f64, f64)>> = (0..n)
-        .map(|_| Vec::with_capacity(max_cycles as usize))
-        .collect();
+    // (Only running cycles are kept: the time allowed for a remote rig to answer is not.)
+    let running_cycles = (e.duration_s() * e.spec.rate_hz).ceil() as usize + 10;
+    let mut history: Vec<Vec<(f64, f64)>> =
+        (0..n).map(|_| Vec::with_capacity(running_cycles)).collect();
     // Per pantograph: running cycles whose command the limiter clipped (range, rate,
     // acceleration).
     let mut clipped = vec![[0u64; 3]; n];

@@ -65,9 +65,12 @@ struct RigReport {
     rt_warnings: Vec<String>,
 }
 
+/// Longest wait of `--connect-timeout-s` and `--idle-stop-s` \[s\].
+const MAX_WAIT_S: f64 = 3600.0;
+
 fn positive(name: &str, v: f64) -> Result<()> {
-    if !(v.is_finite() && v > 0.0) {
-        bail!("--{name}: expected a number of seconds > 0, found {v}");
+    if !(v.is_finite() && v > 0.0 && v <= MAX_WAIT_S) {
+        bail!("--{name}: expected a number of seconds above 0 and at most {MAX_WAIT_S}, found {v}");
     }
     Ok(())
 }
@@ -77,8 +80,10 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
     let link = parse(&args.link)?;
     positive("connect-timeout-s", args.connect_timeout_s)?;
     positive("idle-stop-s", args.idle_stop_s)?;
-    if let Some(d) = args.duration_s {
-        positive("duration-s", d)?;
+    if let Some(d) = args.duration_s
+        && !(d.is_finite() && d > 0.0)
+    {
+        bail!("--duration-s: expected a number of seconds > 0, found {d}");
     }
     let e = resolve(&EmulateArgs {
         config: args.config.clone(),

@@ -205,13 +205,23 @@ pub fn run(
 pub(crate) fn override_time_step(run: &mut Run, time_step_s: Option<f64>) -> Result<()> {
     if let Some(dt) = time_step_s {
         let duration_s = run.duration_s();
-        if !(dt.is_finite() && dt > 0.0 && dt <= duration_s / 10.0) {
+        let most = (duration_s / 10.0).min(catenary::spec::run::MAX_TIME_STEP_S);
+        if !(dt.is_finite() && dt > 0.0 && dt <= most) {
             anyhow::bail!(
-                "--time-step-s {dt}: expected a positive time step of at most a tenth of the \
-                 run's {duration_s:.3} s"
+                "--time-step-s {dt}: expected a positive time step of at most {most} s (a tenth \
+                 of the run's {duration_s:.3} s, and 100 samples per second for the 20 Hz \
+                 statistics)"
             );
         }
         run.time_step_s = dt;
+        let steps = duration_s / dt;
+        if steps > catenary::spec::run::MAX_STEPS as f64 {
+            anyhow::bail!(
+                "--time-step-s {dt}: the run's {duration_s:.3} s would take {steps:.3e} steps, \
+                 expected at most {}",
+                catenary::spec::run::MAX_STEPS
+            );
+        }
     }
     Ok(())
 }

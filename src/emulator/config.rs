@@ -182,22 +182,26 @@ impl EmulateSpec {
     /// [`ConfigError`] naming the file and key.
     pub fn resolve(&self, file: &Path) -> Result<Emulation, ConfigError> {
         let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
-        if !(self.rate_hz.is_finite() && self.rate_hz >= 10.0 && self.rate_hz <= 100_000.0) {
+        if !(self.rate_hz.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.rate_hz)) {
             return Err(bad(
                 "rate_hz",
-                format!("expected 10–100000 Hz, found {}", self.rate_hz),
+                format!(
+                    "expected {MIN_RATE_HZ}–{MAX_RATE_HZ} Hz, found {}",
+                    self.rate_hz
+                ),
             ));
         }
-        if !(self.max_hz.is_finite() && self.max_hz > 0.0) {
+        if !(self.max_hz.is_finite() && self.max_hz > 0.0 && self.max_hz <= MAX_CUT_OFF_HZ) {
             return Err(bad(
                 "max_hz",
-                format!("expected > 0, found {}", self.max_hz),
+                format!(
+                    "expected a cut-off above 0 and at most {MAX_CUT_OFF_HZ} Hz, found {}",
+                    self.max_hz
+                ),
             ));
         }
-        if let Some(d) = self.duration_s
-            && !(d.is_finite() && d > 0.0)
-        {
-            return Err(bad("duration_s", format!("expected > 0, found {d}")));
+        if let Some(d) = self.duration_s {
+            check_duration(d, self.rate_hz).map_err(|m| bad("duration_s", m))?;
         }
         if let Some(l) = &self.limits {
             l.validate().map_err(|m| bad("limits", m))?;
@@ -294,6 +298,37 @@ impl EmulateSpec {
         }
         Ok(())
     }
+}
+
+/// Highest modal cut-off \[Hz\]: the 0.25 m mesh resolves the wires' bending waves to a few
+/// hundred hertz; above that a cut-off only adds modes of the mesh.
+pub const MAX_CUT_OFF_HZ: f64 = 1000.0;
+
+/// Lowest loop rate \[Hz\].
+pub const MIN_RATE_HZ: f64 = 10.0;
+
+/// Highest loop rate \[Hz\].
+pub const MAX_RATE_HZ: f64 = 100_000.0;
+
+/// Most running cycles of an emulation: the report keeps each cycle's force (16 bytes per
+/// pantograph), so 20 million cycles (10 000 s at 2 kHz) is some 300 MB per pantograph.
+pub const MAX_RUN_CYCLES: f64 = 2.0e7;
+
+/// Checks a running time at `rate_hz`; the message says what was expected.
+///
+/// # Errors
+/// Not finite and positive, or more than [`MAX_RUN_CYCLES`] cycles.
+pub fn check_duration(duration_s: f64, rate_hz: f64) -> Result<(), String> {
+    if !(duration_s.is_finite() && duration_s > 0.0) {
+        return Err(format!("expected > 0, found {duration_s}"));
+    }
+    if duration_s * rate_hz > MAX_RUN_CYCLES {
+        return Err(format!(
+            "expected at most {MAX_RUN_CYCLES:.0} cycles ({:.0} s at {rate_hz} Hz), found {duration_s} s",
+            MAX_RUN_CYCLES / rate_hz
+        ));
+    }
+    Ok(())
 }
 
 /// Longest delay a compensation may cancel \[s\] (the rig's own delay has the same bound).

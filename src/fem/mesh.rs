@@ -48,7 +48,37 @@ pub struct Mesh {
     pub dof_count: usize,
 }
 
+/// Most stations a mesh may have: 4 million DOFs, some gigabytes once factorised. The
+/// reference line has 2 281 stations at the default 0.25 m.
+pub const MAX_STATIONS: usize = 1_000_000;
+
 impl Mesh {
+    /// Upper bound of the stations [`Mesh::new`] makes for `line`, computed without
+    /// building it: the elements along the line plus a key station at every support,
+    /// dropper and mid-span.
+    pub fn station_bound(line: &Line) -> f64 {
+        let keys = line.span_count() * (line.dropper_positions_m.len() + 2) + 1;
+        line.length_m() / line.element_length_m + 2.0 * keys as f64
+    }
+
+    /// Checks that the mesh of `line` stays within [`MAX_STATIONS`].
+    ///
+    /// # Errors
+    /// [`FemError::TooLarge`] with the line length and the element length.
+    pub fn check_size(line: &Line) -> Result<(), super::FemError> {
+        let bound = Self::station_bound(line);
+        if bound.is_finite() && bound <= MAX_STATIONS as f64 {
+            return Ok(());
+        }
+        Err(super::FemError::TooLarge(format!(
+            "{:.3e} stations ({:.1} m of line in elements of at most {} m) against at most \
+             {MAX_STATIONS}: lengthen `mesh.target_element_length_m` or shorten the line",
+            bound,
+            line.length_m(),
+            line.element_length_m
+        )))
+    }
+
     /// Builds the mesh of `line`: stations at every support, dropper and mid-span, and elements
     /// no longer than the line's target element length between them.
     pub fn new(line: &Line) -> Mesh {

@@ -171,6 +171,13 @@ impl WaveSettings {
         if !(self.end_x_m.is_finite() && self.end_x_m <= length_m) {
             return Err(bad("end_x_m", self.end_x_m, "on the line"));
         }
+        if self.duration_s() / self.time_step_s > crate::spec::run::MAX_STEPS as f64 {
+            return Err(bad(
+                "time_step_s",
+                self.time_step_s,
+                "a step that crosses the passage in at most 10 000 000 steps (the speed is too low or the step too short)",
+            ));
+        }
         Ok(())
     }
 }

@@ -10,6 +10,14 @@ use std::path::{Path, PathBuf};
 /// Schema version of run files this build reads.
 pub const RUN_SCHEMA_VERSION: u32 = 1;
 
+/// Most time steps a run may take: a history of some gigabytes (5 000 s simulated at the
+/// default 0.5 ms; the EN 50318 cases take 18 000–20 000).
+pub const MAX_STEPS: usize = 10_000_000;
+
+/// Longest time step of a run \[s\]: the statistics low-pass at 20 Hz, which wants at least
+/// 100 samples per second (the default is 0.5 ms).
+pub const MAX_TIME_STEP_S: f64 = 0.01;
+
 /// Smallest distance between two pantographs of a run \[m\]. Pantographs of a train stand
 /// metres apart; two heads closer than this would act as one collector with twice the uplift.
 pub const MIN_SPACING_M: f64 = 1.0;
@@ -161,6 +169,19 @@ impl Run {
                 format!("expected the leading pantograph to stay on the line: it would reach {lead_end:.1} m of a {len:.1} m line (shorten the section or lengthen the line)"),
             ));
         }
+        let steps = self.duration_s() / self.time_step_s;
+        if steps.is_nan() || steps > MAX_STEPS as f64 {
+            return Err(c.fail(
+                "simulation.time_step_s",
+                format!(
+                    "expected at most {MAX_STEPS} steps: {:.4e} s simulated ({:.1} m at {} km/h) in steps of {} s is {steps:.3e} steps (raise the time step or the speed, or shorten the section)",
+                    self.duration_s(),
+                    self.speed_mps * self.duration_s(),
+                    self.speed_mps * 3.6,
+                    self.time_step_s
+                ),
+            ));
+        }
         if self.trailing_start_m >= self.section_m.0 {
             return Err(c.fail(
                 "simulation.trailing_start_m",
@@ -283,7 +304,16 @@ impl RunSpec {
             speed_mps: kmh_to_mps(speed_kmh),
             pantographs,
             section_m: (supports[a], supports[b]),
-            time_step_s: c.positive("simulation.time_step_s", self.simulation.time_step_s)?,
+            time_step_s: {
+                let dt = c.positive("simulation.time_step_s", self.simulation.time_step_s)?;
+                if dt > MAX_TIME_STEP_S {
+                    return Err(c.fail(
+                        "simulation.time_step_s",
+                        format!("expected at most {MAX_TIME_STEP_S} s (the 20 Hz statistics need 100 samples per second), found {dt}"),
+                    ));
+                }
+                dt
+            },
             newmark_gamma: {
                 let g = c.finite("simulation.newmark_gamma", self.simulation.newmark_gamma)?;
                 if !(0.5..=1.0).contains(&g) {

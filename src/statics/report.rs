@@ -76,6 +76,7 @@ pub struct Prepared {
 
 /// Meshes the line, finds its static shape and assembles the structure.
 pub fn prepare(line: &Line) -> Result<Prepared, FemError> {
+    Mesh::check_size(line)?;
     let mesh = Mesh::new(line);
     let state = find_shape(line, &mesh)?;
     let structure = Structure::assemble(line, &mesh, &state)?;
