@@ -251,6 +251,14 @@ fn bad_range_and_shard_arguments_are_explained() {
         ),
         (vec!["--spacing-m", "20:60:0"], "STEP must be positive"),
         (
+            vec!["--spacing-m", "20:60:20", "--f-c-hz", "0", "--l-c-m", "4"],
+            "--f-c-hz 0: expected a frequency > 0 Hz",
+        ),
+        (
+            vec!["--spacing-m", "20:60:20", "--f-c-hz", "2", "--l-c-m", "NaN"],
+            "--l-c-m NaN: expected a length >= 0 m",
+        ),
+        (
             vec!["--spacing-m", "20:60:x"],
             "STEP `x` is not a finite number",
         ),

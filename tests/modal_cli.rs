@@ -196,3 +196,56 @@ fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
         assert!(err.contains("--time-step-s"), "--time-step-s {bad}: {err}");
     }
 }
+
+/// Options that the chosen model or command would ignore are refused, naming the option.
+#[test]
+fn options_that_would_be_ignored_are_refused() {
+    let dir = scratch("modal_cli_ignored");
+    let run = small_run(&dir);
+    let run = run.to_str().unwrap();
+    let line = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lines/en50318-2018.toml");
+    for (args, expected) in [
+        (
+            vec!["simulate", run, "--modes-file", "m.modal"],
+            "--modes-file: needs --model modal",
+        ),
+        (
+            vec!["simulate", run, "--no-augment"],
+            "--no-augment: needs --model modal",
+        ),
+        (
+            vec![
+                "simulate",
+                run,
+                "--model",
+                "modal",
+                "--modes-file",
+                "m.modal",
+                "--max-hz",
+                "80",
+            ],
+            "cannot be used with",
+        ),
+        (
+            vec!["simulate", run, "--model", "modal", "--max-hz", "NaN"],
+            "--max-hz NaN: expected a cut-off > 0 Hz",
+        ),
+        (
+            vec!["validate", "en50318", "--static", "--model", "modal"],
+            "--model modal: applies to the dynamic cases, which --static leaves out",
+        ),
+        (
+            vec!["static", line.to_str().unwrap(), "--force-n", "0"],
+            "--force-n 0: expected an upward test force > 0 N",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_catenary"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

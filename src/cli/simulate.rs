@@ -35,8 +35,9 @@ pub struct ModelArgs {
     /// Cut-off of the modal model when it is computed for this run [Hz].
     #[arg(long, default_value_t = catenary::modal::DEFAULT_MAX_FREQUENCY_HZ)]
     pub max_hz: f64,
-    /// Modal model file written by `catenary reduce` (checked against the run's line).
-    #[arg(long)]
+    /// Modal model file written by `catenary reduce` (checked against the run's line); its
+    /// cut-off and pseudo-modes are the file's.
+    #[arg(long, conflicts_with_all = ["max_hz", "no_augment"])]
     pub modes_file: Option<std::path::PathBuf>,
     /// Leave out the dropper pseudo-modes when the modal model is computed for this run
     /// (the eigenmodes only; for comparisons, docs/validation.md).
@@ -129,6 +130,7 @@ pub fn run(
     model: &ModelArgs,
     time_step_s: Option<f64>,
 ) -> Result<ExitCode> {
+    model.check()?;
     let mut run = RunSpec::load(path)?;
     override_time_step(&mut run, time_step_s)?;
     let reduced = match model.model {
@@ -224,6 +226,29 @@ pub(crate) fn override_time_step(run: &mut Run, time_step_s: Option<f64>) -> Res
         }
     }
     Ok(())
+}
+
+impl ModelArgs {
+    /// The modal options need `--model modal`: with the full model they would be ignored.
+    ///
+    /// # Errors
+    /// Naming the option.
+    pub fn check(&self) -> Result<()> {
+        if self.model == ModelKind::Full {
+            if self.modes_file.is_some() {
+                anyhow::bail!(
+                    "--modes-file: needs --model modal (the full model reads no model file)"
+                );
+            }
+            if self.no_augment {
+                anyhow::bail!("--no-augment: needs --model modal");
+            }
+        }
+        if !(self.max_hz.is_finite() && self.max_hz > 0.0) {
+            anyhow::bail!("--max-hz {}: expected a cut-off > 0 Hz", self.max_hz);
+        }
+        Ok(())
+    }
 }
 
 pub(crate) fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedModel, String)> {

@@ -9,6 +9,10 @@ use std::process::ExitCode;
 
 /// Runs the command.
 pub fn run(path: &Path, force_n: f64, json: bool) -> Result<ExitCode> {
+    anyhow::ensure!(
+        force_n.is_finite() && force_n > 0.0,
+        "--force-n {force_n}: expected an upward test force > 0 N"
+    );
     let line = LineSpec::load(path)?;
     let report = analyse(&line, force_n)
         .with_context(|| format!("static analysis of {}", path.display()))?;

@@ -75,6 +75,7 @@ enum Outcome {
 
 /// Runs the command.
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+    args.model.check()?;
     let mut base = RunSpec::load(&args.run)?;
     override_time_step(&mut base, args.time_step_s)?;
     let speeds_mps = (!args.speed_kmh.is_empty())
@@ -103,6 +104,16 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         case.apply(&base)
             .check_geometry(&args.run)
             .with_context(|| case_label(case))?;
+    }
+    if let Some((f_c_hz, l_c_m)) = args.f_c_hz.zip(args.l_c_m) {
+        anyhow::ensure!(
+            f_c_hz.is_finite() && f_c_hz > 0.0,
+            "--f-c-hz {f_c_hz}: expected a frequency > 0 Hz"
+        );
+        anyhow::ensure!(
+            l_c_m.is_finite() && l_c_m >= 0.0,
+            "--l-c-m {l_c_m}: expected a length >= 0 m"
+        );
     }
     if args.f_c_hz.is_some() {
         anyhow::ensure!(

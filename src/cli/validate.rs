@@ -158,6 +158,10 @@ pub const SECTION_NOTE: &str = "the evaluation section (supports 7-15, 130 m aft
 
 /// Runs the validation; exit code 1 if any check fails.
 pub fn run(static_only: bool, json: bool, model: &super::simulate::ModelArgs) -> Result<ExitCode> {
+    model.check()?;
+    if static_only && model.model == super::simulate::ModelKind::Modal {
+        anyhow::bail!("--model modal: applies to the dynamic cases, which --static leaves out");
+    }
     let (checks, report) = static_checks()?;
     let pass = checks.iter().all(|c| c.pass);
     let max_presag = checks
