@@ -517,6 +517,24 @@ const CASES: &[Case] = &[
         ],
     },
     Case {
+        what: "run: an element longer than a span",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\nelement_length_m = 100.0")],
+        expect: &[
+            "key `simulation.element_length_m`",
+            "expected at most the shortest span (55 m), found 100",
+        ],
+    },
+    Case {
+        what: "run: no active-set iteration",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\nmax_iterations = 0")],
+        expect: &[
+            "key `simulation.max_iterations`",
+            "expected at least 1 active-set iteration per step, found 0",
+        ],
+    },
+    Case {
         what: "run: Newmark gamma below 0.5",
         kind: Kind::Run,
         edits: &[("newmark_gamma = 0.5", "newmark_gamma = 0.4")],
@@ -820,6 +838,31 @@ fn a_mesh_too_fine_to_build_is_refused_before_it_is_built() {
         .to_string();
     assert!(
         err.contains("mesh too large") && err.contains("mesh.target_element_length_m"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_pantograph_that_does_not_push_up_is_refused() {
+    let down = edit(en50318::PANTOGRAPH_TOML, &[("a_n = 70.0", "a_n = -100.0")]);
+    let read = |path: &Path| -> Result<String, ConfigError> {
+        if path
+            .to_string_lossy()
+            .ends_with("pantographs/en50318-2018.toml")
+        {
+            Ok(down.clone())
+        } else {
+            built_in_file(path)
+        }
+    };
+    let err = RunSpec::parse_with(Path::new(FILE), shipped_text(Kind::Run), &read)
+        .expect_err("pulls down")
+        .to_string();
+    // 0.00097·320² − 100 = −0.7 N.
+    assert!(
+        err.contains("key `pantographs[0].config`")
+            && err.contains("expected a pantograph pushing up at 320 km/h")
+            && err.contains("of -0.7 N"),
         "{err}"
     );
 }

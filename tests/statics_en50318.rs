@@ -292,3 +292,19 @@ fn small_force_elasticity_equals_linear() {
         assert!(rel < 1e-9, "{}: {rel:e}", p.label);
     }
 }
+
+/// One or two spans have no span between inner supports: refused with the reason, not with
+/// an assembly error about a station.
+#[test]
+fn the_static_analysis_needs_three_spans() {
+    for spans in [1, 2] {
+        let err = analyse(&line().with_span_count(spans), 200.0)
+            .expect_err("no inner span")
+            .to_string();
+        assert!(
+            err.contains(&format!("`spans` needs at least 3 spans, found {spans}")),
+            "{err}"
+        );
+    }
+    assert!(analyse(&line().with_span_count(3), 200.0).is_ok());
+}

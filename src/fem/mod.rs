@@ -27,6 +27,9 @@ pub enum FemError {
     /// Shape finding has no physical solution.
     #[error("shape finding failed: {0}")]
     ShapeFinding(String),
+    /// The line does not suit the analysis asked for.
+    #[error("{0}")]
+    Unsuitable(String),
     /// The mesh would be too large to build (memory).
     #[error("mesh too large: {0}")]
     TooLarge(String),

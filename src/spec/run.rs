@@ -274,7 +274,19 @@ impl RunSpec {
         let line_path = dir.join(&self.line);
         let mut line = LineSpec::parse(&line_path, &read(&line_path)?)?;
         if let Some(h) = self.simulation.element_length_m {
-            line = line.with_element_length(c.positive("simulation.element_length_m", h)?);
+            let h = c.positive("simulation.element_length_m", h)?;
+            let shortest = line
+                .span_lengths_m
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            if h > shortest {
+                return Err(c.fail(
+                    "simulation.element_length_m",
+                    format!("expected at most the shortest span ({shortest} m), found {h}"),
+                ));
+            }
+            line = line.with_element_length(h);
         }
         let speed_kmh = c.positive("speed_kmh", self.speed_kmh)?;
         if self.pantographs.is_empty() {
@@ -288,6 +300,18 @@ impl RunSpec {
                 &format!("pantographs[{i}].behind_leading_m"),
                 p.behind_leading_m,
             )?;
+            // The chain pushes the head against the wire: a net force down (or none) at the
+            // run's speed would have it fall away from the wire from the first step.
+            let push_n = model.mean_contact_force_n(kmh_to_mps(speed_kmh));
+            if !(push_n.is_finite() && push_n > 0.0) {
+                return Err(c.fail(
+                    &format!("pantographs[{i}].config"),
+                    format!(
+                        "expected a pantograph pushing up at {speed_kmh} km/h: {} gives a mean contact force (uplift plus aerodynamic forces) of {push_n:.1} N",
+                        pp.display()
+                    ),
+                ));
+            }
             pantographs.push((model, behind));
         }
         let supports = line.support_positions_m();
@@ -329,7 +353,15 @@ impl RunSpec {
                 None => first_span,
             },
             run_out_m: c.non_negative("simulation.run_out_m", self.simulation.run_out_m)?,
-            max_iterations: self.simulation.max_iterations.max(1),
+            max_iterations: match self.simulation.max_iterations {
+                0 => {
+                    return Err(c.fail(
+                        "simulation.max_iterations",
+                        "expected at least 1 active-set iteration per step, found 0",
+                    ));
+                }
+                n => n,
+            },
             line,
         };
         if run.speed_mps >= run.line.contact.wave_speed_mps() {

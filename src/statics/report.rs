@@ -118,6 +118,15 @@ pub fn span_points(line: &Line, mesh: &Mesh, span: usize) -> Vec<(String, f64, u
 /// Full static analysis of `line`: shape, then elasticity under `force_n` at each point of the
 /// middle span.
 pub fn analyse(line: &Line, force_n: f64) -> Result<StaticReport, FemError> {
+    // The evaluated span's supports must be inner supports: the line's ends are pinned, so a
+    // point there carries no load (and one or two spans have no inner span).
+    if line.span_count() < 3 {
+        return Err(FemError::Unsuitable(format!(
+            "the static analysis evaluates the middle span between two inner supports: \
+             `spans` needs at least 3 spans, found {}",
+            line.span_count()
+        )));
+    }
     let p = prepare(line)?;
     let span = line.middle_span();
     let x0 = line.support_positions_m()[span];
