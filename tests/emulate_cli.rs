@@ -439,3 +439,26 @@ fn sigint_stops_the_run_and_finishes_the_report_and_the_recording() {
     assert_replay_reproduces(&dir, &mcap);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `catenary rig --connect-timeout-s` bounds how long a socketcand rig retries the emulator's
+/// server (it was a fixed 30 s whatever the option said).
+#[test]
+fn a_socketcand_rig_gives_up_after_its_connect_timeout() {
+    let started = std::time::Instant::now();
+    let (status, err) = status_and_stderr(&[
+        "rig",
+        "--link",
+        "socketcand:127.0.0.1:1",
+        "--connect-timeout-s",
+        "1",
+    ]);
+    let waited = started.elapsed();
+    assert!(!status.success());
+    assert!(err.contains("cannot connect to 127.0.0.1:1"), "{err}");
+    // It retried for the timeout, and not for the old 30 s (a bound far above any noise).
+    assert!(
+        waited >= std::time::Duration::from_millis(900)
+            && waited < std::time::Duration::from_secs(20),
+        "gave up after {waited:?}"
+    );
+}

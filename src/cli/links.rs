@@ -9,9 +9,6 @@ use catenary_bridges::can::{self, Profile};
 use catenary_bridges::iceoryx2::{self, Iceoryx2Config};
 use catenary_bridges::{Link, LinkSpec, OperatorPanel, RigCommand, RigMeasurement, Ros2Rmw, ros2};
 
-/// How long the rig end retries connecting to the emulator's socketcand server.
-const SOCKETCAND_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
-
 /// The emulator's end of a link, whatever the transport.
 pub type DynEmulatorLink = Box<dyn Link<Tx = RigCommand, Rx = RigMeasurement> + Send>;
 /// The rig's end of a link, whatever the transport.
@@ -131,8 +128,9 @@ fn emulator_end(spec: &LinkSpec, channel: u32) -> Result<DynEmulatorLink> {
     }
 }
 
-/// The rig's end of channel `channel` of `spec`, not yet opened.
-fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
+/// The rig's end of channel `channel` of `spec`, not yet opened; a socketcand rig retries
+/// connecting to the emulator's server for `connect_timeout`.
+fn rig_end(spec: &LinkSpec, channel: u32, connect_timeout: Duration) -> Result<DynRigLink> {
     let err = |e| link_error(spec, channel, e);
     match spec {
         // The rig connects to the emulator's server.
@@ -141,7 +139,7 @@ fn rig_end(spec: &LinkSpec, channel: u32) -> Result<DynRigLink> {
                 &host_port(host, *port),
                 channel,
                 profile(*fd),
-                SOCKETCAND_CONNECT_TIMEOUT,
+                connect_timeout,
             )
             .map_err(err)?,
         )),
@@ -193,8 +191,10 @@ pub fn emulator_links(spec: &LinkSpec, n: usize) -> Result<Vec<DynEmulatorLink>>
 ///
 /// # Errors
 /// The transport's set-up error, naming the link and the channel.
-pub fn rig_links(spec: &LinkSpec, n: usize) -> Result<Vec<DynRigLink>> {
-    open_all(spec, n, rig_end)
+pub fn rig_links(spec: &LinkSpec, n: usize, connect_timeout: Duration) -> Result<Vec<DynRigLink>> {
+    open_all(spec, n, |spec, channel| {
+        rig_end(spec, channel, connect_timeout)
+    })
 }
 
 /// The start-up bus-load check of a CAN link: `Ok(Some(warning))` when the load of `channels`

@@ -96,7 +96,11 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
     if let Some(w) = &budget_warning {
         eprintln!("warning: {w}");
     }
-    let mut links = rig_links(&link, n)?;
+    let mut links = rig_links(
+        &link,
+        n,
+        std::time::Duration::from_secs_f64(args.connect_timeout_s),
+    )?;
     let rate = e.spec.rate_hz;
     let cycles_of = |s: f64| (s * rate).ceil() as u64;
     let options = RigSessionOptions {
