@@ -199,3 +199,41 @@ fn emulate_against_catenary_rig_in_another_process() {
     println!("emulator links: {}", report["links"]);
     check_report(&report, false);
 }
+
+/// A rig started with the other causality refuses the emulator's commands: it reports an
+/// actuator fault, the emulator ends in the fault state (`rig_fault`) instead of a normal end,
+/// and both exit non-zero naming the cause.
+#[test]
+fn a_rig_of_the_other_causality_is_a_rig_fault_not_a_normal_run() {
+    let _serial = common::one_pair_at_a_time();
+    let dir = common::scratch("iceoryx2-causality");
+    let cfg = config(&dir);
+    let prefix = prefix("causality");
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap()])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--causality", "displacement-in"])
+        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start catenary rig");
+    let mut rig = Peer(Some(rig));
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap()])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--json", "--no-offline", "--duration-s", "2"])
+        .output()
+        .unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON report");
+    assert!(!out.status.success(), "{report}");
+    assert_eq!(report["final_state"], "stopped", "{report}");
+    assert_eq!(report["final_reason"], "rig_fault", "{report}");
+    let rig_out = rig.0.take().unwrap().wait_with_output().unwrap();
+    let rig_err = String::from_utf8_lossy(&rig_out.stderr);
+    assert!(!rig_out.status.success(), "{rig_err}");
+    assert!(
+        rig_err.contains("command(s) refused") && rig_err.contains("--causality"),
+        "{rig_err}"
+    );
+}

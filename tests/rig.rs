@@ -466,9 +466,15 @@ fn force_limit_holds() {
 #[test]
 fn commands_of_the_other_mode_or_not_finite_are_rejected() {
     let mut r = rig(&quiet(), Causality::ForceInDisplacementOut);
-    r.step(Some(&height(5.35)));
-    r.step(Some(&force(100.0)));
-    r.step(Some(&height(f64::NAN)));
+    let fault = |m: RigMeasurement| m.status.contains(StatusFlags::ACTUATOR_FAULT);
+    assert!(!fault(r.step(Some(&height(5.35)))));
+    // A refused command is an actuator fault in that cycle's measurement.
+    assert!(fault(r.step(Some(&force(100.0)))));
+    assert!(fault(r.step(Some(&height(f64::NAN)))));
+    assert!(
+        !fault(r.step(None)),
+        "no command: the set-point is held, no fault"
+    );
     assert_eq!(r.rejected_commands(), 2);
     assert_eq!(r.set_point(), 5.35);
 }

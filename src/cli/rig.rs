@@ -163,9 +163,25 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         print_text(&report);
     }
     if report.end == RigSessionEnd::NeverConnected {
+        let silent: Vec<String> = report
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.received == 0)
+            .map(|(i, _)| i.to_string())
+            .collect();
         bail!(
-            "--link {link}: no command from the emulator within {} s on some channel",
-            args.connect_timeout_s
+            "--link {link}: no command from the emulator within {} s on channel(s) {}",
+            args.connect_timeout_s,
+            silent.join(", ")
+        );
+    }
+    let refused: u64 = report.rejected_commands.iter().sum();
+    if refused > 0 {
+        bail!(
+            "{refused} command(s) refused (reported to the emulator as an actuator fault): \
+             commands of the other causality (this rig: {causality:?}; is the emulator's \
+             --causality the same?) or not finite"
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -204,19 +204,24 @@ impl SimulatedRig {
     ///
     /// The measurement carries `seq` = the cycle count (1 for the first), `timestamp_ns` =
     /// cycle count × `dt_s` (the rig's own clock), status [`StatusFlags::VALID`], plus
-    /// [`StatusFlags::SATURATED`] when an actuator limit clipped this cycle (and
+    /// [`StatusFlags::ACTUATOR_FAULT`] when this cycle's command was refused (another
+    /// causality's, or not finite), [`StatusFlags::SATURATED`] when an actuator limit
+    /// clipped this cycle (and
     /// [`StatusFlags::FORCE_LIMIT`] for the force actuator), and the pantograph index.
     ///
     /// # Real-time
     ///
     /// No allocation, no I/O.
     pub fn step(&mut self, command: Option<&RigCommand>) -> RigMeasurement {
-        if let Some(c) = command {
-            self.accept(c);
-        }
+        let refused = command.is_some_and(|c| !self.accept(c));
         let out = self.actuator.step(self.set_point);
         let q_bar_head = self.chain.predict();
         let mut status = StatusFlags::VALID;
+        if refused {
+            // The actuator cannot follow this command (another causality's, or not finite): a
+            // rig fault the emulator must see, not a silently held set-point.
+            status |= StatusFlags::ACTUATOR_FAULT;
+        }
         if out.saturated {
             status |= StatusFlags::SATURATED;
         }
@@ -275,7 +280,9 @@ impl SimulatedRig {
         }
     }
 
-    fn accept(&mut self, c: &RigCommand) {
+    /// Takes `c` as the set-point; false (counted, the last set-point held) when it is of the
+    /// other causality or not finite.
+    fn accept(&mut self, c: &RigCommand) -> bool {
         let value = match (self.causality, c.mode) {
             (Causality::ForceInDisplacementOut, CommandMode::CwHeight) => c.cw_height_m,
             (Causality::DisplacementInForceOut, CommandMode::ContactForce) => c.contact_force_n,
@@ -283,8 +290,10 @@ impl SimulatedRig {
         };
         if value.is_finite() {
             self.set_point = value;
+            true
         } else {
             self.rejected_commands += 1;
+            false
         }
     }
 
