@@ -789,7 +789,7 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
         ),
         (
             "[supervisor]\nstale_after_cycles = 1000000000000".into(),
-            "key `supervisor.stale_after_cycles`: expected at most one second of cycles (2000 at 2000 Hz)",
+            "key `supervisor.stale_after_cycles`: expected at most one second of cycles, or 100 (2000 at 2000 Hz)",
         ),
         (
             "[supervisor]\nmax_input_age_cycles = 5000".into(),

@@ -462,3 +462,55 @@ fn a_socketcand_rig_gives_up_after_its_connect_timeout() {
         "gave up after {waited:?}"
     );
 }
+
+/// A recording that fails during the run (here a file-size limit, as a full disk would) keeps
+/// the run's report and names the first cause, not the later failure to finish the file.
+#[test]
+fn a_failed_recording_keeps_the_report_and_names_its_first_cause() {
+    let dir = common::scratch("emulate-record-fails");
+    let cfg = config(&dir);
+    let mcap = dir.join("limited.mcap");
+    // The model cache first (its file is larger than the limit below).
+    let warm = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+        ])
+        .args(["--duration-s", "0.1"])
+        .output()
+        .unwrap();
+    assert!(
+        warm.status.success(),
+        "{}",
+        String::from_utf8_lossy(&warm.stderr)
+    );
+    // 64 KiB: the run's records need megabytes. SIGXFSZ ignored: the write fails with EFBIG.
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec \"{}\" emulate \"{}\" --sim-clock --no-offline --record \"{}\"",
+        env!("CARGO_BIN_EXE_catenary"),
+        cfg.display(),
+        mcap.display()
+    );
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("{stdout}\n{stderr}");
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("final state Stopped (EndOfRun)"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("the recording failed") && stderr.contains("File too large"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

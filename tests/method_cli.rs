@@ -251,6 +251,10 @@ fn bad_range_and_shard_arguments_are_explained() {
         ),
         (vec!["--spacing-m", "20:60:0"], "STEP must be positive"),
         (
+            vec!["--spacing-m", "20:60:20", "--speed-kmh", "300,300"],
+            "--speed-kmh: 300.0 km/h is given twice",
+        ),
+        (
             vec!["--spacing-m", "20:60:20", "--f-c-hz", "0", "--l-c-m", "4"],
             "--f-c-hz 0: expected a frequency > 0 Hz",
         ),

@@ -153,4 +153,12 @@ fn wave_settings_are_checked() {
     settings.end_x_m = 1e4;
     let err = run(&prepared.structure, &line, &settings, &mut |_| {}).expect_err("off line");
     assert!(err.to_string().contains("end_x_m"), "{err}");
+    // Faster than the contact wire's waves (158 m/s here): refused before running.
+    let fast = WaveSettings::for_line(&line, 200.0, 150.0, 1e-3).expect("settings");
+    let err = run(&prepared.structure, &line, &fast, &mut |_| {}).expect_err("supercritical");
+    assert!(
+        err.to_string()
+            .contains("below the contact wire's wave speed"),
+        "{err}"
+    );
 }

@@ -206,6 +206,9 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         emulate(&e, &model, MonotonicClock, args, &link, budget_warning)?
     };
     print_report(&report, args.json)?;
+    if let Some(err) = &report.recording_error {
+        bail!("--record: the recording failed (the run above is not recorded whole): {err}");
+    }
     if let Some(signal) = super::interrupt::received() {
         return Ok(ExitCode::from((128 + signal) as u8));
     }
@@ -450,9 +453,11 @@ fn emulate<C: Clock + Clone>(
     }
     let dropped = tx.dropped();
     drop(tx);
-    let recording = match recorder {
-        Some(r) => Some(r.finish()?),
-        None => None,
+    // A failed recording is reported after the run's report, which is not lost with it.
+    let (recording, recording_error) = match recorder.map(|r| r.finish()) {
+        Some(Ok(counts)) => (Some(counts), None),
+        Some(Err(err)) => (None, Some(error_chain(&err))),
+        None => (None, None),
     };
     let offline = if args.no_offline {
         None
@@ -479,7 +484,23 @@ fn emulate<C: Clock + Clone>(
         rt_warnings,
     )?;
     report.spin_us = spin_margin_ns as f64 / 1e3;
+    report.recording_error = recording_error;
     Ok(report)
+}
+
+/// An error with its causes, each once (the causes' texts often repeat in their parents').
+fn error_chain(err: &dyn std::error::Error) -> String {
+    let mut text = err.to_string();
+    let mut cause = err.source();
+    while let Some(c) = cause {
+        let t = c.to_string();
+        if !text.contains(&t) {
+            text.push_str(": ");
+            text.push_str(&t);
+        }
+        cause = c.source();
+    }
+    text
 }
 
 /// Loads the recording's spec (used by `catenary replay`).

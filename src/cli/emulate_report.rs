@@ -179,6 +179,9 @@ pub struct EmulateReport {
     pub telemetry_dropped: u64,
     /// Recording counts.
     pub recording: Option<RecordingCounts>,
+    /// Why the recording failed, with its first cause (a full disk, a file-size limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording_error: Option<String>,
     /// Real-time set-up warnings.
     pub rt_warnings: Vec<String>,
     /// The reduced model's counters over the run (steps, active-set iterations, slack
@@ -298,6 +301,7 @@ impl EmulateReport {
             links: outcome.links,
             telemetry_dropped,
             recording,
+            recording_error: None,
             rt_warnings,
             model_counters: emu.stepper().counters(),
         })
@@ -490,7 +494,10 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
         }
     }
     if let Some(c) = &r.recording {
-        println!("recording: {c:?}");
+        println!(
+            "recording: {} cycle records written, {} received, {} dropped (queue full), {} failed to write",
+            c.written, c.received, c.dropped, c.failed
+        );
     }
     Ok(())
 }

@@ -206,10 +206,17 @@ fn print_text(r: &RigReport) {
     }
     let t = &r.timing;
     println!(
-        "  timing: p50/p99 deviation {:?}/{:?} ns, overruns {}",
-        t.deviation.p50_ns, t.deviation.p99_ns, t.overruns
+        "  timing: p50/p99 deviation {}/{} µs, overruns {}",
+        micros(t.deviation.p50_ns),
+        micros(t.deviation.p99_ns),
+        t.overruns
     );
     for w in &r.rt_warnings {
         println!("  warning: {w}");
     }
+}
+
+/// A duration in µs for the report, `-` when none was measured.
+fn micros(ns: Option<u64>) -> String {
+    ns.map_or_else(|| "-".to_string(), |ns| format!("{:.1}", ns as f64 / 1e3))
 }

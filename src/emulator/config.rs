@@ -258,9 +258,9 @@ impl EmulateSpec {
             ));
         }
         // A watchdog or window longer than this is no watchdog: a rig silent for a second
-        // must not be driven on.
+        // must not be driven on (at low rates, 100 cycles: the defaults hold at any rate).
         let s = &self.supervisor;
-        let second = self.rate_hz.round() as u64;
+        let second = (self.rate_hz.round() as u64).max(100);
         for (key, cycles) in [
             ("stale_after_cycles", s.stale_after_cycles),
             ("max_input_age_cycles", s.max_input_age_cycles),
@@ -269,7 +269,7 @@ impl EmulateSpec {
                 return Err(bad(
                     &format!("supervisor.{key}"),
                     format!(
-                        "expected at most one second of cycles ({second} at {} Hz), found {cycles}",
+                        "expected at most one second of cycles, or 100 ({second} at {} Hz), found {cycles}",
                         self.rate_hz
                     ),
                 ));

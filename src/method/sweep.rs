@@ -76,6 +76,12 @@ pub enum SweepError {
     /// The plan has no speed.
     #[error("a sweep needs at least one speed")]
     NoSpeed,
+    /// A speed is given twice (its cases would run twice and appear twice in the table).
+    #[error("--speed-kmh: {speed_kmh:.1} km/h is given twice")]
+    DuplicateSpeed {
+        /// The speed [km/h].
+        speed_kmh: f64,
+    },
     /// [`merge`] was given nothing.
     #[error("no shard to merge")]
     NoShards,
@@ -340,6 +346,11 @@ impl SweepPlan {
                 speed_mps,
                 wave_speed_mps,
             });
+        }
+        for (i, &v) in speeds_mps.iter().enumerate() {
+            if speeds_mps[..i].contains(&v) {
+                return Err(SweepError::DuplicateSpeed { speed_kmh: v * 3.6 });
+            }
         }
         Ok(Self {
             run_name: base.name.clone(),

@@ -161,6 +161,13 @@ impl WaveSettings {
                 return Err(bad(name, value, "finite and positive"));
             }
         }
+        if self.speed_mps >= line.contact.wave_speed_mps() {
+            return Err(bad(
+                "speed_mps",
+                self.speed_mps,
+                "below the contact wire's wave speed (the method needs waves ahead of the force)",
+            ));
+        }
         if !(self.start_x_m >= 0.0 && self.start_x_m < self.end_x_m) {
             return Err(bad(
                 "start_x_m",

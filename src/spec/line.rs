@@ -64,7 +64,9 @@ pub struct SpansSpec {
     pub count: Option<usize>,
     /// Uniform span length \[m\] (with `count`).
     pub length_m: Option<f64>,
-    /// Explicit span lengths \[m\] (instead of `count` and `length_m`).
+    /// Explicit span lengths \[m\] (instead of `count` and `length_m`). Every span takes the
+    /// same `droppers.positions_m` from its first support (not scaled to its length), so in a
+    /// longer span the gap after the last dropper grows.
     pub lengths_m: Option<Vec<f64>>,
 }
 

@@ -205,14 +205,23 @@ impl McapRecorder {
         };
         entries.insert("received".to_owned(), counts.received.to_string());
         entries.insert("dropped".to_owned(), counts.dropped.to_string());
-        state.writer.add_metadata(RECORDING_METADATA, entries)?;
-        state.writer.finish()?;
-        match state.first_error {
-            None => Ok(counts),
-            Some(first) => Err(McapWriteError::SamplesFailed {
+        let SinkState {
+            mut writer,
+            first_error,
+            ..
+        } = state;
+        let completed = writer
+            .add_metadata(RECORDING_METADATA, entries)
+            .and_then(|()| writer.finish());
+        // A failed sample is the first cause (a full disk, a file-size limit): completing the
+        // file then fails for the same reason, and that later error would hide it.
+        match (first_error, completed) {
+            (Some(first), _) => Err(McapWriteError::SamplesFailed {
                 failed: counts.failed,
                 first: Box::new(first),
             }),
+            (None, Err(e)) => Err(e),
+            (None, Ok(())) => Ok(counts),
         }
     }
 }
