@@ -213,17 +213,11 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from((128 + signal) as u8));
     }
     if report.started_at_cycle.is_none() {
-        let silent: Vec<String> = report
-            .links
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| l.received == 0)
-            .map(|(i, _)| i.to_string())
-            .collect();
+        let silent = super::links::silent_channels(&report.links);
         bail!(
             "--link {link}: no measurement from the rig on channel(s) {} within {} s; is the rig \
              running (e.g. `catenary rig --link {link}`)?",
-            silent.join(", "),
+            silent,
             args.connect_timeout_s
         );
     }

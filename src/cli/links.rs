@@ -223,3 +223,15 @@ pub fn check_budget(spec: &LinkSpec, channels: usize, rate_hz: f64) -> Result<Op
         _ => Ok(None),
     }
 }
+
+/// The channels of `links` that received nothing, as `0, 2` (for a "no answer on channel(s)"
+/// error).
+pub fn silent_channels(links: &[catenary_bridges::LinkStats]) -> String {
+    links
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.received == 0)
+        .map(|(i, _)| i.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -163,17 +163,11 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         print_text(&report);
     }
     if report.end == RigSessionEnd::NeverConnected {
-        let silent: Vec<String> = report
-            .links
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| l.received == 0)
-            .map(|(i, _)| i.to_string())
-            .collect();
+        let silent = super::links::silent_channels(&report.links);
         bail!(
             "--link {link}: no command from the emulator within {} s on channel(s) {}",
             args.connect_timeout_s,
-            silent.join(", ")
+            silent
         );
     }
     let refused: u64 = report.rejected_commands.iter().sum();
