@@ -514,3 +514,54 @@ fn a_failed_recording_keeps_the_report_and_names_its_first_cause() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A recording keeps the SHA-256 of its run and rig files: a replay after the rig file was
+/// edited says which file changed, besides that the outputs differ.
+#[test]
+fn a_replay_names_the_config_that_changed_since_the_recording() {
+    let dir = common::scratch("emulate-changed-rig");
+    let rig = dir.join("rig.toml");
+    std::fs::copy(reference_rig(), &rig).unwrap();
+    let cfg = config_with_rig(&dir, &rig);
+    let mcap = dir.join("run.mcap");
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+        ])
+        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_replay_reproduces(&dir, &mcap);
+    let text = std::fs::read_to_string(&rig).unwrap();
+    // The actuator delay the compensation cancels (the rig's noise would not do: the inputs
+    // are recorded).
+    std::fs::write(&rig, text.replace("delay_s = 0.002 ", "delay_s = 0.003 ")).unwrap();
+    let out = catenary()
+        .current_dir(&dir)
+        .args(["replay", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(!out.status.success(), "{stdout}");
+    assert!(
+        stderr.contains("rig.toml: its SHA-256 differs from the recording's"),
+        "{stderr}"
+    );
+    assert!(
+        stdout.contains("(changed since the recording:") && stdout.contains("rig.toml)"),
+        "{stdout}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

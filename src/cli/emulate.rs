@@ -332,9 +332,9 @@ fn emulate<C: Clock + Clone>(
             let mut w =
                 McapWriter::create(path).with_context(|| format!("creating {}", path.display()))?;
             let spec_json = serde_json::to_string(&e.spec)?;
-            w.add_metadata(
-                SPEC_METADATA,
-                BTreeMap::from([
+            let mut metadata: BTreeMap<String, String> = config_digests(e).into_iter().collect();
+            w.add_metadata(SPEC_METADATA, {
+                metadata.extend([
                     ("spec".to_string(), spec_json),
                     ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
                     (
@@ -350,8 +350,9 @@ fn emulate<C: Clock + Clone>(
                         }
                         .to_string(),
                     ),
-                ]),
-            )?;
+                ]);
+                metadata
+            })?;
             let mut channels = Vec::with_capacity(n);
             for i in 0..n {
                 channels.push(w.add_channel::<CycleRecord>(
@@ -480,6 +481,21 @@ fn emulate<C: Clock + Clone>(
     report.spin_us = spin_margin_ns as f64 / 1e3;
     report.recording_error = recording_error;
     Ok(report)
+}
+
+/// `(key, SHA-256)` of the run and rig files an emulation reads (`run_sha256`, `rig_sha256`;
+/// none for the built-in ones): the recording keeps them, so that a replay can say which file
+/// changed since.
+pub fn config_digests(e: &Emulation) -> Vec<(String, String)> {
+    use sha2::{Digest, Sha256};
+    [("run_sha256", &e.spec.run), ("rig_sha256", &e.spec.rig)]
+        .into_iter()
+        .filter_map(|(key, path)| {
+            let bytes = std::fs::read(path.as_ref()?).ok()?;
+            let sum: [u8; 32] = Sha256::digest(&bytes).into();
+            Some((key.to_string(), catenary::modal::reduced::hash_hex(&sum)))
+        })
+        .collect()
 }
 
 /// An error with its causes, each once (the causes' texts often repeat in their parents').

@@ -1,7 +1,7 @@
 //! `catenary replay FILE.mcap`: re-runs the emulator on the recorded inputs and checks that
 //! every recorded output is reproduced bit-exactly (exit 1 otherwise).
 
-use super::emulate::{cycle_topic, spec_of_recording};
+use super::emulate::{SPEC_METADATA, config_digests, cycle_topic, spec_of_recording};
 use super::emulate_model::model_for;
 use anyhow::{Context, Result};
 use catenary::emulator::CycleRecord;
@@ -15,6 +15,13 @@ use std::process::ExitCode;
 pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
     let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
     let e = spec_of_recording(&reader, file)?;
+    let changed = changed_configs(&reader, &e);
+    for what in &changed {
+        eprintln!(
+            "warning: {what}: its SHA-256 differs from the recording's (the file changed); the \
+             replay runs on today's file"
+        );
+    }
     let model = model_for(&e, !json)?;
     let mut records: Vec<CycleRecord> = Vec::new();
     for i in 0..e.run.pantographs.len() {
@@ -40,10 +47,30 @@ pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
             s.first_mismatch_cycle
                 .map_or(String::new(), |c| format!(" (first at cycle {c})"))
         );
+        if s.mismatches > 0 && !changed.is_empty() {
+            println!("(changed since the recording: {})", changed.join(", "));
+        }
     }
     Ok(if s.mismatches == 0 && s.records > 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The config files whose SHA-256 differs from the one the recording kept (recordings made
+/// before the digests were kept name none).
+fn changed_configs(reader: &McapReader, e: &catenary::emulator::config::Emulation) -> Vec<String> {
+    let Some(meta) = reader.metadata_named(SPEC_METADATA) else {
+        return Vec::new();
+    };
+    let now: std::collections::BTreeMap<String, String> = config_digests(e).into_iter().collect();
+    [("run_sha256", &e.spec.run), ("rig_sha256", &e.spec.rig)]
+        .into_iter()
+        .filter_map(|(key, path)| {
+            let recorded = meta.get(key)?;
+            let path = path.as_ref()?;
+            (now.get(key) != Some(recorded)).then(|| path.display().to_string())
+        })
+        .collect()
 }
