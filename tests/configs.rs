@@ -810,6 +810,25 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
             "{text}:\n{msg}\nwanted: {want}"
         );
     }
+    // A rig whose stroke does not hold the line's contact wire (5.3 m) is refused before the
+    // model is built.
+    let dir = std::env::temp_dir().join(format!("catenary-configs-stroke-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rig = dir.join("high-rig.toml");
+    std::fs::write(
+        &rig,
+        "schema_version = 1\nstroke_min_m = 5.5\nstroke_max_m = 5.9\n",
+    )
+    .unwrap();
+    let msg = resolve(&format!("rig = \"{}\"", rig.display()))
+        .expect_err("stroke above the wire")
+        .to_string();
+    assert!(
+        msg.contains("key `rig`: expected a rig whose stroke holds the line's contact-wire height 5.3 m: `stroke_min_m`…`stroke_max_m` = 5.5…5.9 m")
+            && msg.contains("high-rig.toml"),
+        "{msg}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
     // A rig file's delay has the same bound.
     let rig = catenary::rig::RigConfig::parse(
         Path::new("rig.toml"),

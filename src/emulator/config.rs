@@ -347,6 +347,20 @@ impl Emulation {
             || "the built-in reference rig".to_string(),
             |p| p.display().to_string(),
         );
+        // Force in, the actuator carries the contact wire: the line's height must be within
+        // its stroke (the rig starts there).
+        let h = self.run.line.contact_wire_height_m;
+        if self.spec.causality == Causality::ForceIn
+            && !(rig.stroke_min_m..=rig.stroke_max_m).contains(&h)
+        {
+            return Err(bad(
+                "rig",
+                format!(
+                    "expected a rig whose stroke holds the line's contact-wire height {h} m: `stroke_min_m`…`stroke_max_m` = {}…{} m ({rig_file})",
+                    rig.stroke_min_m, rig.stroke_max_m
+                ),
+            ));
+        }
         let l = self.limits();
         for (key, value, rig_key, rig_value, above) in [
             (

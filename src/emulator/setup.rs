@@ -101,7 +101,16 @@ pub fn rig(
         initial_cw_height_m,
     )
     .map(|r| r.with_pantograph_index(i as u32))
-    .map_err(|err| format!("rig {i}: {err}"))
+    .map_err(|err| {
+        let rig_file = e.spec.rig.as_ref().map_or_else(
+            || "the built-in reference rig".to_string(),
+            |p| p.display().to_string(),
+        );
+        format!(
+            "rig {i}: {err} (rig {rig_file}: stroke {}…{} m)",
+            e.rig.stroke_min_m, e.rig.stroke_max_m
+        )
+    })
 }
 
 /// The train's initial speed of `e` (its speed profile's first point, or the run's speed).
