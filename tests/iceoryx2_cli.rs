@@ -237,3 +237,132 @@ fn a_rig_of_the_other_causality_is_a_rig_fault_not_a_normal_run() {
         "{rig_err}"
     );
 }
+
+/// Ctrl-C on `catenary rig` in the middle of a run is its operator's stop: the rig reports an
+/// emergency stop, prints its report and exits with 130; the emulator leaves running for the
+/// fault state on it (`rig_fault`), not for a silent rig some cycles later, and fails.
+#[test]
+fn sigint_on_the_rig_is_an_emergency_stop_the_emulator_hears() {
+    let _serial = common::one_pair_at_a_time();
+    let dir = common::scratch("iceoryx2-rig-sigint");
+    let cfg = config(&dir);
+    let prefix = prefix("rig-sigint");
+    let mcap = dir.join("run.mcap");
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap(), "--json"])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start catenary rig");
+    let mut rig = Peer(Some(rig));
+    let emulator = catenary()
+        .args(["emulate", cfg.to_str().unwrap(), "--json", "--no-offline"])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--duration-s", "8", "--record", mcap.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start catenary emulate");
+    let mut emulator = Peer(Some(emulator));
+    // The recording is created when the emulator's loop starts; then let it run a while.
+    let started = std::time::Instant::now();
+    while !mcap.exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(300),
+            "the emulator did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let rig = rig.0.take().unwrap();
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(rig.id() as i32, libc::SIGINT) }, 0);
+    let rig_out = rig.wait_with_output().unwrap();
+    let rig_err = String::from_utf8_lossy(&rig_out.stderr);
+    assert_eq!(rig_out.status.code(), Some(130), "{rig_err}");
+    assert!(rig_err.contains("SIGINT: stopping"), "{rig_err}");
+    let rig_report: serde_json::Value = serde_json::from_slice(&rig_out.stdout).expect("JSON");
+    assert_eq!(rig_report["end"], "interrupted", "{rig_report}");
+    let out = emulator.0.take().unwrap().wait_with_output().unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON report");
+    assert!(!out.status.success(), "{report}");
+    assert_eq!(report["left_running"][1], "fault", "{report}");
+    assert_eq!(report["left_running"][2], "rig_fault", "{report}");
+    // Stopped well before the 8 s of the run.
+    let running = report["running_cycles"].as_u64().unwrap();
+    assert!(running < 6 * RATE_HZ as u64, "{running} running cycles");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A rig started at half the emulator's rate (`--rate-hz`) is not refused (the messages carry
+/// no rate), but each side reports the other's rate as it saw it and warns.
+#[test]
+fn a_rig_at_another_rate_is_reported_by_both_sides() {
+    let _serial = common::one_pair_at_a_time();
+    let dir = common::scratch("iceoryx2-rig-rate");
+    let cfg = config(&dir);
+    let prefix = prefix("rig-rate");
+    let rig_hz = RATE_HZ / 2.0;
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap(), "--json"])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--rate-hz", &rig_hz.to_string()])
+        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start catenary rig");
+    let mut rig = Peer(Some(rig));
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap(), "--json", "--no-offline"])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--duration-s", "3"])
+        .output()
+        .unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON report");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let rig_out = rig.0.take().unwrap().wait_with_output().unwrap();
+    let rig_report: serde_json::Value = serde_json::from_slice(&rig_out.stdout).expect("JSON");
+    println!(
+        "emulator: {} {}\nrig: {} {}",
+        report["rig_rate_hz"],
+        report["rate_warnings"],
+        rig_report["emulator_rate_hz"],
+        rig_report["rate_warnings"]
+    );
+    // Overruns of this shared machine lower the figures by some per cent; the rates are a
+    // factor 2 apart.
+    for (i, hz) in report["rig_rate_hz"].as_array().unwrap().iter().enumerate() {
+        let hz = hz.as_f64().expect("a rate");
+        assert!((hz / rig_hz - 1.0).abs() < 0.25, "channel {i}: {hz}");
+    }
+    for (i, hz) in rig_report["emulator_rate_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        let hz = hz.as_f64().expect("a rate");
+        assert!((hz / RATE_HZ - 1.0).abs() < 0.25, "channel {i}: {hz}");
+    }
+    let warnings = report["rate_warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 2, "{report}");
+    assert!(
+        warnings[0]
+            .as_str()
+            .unwrap()
+            .contains("this emulator runs at 1000 Hz"),
+        "{warnings:?}"
+    );
+    assert!(
+        stderr.contains("warning: channel 0: the rig sent"),
+        "{stderr}"
+    );
+    let rig_warnings = rig_report["rate_warnings"].to_string();
+    assert!(
+        rig_warnings.contains("this rig runs at 500 Hz"),
+        "{rig_warnings}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -2,13 +2,14 @@
 //! `catenary emulate --link …` and `catenary rig --link …` run in two processes (here over the
 //! loopback link; the transports' tests do the same across processes). The emulator waits,
 //! armed, for a rig that starts late; the rig waits for the emulator's first command; each
-//! ends on its own when the other is gone.
+//! ends on its own when the other is gone. A rig stopped by its operator reports an emergency
+//! stop; a rig at another rate than the emulator's is told by the rate each side sees.
 
 #[path = "common/emulator_fixture.rs"]
 mod fixture;
 
 use catenary::emulator::rig_session::{
-    RigSessionEnd, RigSessionOptions, RigSessionOutcome, run_rig_session,
+    RigSessionEnd, RigSessionOptions, RigSessionOutcome, run_rig_session, run_rig_session_until,
 };
 use catenary::emulator::session::{SessionOptions, SessionOutcome, run_session};
 use catenary::emulator::supervisor::SupervisorConfig;
@@ -16,9 +17,12 @@ use catenary::emulator::{Causality, Reason, State};
 use catenary::reference::en50318;
 use catenary::rig::{self, RigConfig, SimulatedRig};
 use catenary_bridges::Link;
+use catenary_bridges::PeerRate;
 use catenary_bridges::loopback::{self, EmulatorEnd, FaultConfig, RigEnd};
 use catenary_realtime::{FixedRateLoop, LoopConfig, MonotonicClock};
 use fixture::{PERIOD_NS, emulator};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 const RATE_HZ: u64 = 1_000_000_000 / PERIOD_NS;
@@ -28,10 +32,20 @@ fn rig_options(connect_timeout_cycles: u64) -> RigSessionOptions {
         connect_timeout_cycles,
         idle_stop_cycles: RATE_HZ / 5,
         max_cycles: 20 * RATE_HZ,
+        estop_cycles: 20,
     }
 }
 
 fn make_rig(i: usize, first: &catenary_bridges::RigCommand) -> Result<SimulatedRig, String> {
+    make_rig_at(PERIOD_NS, i, first)
+}
+
+/// The rig of channel `i`, stepped every `period_ns`.
+fn make_rig_at(
+    period_ns: u64,
+    i: usize,
+    first: &catenary_bridges::RigCommand,
+) -> Result<SimulatedRig, String> {
     let panto = en50318::case("single_320").unwrap().pantographs[0]
         .0
         .clone();
@@ -44,7 +58,7 @@ fn make_rig(i: usize, first: &catenary_bridges::RigCommand) -> Result<SimulatedR
     SimulatedRig::new(
         &panto,
         20.0,
-        PERIOD_NS as f64 * 1e-9,
+        period_ns as f64 * 1e-9,
         &config,
         rig::Causality::ForceInDisplacementOut,
         first.cw_height_m,
@@ -75,6 +89,95 @@ fn run_rig(mut link: RigEnd, options: RigSessionOptions) -> RigSessionOutcome {
     link.open().unwrap();
     let mut links = [link];
     run_rig_session(&mut rt, &mut links, options, make_rig).unwrap()
+}
+
+/// As [`run_rig`], at `period_ns`, ending with an emergency stop when `stop` is set.
+fn run_rig_until(
+    mut link: RigEnd,
+    options: RigSessionOptions,
+    period_ns: u64,
+    stop: &AtomicBool,
+) -> RigSessionOutcome {
+    let mut rt = FixedRateLoop::new(MonotonicClock, LoopConfig::with_period_ns(period_ns)).unwrap();
+    link.open().unwrap();
+    let mut links = [link];
+    run_rig_session_until(&mut rt, &mut links, options, stop, |i, c| {
+        make_rig_at(period_ns, i, c)
+    })
+    .unwrap()
+}
+
+fn session_options() -> SessionOptions {
+    SessionOptions {
+        arm_cycles: 100,
+        safe_hold_cycles: RATE_HZ / 10,
+        max_cycles: 20 * RATE_HZ,
+        start_timeout_cycles: 10 * RATE_HZ,
+        operator_start: false,
+    }
+}
+
+/// The rig's operator stops it in the middle of the run (Ctrl-C on `catenary rig`): the rig
+/// reports an emergency stop, and the emulator leaves running for the fault state on it
+/// (`rig_fault`) before the rig goes silent, not some cycles later on staleness.
+#[test]
+fn a_rig_stopped_by_its_operator_reports_an_emergency_stop() {
+    let (e, r) = loopback::pair(1024, FaultConfig::NONE).unwrap();
+    fixture::model();
+    let stop = Arc::new(AtomicBool::new(false));
+    let rig_stop = Arc::clone(&stop);
+    let emulator = std::thread::spawn(move || run_emulator(e, session_options()));
+    let rig = std::thread::spawn(move || {
+        run_rig_until(r, rig_options(10 * RATE_HZ), PERIOD_NS, &rig_stop)
+    });
+    std::thread::sleep(Duration::from_secs(1));
+    stop.store(true, Ordering::Release);
+    let emu = emulator.join().unwrap();
+    let rig = rig.join().unwrap();
+    println!(
+        "emulator: {} cycles, left running {:?}; rig: {} cycles, {:?}",
+        emu.cycles, emu.left_running, rig.cycles, rig.end
+    );
+    assert_eq!(rig.end, RigSessionEnd::Interrupted);
+    let (_, state, reason) = emu.left_running.expect("the emulator left running");
+    assert_eq!((state, reason), (State::Fault, Reason::RigFault));
+    assert_eq!(emu.state, State::Stopped);
+    // The rig stopped well before the fixture's 5 s run would have ended.
+    assert!(emu.cycles < 4 * RATE_HZ, "{} cycles", emu.cycles);
+}
+
+/// A rig at half the emulator's rate runs (the emulator holds every other measurement), and
+/// each side sees the other's rate: the emulator 500 measurements per second, the rig 1 000
+/// commands per second.
+#[test]
+fn a_rig_at_another_rate_is_told_by_both_sides() {
+    let (e, r) = loopback::pair(1024, FaultConfig::NONE).unwrap();
+    fixture::model();
+    let never = AtomicBool::new(false);
+    let emulator = std::thread::spawn(move || run_emulator(e, session_options()));
+    let rig = run_rig_until(r, rig_options(10 * RATE_HZ), 2 * PERIOD_NS, &never);
+    let emu = emulator.join().unwrap();
+    let seen_by_emulator = emu.rig_messages_per_s[0].expect("long enough a run");
+    let seen_by_rig = rig.emulator_messages_per_s[0].expect("long enough a run");
+    let (emulator_hz, rig_hz) = (RATE_HZ as f64, RATE_HZ as f64 / 2.0);
+    println!(
+        "emulator {:?}/{:?}: the rig's {seen_by_emulator:.1} measurements/s; the rig: the \
+         emulator's {seen_by_rig:.1} commands/s",
+        emu.state, emu.reason
+    );
+    // Overruns of this shared machine's loops lower the figures by some per cent (8 % seen
+    // with two builds running); the rates are a factor 2 apart.
+    assert!(
+        (seen_by_emulator / rig_hz - 1.0).abs() < 0.25,
+        "{seen_by_emulator}"
+    );
+    assert!(
+        (seen_by_rig / emulator_hz - 1.0).abs() < 0.25,
+        "{seen_by_rig}"
+    );
+    let tol = PeerRate::DEFAULT_TOLERANCE;
+    assert!(PeerRate::mismatch(seen_by_emulator, emulator_hz, tol));
+    assert!(PeerRate::mismatch(seen_by_rig, rig_hz, tol));
 }
 
 #[test]
@@ -125,6 +228,13 @@ fn emulator_waits_for_a_late_rig_and_both_end_on_their_own() {
         "{l:?}"
     );
     assert_eq!(rig.end, RigSessionEnd::EmulatorStopped);
+    // Each side sees the other at its own rate (a loaded machine's overruns lower the figures
+    // by some per cent; a rig at another rate is a factor off, the next tests).
+    let rate_hz = RATE_HZ as f64;
+    for seen in [emu.rig_messages_per_s[0], rig.emulator_messages_per_s[0]] {
+        let seen = seen.expect("long enough a run");
+        assert!((seen / rate_hz - 1.0).abs() < 0.5, "{seen} per s");
+    }
     // Sends fail only once the emulator has stopped reading (the queue fills while the rig
     // waits out its idle time).
     assert!(

@@ -12,6 +12,7 @@
 //!   duplicate, out of order, gap).
 //! - [`FrameReceiver`]: the transport-independent receive half (decode,
 //!   reject, classify, staleness) for transports to reuse.
+//! - [`PeerRate`]: the peer's message rate relative to our cycles (a rig at another rate).
 //! - [`loopback`]: an in-process pair with deterministic fault injection.
 //! - [`conformance`]: the suite every transport runs in its tests.
 //! - [`LinkSpec`]: which transport, parsed from a `--link` text.
@@ -82,6 +83,7 @@ pub mod iceoryx2;
 mod link;
 pub mod loopback;
 mod measurement;
+mod peer_rate;
 mod receiver;
 #[cfg(feature = "ros2")]
 pub mod ros2;
@@ -96,6 +98,7 @@ pub use control::{OperatorPanel, OperatorRequest, PanelStatus};
 pub use crc::crc32c;
 pub use link::{EmulatorLink, Link, LinkError, Message, Poll, Received, RigLink, SendError};
 pub use measurement::RigMeasurement;
+pub use peer_rate::PeerRate;
 pub use receiver::{DEFAULT_STALE_AFTER_CYCLES, FrameReceiver};
 pub use sequence::{SEQ_WINDOW, SeqClass, SeqCounters, SequenceTracker};
 pub use spec::{LinkSpec, LinkSpecError, Ros2Rmw};

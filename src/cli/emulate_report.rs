@@ -172,6 +172,11 @@ pub struct EmulateReport {
     pub created_power_window_s: f64,
     /// Link counters.
     pub links: Vec<LinkStats>,
+    /// Per channel: the rig's measurement rate as this loop saw it, from their sequence
+    /// numbers \[Hz\] (`None`: too few to tell).
+    pub rig_rate_hz: Vec<Option<f64>>,
+    /// Channels whose rig runs at another rate than this loop (`catenary rig --rate-hz`).
+    pub rate_warnings: Vec<String>,
     /// The cycle at which running was requested (every rig had answered); `None` when a rig
     /// never answered.
     pub started_at_cycle: Option<u64>,
@@ -298,6 +303,13 @@ impl EmulateReport {
             created_power_limit_w: e.spec.supervisor.max_created_power_w,
             created_power_window_s: emu.created_power(0).window_s(),
             started_at_cycle: outcome.started_at,
+            rig_rate_hz: outcome.rig_messages_per_s.clone(),
+            rate_warnings: super::rig::rate_warnings(
+                &outcome.rig_messages_per_s,
+                fs,
+                ("the rig sent", "measurements"),
+                "this emulator",
+            ),
             links: outcome.links,
             telemetry_dropped,
             recording,
@@ -347,6 +359,9 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
              set [supervisor] max_created_power_w",
             r.created_power_limit_w, r.created_power_window_s
         );
+    }
+    for w in &r.rate_warnings {
+        eprintln!("warning: {w}");
     }
     if json {
         println!("{}", serde_json::to_string_pretty(r)?);

@@ -1,18 +1,28 @@
 //! `catenary rig [CONFIG] --link SPEC`: the simulated rig(s) of an emulation config as their own
 //! process, the peer of `catenary emulate --link SPEC` in another process (or on another
 //! machine). Runs on CLOCK_MONOTONIC at the config's rate and stamps every measurement with it.
+//!
+//! Ctrl-C (or SIGTERM) is the rig operator's stop: the rig reports an emergency stop to the
+//! emulator for [`ESTOP_S`], prints its report and exits with 128 + the signal. The report
+//! gives the emulator's command rate as the rig saw it, and warns when it is not the rig's.
 
 use super::emulate::{EmulateArgs, resolve};
 use super::links::{parse, rig_links};
 use anyhow::{Result, bail};
-use catenary::emulator::rig_session::{RigSessionEnd, RigSessionOptions, run_rig_session};
+use catenary::emulator::rig_session::{RigSessionEnd, RigSessionOptions, run_rig_session_until};
 use catenary::emulator::{Causality, setup};
-use catenary_bridges::LinkStats;
+use catenary_bridges::{LinkStats, PeerRate};
 use catenary_realtime::{FixedRateLoop, LoopConfig, MonotonicClock, RtSetup, TimingReport};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+/// How long an interrupted rig reports its emergency stop before it ends \[s\] (at least ten
+/// cycles).
+pub const ESTOP_S: f64 = 0.1;
 
 /// Arguments of `catenary rig`.
 #[derive(Args, Debug)]
@@ -60,9 +70,14 @@ struct RigReport {
     stepped_cycles: Vec<u64>,
     send_failures: Vec<u64>,
     rejected_commands: Vec<u64>,
+    /// Per channel: the emulator's command rate as this rig saw it \[Hz\] (`None`: too few
+    /// commands to tell).
+    emulator_rate_hz: Vec<Option<f64>>,
     timing: TimingReport,
     links: Vec<LinkStats>,
     rt_warnings: Vec<String>,
+    /// Channels whose emulator sends at another rate than this rig loops at.
+    rate_warnings: Vec<String>,
 }
 
 /// Longest wait of `--connect-timeout-s` and `--idle-stop-s` \[s\].
@@ -108,6 +123,7 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         idle_stop_cycles: cycles_of(args.idle_stop_s),
         max_cycles: cycles_of(args.connect_timeout_s)
             + cycles_of(args.duration_s.unwrap_or(e.duration_s() + 60.0)),
+        estop_cycles: cycles_of(ESTOP_S).max(10),
     };
     let rt_report = RtSetup {
         fifo_priority: args.fifo_priority,
@@ -128,7 +144,12 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
             args.connect_timeout_s
         );
     }
-    let outcome = run_rig_session(&mut rt, &mut links, options, |i, first| {
+    let stop = Arc::new(AtomicBool::new(false));
+    let on_signal = super::interrupt::StopOnSignal::install_flag(
+        Arc::clone(&stop),
+        "the rig reports an emergency stop to the emulator, then its report is printed",
+    )?;
+    let outcome = run_rig_session_until(&mut rt, &mut links, options, &stop, |i, first| {
         // Force in: the first command is the static CW height the actuator starts at.
         let height = match causality {
             Causality::ForceIn if first.cw_height_m.is_finite() => first.cw_height_m,
@@ -137,6 +158,7 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         setup::rig(&e, i, speed, height)
     })
     .map_err(anyhow::Error::msg)?;
+    on_signal.loop_ended();
     for l in links.iter_mut() {
         let _ = l.close();
     }
@@ -149,6 +171,7 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
         stepped_cycles: outcome.stepped_cycles,
         send_failures: outcome.send_failures,
         rejected_commands: outcome.rejected_commands,
+        emulator_rate_hz: outcome.emulator_messages_per_s.clone(),
         timing: outcome.timing,
         links: outcome.links,
         rt_warnings: rt_report
@@ -156,11 +179,23 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
             .into_iter()
             .chain(budget_warning)
             .collect(),
+        rate_warnings: rate_warnings(
+            &outcome.emulator_messages_per_s,
+            rate,
+            ("the emulator sent", "commands"),
+            "this rig",
+        ),
     };
+    for w in &report.rate_warnings {
+        eprintln!("warning: {w}");
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_text(&report);
+    }
+    if let Some(signal) = super::interrupt::received() {
+        return Ok(ExitCode::from((128 + signal) as u8));
     }
     if report.end == RigSessionEnd::NeverConnected {
         let silent = super::links::silent_channels(&report.links);
@@ -181,15 +216,44 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// A warning per channel whose peer sent `what` (`"the emulator sent … commands"`, `"the rig
+/// sent … measurements"`) at another rate than `us` (`"this rig"`) loops at `rate_hz`: the
+/// slower side holds the other's messages, the faster one skips them, and each steps its
+/// model at another period than the other assumes.
+pub(super) fn rate_warnings(
+    per_s: &[Option<f64>],
+    rate_hz: f64,
+    what: (&str, &str),
+    us: &str,
+) -> Vec<String> {
+    per_s
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            let p = (*p)?;
+            PeerRate::mismatch(p, rate_hz, PeerRate::DEFAULT_TOLERANCE).then(|| {
+                format!(
+                    "channel {i}: {} {:.0} {} per second, {us} runs at {rate_hz} Hz: start \
+                     both at one rate (`--rate-hz`)",
+                    what.0, p, what.1
+                )
+            })
+        })
+        .collect()
+}
+
 fn print_text(r: &RigReport) {
     println!(
         "rig on {} at {} Hz ({}): {} cycles, ended: {:?}",
         r.link, r.rate_hz, r.causality, r.cycles, r.end
     );
     for (i, l) in r.links.iter().enumerate() {
+        let emulator_rate =
+            r.emulator_rate_hz[i].map_or_else(|| "-".to_string(), |hz| format!("{hz:.0}"));
         println!(
-            "  channel {i}: stepped {} cycles, {} commands received, {} measurements sent, \
-             {} refused by the link, {} commands refused by the rig, {} rejected frames",
+            "  channel {i}: stepped {} cycles, {} commands received ({emulator_rate} per s), {} \
+             measurements sent, {} refused by the link, {} commands refused by the rig, {} \
+             rejected frames",
             r.stepped_cycles[i],
             l.received,
             l.sent,

@@ -8,11 +8,22 @@
 //! heard commands and then none for `idle_stop_cycles` (the emulator stopped), when a channel
 //! has heard nothing within `connect_timeout_cycles`, or at `max_cycles`.
 //!
+//! [`run_rig_session_until`] also ends when its stop flag is set (the rig's operator: Ctrl-C
+//! on `catenary rig`). The rig then reports an emergency stop: for `estop_cycles` more cycles
+//! every channel holds its actuator's last set-point and sends measurements flagged
+//! [`StatusFlags::ESTOP`], so that the emulator leaves running at once (fault, `rig_fault`)
+//! instead of finding its rig silent some cycles later.
+//!
+//! The session also estimates the emulator's command rate against its own ([`PeerRate`]), to
+//! tell a rig started at another rate than the emulator's.
+//!
 //! Nothing here allocates per cycle once every rig is built.
 
+use super::session::RATE_MIN_SPAN_NS;
 use crate::rig::SimulatedRig;
-use catenary_bridges::{LinkStats, RigCommand, RigLink};
+use catenary_bridges::{LinkStats, PeerRate, RigCommand, RigLink, StatusFlags};
 use catenary_realtime::{Clock, FixedRateLoop, TimingReport};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Cycle counts that end a rig session.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,6 +34,8 @@ pub struct RigSessionOptions {
     pub idle_stop_cycles: u64,
     /// Hard cycle limit.
     pub max_cycles: u64,
+    /// Cycles of emergency-stop measurements sent after the stop flag was set.
+    pub estop_cycles: u64,
 }
 
 /// Why a rig session ended.
@@ -35,6 +48,8 @@ pub enum RigSessionEnd {
     NeverConnected,
     /// The cycle limit.
     CycleLimit,
+    /// The stop flag (the rig's operator): an emergency stop was reported to the emulator.
+    Interrupted,
 }
 
 /// What a rig session did.
@@ -54,6 +69,9 @@ pub struct RigSessionOutcome {
     pub timing: TimingReport,
     /// Each link's counters at the end.
     pub links: Vec<LinkStats>,
+    /// Per channel: the emulator's commands per second on our clock, from their sequence
+    /// numbers ([`PeerRate`]), once they span [`RATE_MIN_SPAN_NS`].
+    pub emulator_messages_per_s: Vec<Option<f64>>,
 }
 
 /// Runs one simulated rig per link in `rt` until the session ends. `make_rig(i, first)`
@@ -68,6 +86,24 @@ pub fn run_rig_session<C: Clock, L: RigLink>(
     rt: &mut FixedRateLoop<C>,
     links: &mut [L],
     options: RigSessionOptions,
+    make_rig: impl FnMut(usize, &RigCommand) -> Result<SimulatedRig, String>,
+) -> Result<RigSessionOutcome, String> {
+    run_rig_session_until(rt, links, options, &AtomicBool::new(false), make_rig)
+}
+
+/// As [`run_rig_session`], and ends with an emergency stop when `stop` is set (see the module
+/// documentation).
+///
+/// # Errors
+/// `make_rig`'s error, with the channel.
+///
+/// # Real-time
+/// As [`run_rig_session`]; the flag costs one atomic load per cycle.
+pub fn run_rig_session_until<C: Clock, L: RigLink>(
+    rt: &mut FixedRateLoop<C>,
+    links: &mut [L],
+    options: RigSessionOptions,
+    stop: &AtomicBool,
     mut make_rig: impl FnMut(usize, &RigCommand) -> Result<SimulatedRig, String>,
 ) -> Result<RigSessionOutcome, String> {
     let n = links.len();
@@ -75,21 +111,32 @@ pub fn run_rig_session<C: Clock, L: RigLink>(
     let mut last_heard = vec![0u64; n];
     let mut stepped = vec![0u64; n];
     let mut send_failures = vec![0u64; n];
+    let mut emulator_rates = vec![PeerRate::new(); n];
     let mut cycles = 0u64;
+    // The cycle the stop flag was seen in.
+    let mut stopping_since: Option<u64> = None;
     let end = loop {
         let info = rt.next_cycle();
         let now_ns = rt.clock().now_ns().max(info.deadline_ns);
+        if stopping_since.is_none() && stop.load(Ordering::Acquire) {
+            stopping_since = Some(cycles);
+        }
         for i in 0..n {
             let command = links[i].poll_latest().message();
             if let Some(c) = &command {
                 last_heard[i] = cycles;
-                if rigs[i].is_none() {
+                emulator_rates[i].observe(now_ns, c.seq);
+                if rigs[i].is_none() && stopping_since.is_none() {
                     rigs[i] = Some(make_rig(i, c).map_err(|e| format!("channel {i}: {e}"))?);
                 }
             }
             if let Some(rig) = rigs[i].as_mut() {
-                let mut m = rig.step(command.as_ref());
+                // Stopping: the actuator holds its last set-point, whatever is commanded.
+                let mut m = rig.step(command.as_ref().filter(|_| stopping_since.is_none()));
                 m.timestamp_ns = now_ns;
+                if stopping_since.is_some() {
+                    m.status |= StatusFlags::ESTOP;
+                }
                 if links[i].send(&m).is_err() {
                     send_failures[i] += 1;
                 }
@@ -98,6 +145,11 @@ pub fn run_rig_session<C: Clock, L: RigLink>(
         }
         cycles += 1;
         rt.end_cycle();
+        if let Some(since) = stopping_since
+            && cycles - since >= options.estop_cycles
+        {
+            break RigSessionEnd::Interrupted;
+        }
         let all_connected = rigs.iter().all(Option::is_some);
         if all_connected
             && last_heard
@@ -113,6 +165,12 @@ pub fn run_rig_session<C: Clock, L: RigLink>(
             break RigSessionEnd::CycleLimit;
         }
     };
+    // However the loop ended once the stop was seen, it was the operator's stop.
+    let end = if stopping_since.is_some() {
+        RigSessionEnd::Interrupted
+    } else {
+        end
+    };
     Ok(RigSessionOutcome {
         cycles,
         end,
@@ -124,5 +182,9 @@ pub fn run_rig_session<C: Clock, L: RigLink>(
             .collect(),
         timing: rt.stats().report(),
         links: links.iter().map(|l| l.stats()).collect(),
+        emulator_messages_per_s: emulator_rates
+            .iter()
+            .map(|r| r.per_second(RATE_MIN_SPAN_NS))
+            .collect(),
     })
 }

@@ -22,7 +22,9 @@
 use super::cycle::{Control, Emulator};
 use super::lifecycle::{Reason, State};
 use super::record::{ChannelInput, CycleRecord};
-use catenary_bridges::{EmulatorLink, LinkStats, OperatorPanel, OperatorRequest, RigCommand};
+use catenary_bridges::{
+    EmulatorLink, LinkStats, OperatorPanel, OperatorRequest, PeerRate, RigCommand,
+};
 use catenary_realtime::{Clock, FixedRateLoop, TimingReport};
 
 /// Cycle counts that drive the lifecycle.
@@ -58,7 +60,13 @@ pub struct SessionOutcome {
     pub links: Vec<LinkStats>,
     /// The cycle at which running was requested; `None` when some rig never answered.
     pub started_at: Option<u64>,
+    /// Per channel: the rig's measurements per second on our clock, from their sequence
+    /// numbers ([`PeerRate`]), once they span [`RATE_MIN_SPAN_NS`].
+    pub rig_messages_per_s: Vec<Option<f64>>,
 }
+
+/// Shortest time over which a peer's rate is estimated: 0.1 s.
+pub const RATE_MIN_SPAN_NS: u64 = 100_000_000;
 
 /// Runs the emulator in `rt` until it stops. `peer(now_ns)` runs after the commands were sent
 /// (for an in-process rig over loopback; pass `|_| {}` for a remote one); `sink` receives each
@@ -119,15 +127,24 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
     let mut left_running = None;
     let mut stop_requested = false;
     let mut answered = vec![false; n];
+    let mut rig_rates = vec![PeerRate::new(); n];
     let mut started_at = None;
     let mut start_requested = false;
     loop {
         let info = rt.next_cycle();
         let now = info.deadline_ns;
-        for ((input, link), seen) in inputs.iter_mut().zip(links.iter_mut()).zip(&mut answered) {
+        for (((input, link), seen), rate) in inputs
+            .iter_mut()
+            .zip(links.iter_mut())
+            .zip(&mut answered)
+            .zip(&mut rig_rates)
+        {
             input.poll = link.poll_latest();
             input.link = link.stats();
-            *seen |= matches!(input.poll, catenary_bridges::Poll::Ready(_));
+            if let catenary_bridges::Poll::Ready(r) = &input.poll {
+                *seen = true;
+                rate.observe(now, r.msg.seq);
+            }
         }
         let all_answered = answered.iter().all(|&a| a);
         // (ticket, accepted): a start only when it can take effect in this very cycle.
@@ -222,5 +239,9 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
         timing: rt.stats().report(),
         links: links.iter().map(|l| l.stats()).collect(),
         started_at,
+        rig_messages_per_s: rig_rates
+            .iter()
+            .map(|r| r.per_second(RATE_MIN_SPAN_NS))
+            .collect(),
     }
 }
