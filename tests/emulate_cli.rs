@@ -515,10 +515,12 @@ fn a_failed_recording_keeps_the_report_and_names_its_first_cause() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A recording keeps the SHA-256 of its run and rig files: a replay after the rig file was
-/// edited says which file changed, besides that the outputs differ.
+/// A recording keeps its config files: after the rig file was edited, `catenary replay`
+/// still reproduces the recording (from its copy) and names the file that changed;
+/// `--from-disk` replays on today's file, differs, and names it again. After the config files
+/// are gone, the replay still reproduces the recording.
 #[test]
-fn a_replay_names_the_config_that_changed_since_the_recording() {
+fn a_replay_runs_on_the_recordings_configs_and_names_the_one_that_changed() {
     let dir = common::scratch("emulate-changed-rig");
     let rig = dir.join("rig.toml");
     std::fs::copy(reference_rig(), &rig).unwrap();
@@ -545,16 +547,31 @@ fn a_replay_names_the_config_that_changed_since_the_recording() {
     // The actuator delay the compensation cancels (the rig's noise would not do: the inputs
     // are recorded).
     std::fs::write(&rig, text.replace("delay_s = 0.002 ", "delay_s = 0.003 ")).unwrap();
-    let out = catenary()
-        .current_dir(&dir)
-        .args(["replay", mcap.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr),
+    let replay = |extra: &[&str]| {
+        let out = catenary()
+            .current_dir(&dir)
+            .args(["replay", mcap.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        let (stdout, stderr) = (
+            String::from_utf8_lossy(&out.stdout).to_string(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        );
+        println!("{stdout}{stderr}");
+        (out.status.success(), stdout, stderr)
+    };
+    // From the recording's copies: reproduced, and the edited file named.
+    let (ok, stdout, stderr) = replay(&[]);
+    assert!(ok && stdout.contains(" 0 differ"), "{stdout}{stderr}");
+    assert!(
+        stderr.contains("rig.toml: changed or missing since the recording")
+            && stderr.contains("the replay uses the recording's copy"),
+        "{stderr}"
     );
-    assert!(!out.status.success(), "{stdout}");
+    // From today's files: the edited delay changes the outputs.
+    let (ok, stdout, stderr) = replay(&["--from-disk"]);
+    assert!(!ok, "{stdout}");
     assert!(
         stderr.contains("rig.toml: its SHA-256 differs from the recording's"),
         "{stderr}"
@@ -563,5 +580,13 @@ fn a_replay_names_the_config_that_changed_since_the_recording() {
         stdout.contains("(changed since the recording:") && stdout.contains("rig.toml)"),
         "{stdout}"
     );
+    // Every config file gone: the recording still replays as it was made.
+    for f in ["rig.toml", "run.toml", "line-8.toml", "emulate.toml"] {
+        std::fs::remove_file(dir.join(f)).unwrap();
+    }
+    let (ok, stdout, stderr) = replay(&[]);
+    assert!(ok && stdout.contains(" 0 differ"), "{stdout}{stderr}");
+    let (ok, _, stderr) = replay(&["--from-disk"]);
+    assert!(!ok && stderr.contains("cannot read file"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }

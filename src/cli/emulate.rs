@@ -332,6 +332,10 @@ fn emulate<C: Clock + Clone>(
             let mut w =
                 McapWriter::create(path).with_context(|| format!("creating {}", path.display()))?;
             let spec_json = serde_json::to_string(&e.spec)?;
+            w.add_metadata(
+                super::recorded_configs::CONFIG_FILES_METADATA,
+                super::recorded_configs::config_files(e)?,
+            )?;
             let mut metadata: BTreeMap<String, String> = config_digests(e).into_iter().collect();
             w.add_metadata(SPEC_METADATA, {
                 metadata.extend([
@@ -513,10 +517,13 @@ fn error_chain(err: &dyn std::error::Error) -> String {
     text
 }
 
-/// Loads the recording's spec (used by `catenary replay`).
+/// Loads the recording's spec (used by `catenary replay`), resolved from the config files the
+/// recording keeps, or from the files on disk when `from_disk` is set or the recording keeps
+/// none (made before the copies were kept).
 pub fn spec_of_recording(
     reader: &catenary_realtime::recording::McapReader,
     file: &Path,
+    from_disk: bool,
 ) -> Result<Emulation> {
     let meta = reader
         .metadata_named(SPEC_METADATA)
@@ -529,5 +536,10 @@ pub fn spec_of_recording(
     })?;
     let spec: EmulateSpec = serde_json::from_str(json)
         .with_context(|| format!("{}: the recorded spec does not parse", file.display()))?;
-    Ok(spec.resolve(file)?)
+    match reader.metadata_named(super::recorded_configs::CONFIG_FILES_METADATA) {
+        Some(files) if !from_disk => Ok(super::recorded_configs::resolve_from_copies(
+            &spec, files, file,
+        )?),
+        _ => Ok(spec.resolve(file)?),
+    }
 }

@@ -11,6 +11,7 @@ mod modes;
 mod output;
 mod overwrite;
 mod progress;
+mod recorded_configs;
 mod reduce;
 mod replay;
 mod rig;
@@ -113,6 +114,10 @@ enum Command {
         /// Machine-readable JSON summary on stdout.
         #[arg(long)]
         json: bool,
+        /// Resolve the run and rig from the files as they are on disk today, not from the
+        /// copies the recording keeps.
+        #[arg(long)]
+        from_disk: bool,
     },
     /// Real-time readiness of this machine (preemption, SCHED_FIFO, memlock, isolated CPUs,
     /// clocksource, RT throttling…) with advice.
@@ -191,7 +196,11 @@ pub fn main() -> ExitCode {
         Some(Command::RtCheck { json }) => rt_check::run(json),
         Some(Command::Emulate(args)) => emulate::run(&args),
         Some(Command::Rig(args)) => rig::run(&args),
-        Some(Command::Replay { file, json }) => replay::run(&file, json),
+        Some(Command::Replay {
+            file,
+            json,
+            from_disk,
+        }) => replay::run(&file, json, from_disk),
         None => emulate::run(&emulate::EmulateArgs {
             link: "loopback".into(),
             connect_timeout_s: emulate::DEFAULT_CONNECT_TIMEOUT_S,

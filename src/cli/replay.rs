@@ -1,5 +1,7 @@
 //! `catenary replay FILE.mcap`: re-runs the emulator on the recorded inputs and checks that
-//! every recorded output is reproduced bit-exactly (exit 1 otherwise).
+//! every recorded output is reproduced bit-exactly (exit 1 otherwise). The run and rig are
+//! resolved from the config files the recording keeps ([`super::recorded_configs`]), or with
+//! `--from-disk` from the files as they are today.
 
 use super::emulate::{SPEC_METADATA, config_digests, cycle_topic, spec_of_recording};
 use super::emulate_model::model_for;
@@ -12,15 +14,26 @@ use std::path::Path;
 use std::process::ExitCode;
 
 /// Runs the command.
-pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
+pub fn run(file: &Path, json: bool, from_disk: bool) -> Result<ExitCode> {
     let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
-    let e = spec_of_recording(&reader, file)?;
+    let uses_copies = !from_disk
+        && reader
+            .metadata_named(super::recorded_configs::CONFIG_FILES_METADATA)
+            .is_some();
+    let e = spec_of_recording(&reader, file, from_disk)?;
     let changed = changed_configs(&reader, &e);
     for what in &changed {
-        eprintln!(
-            "warning: {what}: its SHA-256 differs from the recording's (the file changed); the \
-             replay runs on today's file"
-        );
+        if uses_copies {
+            eprintln!(
+                "warning: {what}: changed or missing since the recording (its SHA-256 differs); \
+                 the replay uses the recording's copy (`--from-disk` replays on today's file)"
+            );
+        } else {
+            eprintln!(
+                "warning: {what}: its SHA-256 differs from the recording's (the file changed); \
+                 the replay runs on today's file"
+            );
+        }
     }
     let model = model_for(&e, !json)?;
     let mut records: Vec<CycleRecord> = Vec::new();
@@ -47,7 +60,7 @@ pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
             s.first_mismatch_cycle
                 .map_or(String::new(), |c| format!(" (first at cycle {c})"))
         );
-        if s.mismatches > 0 && !changed.is_empty() {
+        if s.mismatches > 0 && !changed.is_empty() && !uses_copies {
             println!("(changed since the recording: {})", changed.join(", "));
         }
     }

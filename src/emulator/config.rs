@@ -148,6 +148,15 @@ pub struct Emulation {
     pub rig: RigConfig,
 }
 
+/// Reads a config file from disk, for [`EmulateSpec::resolve_with`].
+///
+/// # Errors
+/// The file named, when it cannot be read.
+pub fn read_config_file(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::new(path, "", format!("cannot read file: {e}")))
+}
+
 impl EmulateSpec {
     /// Parses TOML text said to come from `path` (relative paths resolve against its folder).
     ///
@@ -181,6 +190,19 @@ impl EmulateSpec {
     /// # Errors
     /// [`ConfigError`] naming the file and key.
     pub fn resolve(&self, file: &Path) -> Result<Emulation, ConfigError> {
+        self.resolve_with(file, &read_config_file)
+    }
+
+    /// As [`Self::resolve`], reading the run, the rig and the files the run names with
+    /// `read` (a replay reads the copies its recording keeps).
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the file and key.
+    pub fn resolve_with(
+        &self,
+        file: &Path,
+        read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+    ) -> Result<Emulation, ConfigError> {
         let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
         if !(self.rate_hz.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.rate_hz)) {
             return Err(bad(
@@ -220,12 +242,12 @@ impl EmulateSpec {
             })
             .map_err(|m| bad("speed_profile", m))?;
         let mut run = match &self.run {
-            Some(p) => RunSpec::load(p)?,
+            Some(p) => RunSpec::parse_with(p, &read(p)?, read)?,
             None => crate::reference::en50318::case("single_320")?,
         };
         run.time_step_s = 1.0 / self.rate_hz;
         let rig = match &self.rig {
-            Some(p) => RigConfig::load(p)?,
+            Some(p) => RigConfig::parse(p, &read(p)?)?,
             None => RigConfig::default(),
         };
         let emulation = Emulation {
