@@ -27,7 +27,7 @@ pub fn run(args: &SweepMergeArgs) -> Result<ExitCode> {
     let json = args.output.with_extension("json");
     if args.output == json {
         anyhow::bail!(
-            "-o {}: expected the CSV table's name (the merged JSON is written next to it, as              {})",
+            "-o {}: expected the CSV table's name (the merged JSON is written next to it, as {})",
             args.output.display(),
             json.display()
         );

@@ -565,6 +565,7 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult, SweepError> {
     let first = parts.first().ok_or(SweepError::NoShards)?;
     let mut count = 0;
     let mut seen: Vec<bool> = Vec::new();
+    let mut pantographs = None;
     for (k, part) in parts.iter().enumerate() {
         let n = k + 1;
         if part.format_version != SWEEP_FORMAT_VERSION {
@@ -601,7 +602,15 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult, SweepError> {
                 count,
             });
         }
-        check_shard_content(part, shard)?;
+        let n_pantographs = check_shard_content(part, shard)?;
+        if let Some(n_pantographs) = n_pantographs
+            && *pantographs.get_or_insert(n_pantographs) != n_pantographs
+        {
+            return Err(SweepError::Mismatch {
+                part: n,
+                what: "the pantograph count",
+            });
+        }
     }
     let missing: Vec<usize> = (1..=count).filter(|i| !seen[i - 1]).collect();
     if !missing.is_empty() {
@@ -615,7 +624,9 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult, SweepError> {
     Ok(SweepResult::new(first.plan.clone(), None, intervals, rows))
 }
 
-fn check_shard_content(part: &SweepResult, shard: Shard) -> Result<(), SweepError> {
+/// Checks that a shard holds exactly its own cases, each row at its case's speed and spacing,
+/// and the same pantographs (0, 1, …) in every case; returns their count (`None`: no case).
+fn check_shard_content(part: &SweepResult, shard: Shard) -> Result<Option<usize>, SweepError> {
     let bad = |reason: String| SweepError::BadShardContent {
         index: shard.index,
         count: shard.count,
@@ -643,7 +654,39 @@ fn check_shard_content(part: &SweepResult, shard: Shard) -> Result<(), SweepErro
             .collect();
         return Err(bad(format!("misses its cases {missing:?}")));
     }
-    Ok(())
+    let cases = part.plan.cases();
+    let mut per_case: Vec<Vec<usize>> = vec![Vec::new(); case_count];
+    for r in &part.rows {
+        let c = cases[r.case];
+        if r.speed_mps.to_bits() != c.speed_mps.to_bits()
+            || r.spacing_m.to_bits() != c.spacing_m.to_bits()
+        {
+            return Err(bad(format!(
+                "a row of case {} (pantograph {}) is at {} km/h and {} m, the plan's case at {} km/h and {} m",
+                r.case,
+                r.pantograph,
+                r.speed_mps * 3.6,
+                r.spacing_m,
+                c.speed_mps * 3.6,
+                c.spacing_m
+            )));
+        }
+        per_case[r.case].push(r.pantograph);
+    }
+    // Every case holds the rows of as many pantographs as the fullest one.
+    let n = expected.iter().map(|&c| per_case[c].len()).max();
+    for &c in &expected {
+        let mut p = per_case[c].clone();
+        p.sort_unstable();
+        let n = n.unwrap_or(0);
+        if p != (0..n).collect::<Vec<_>>() {
+            return Err(bad(format!(
+                "case {c} holds the rows of pantographs {p:?}, expected one each of 0 to {}",
+                n.saturating_sub(1)
+            )));
+        }
+    }
+    Ok(n)
 }
 
 #[cfg(test)]

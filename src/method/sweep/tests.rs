@@ -221,6 +221,35 @@ fn merge_rejects_incomplete_or_foreign_shards() {
         merge(&[a.clone(), foreign]),
         Err(SweepError::BadShardContent { index: 2, .. })
     ));
+    // A row moved to another spacing than its case's, a pantograph's row missing or doubled,
+    // and a shard of one pantograph merged with a shard of two.
+    let mut moved = b.clone();
+    moved.rows[0].spacing_m += 1.0;
+    let e = merge(&[a.clone(), moved]).unwrap_err().to_string();
+    assert!(e.contains("the plan's case at"), "{e}");
+    let mut lost = b.clone();
+    lost.rows.retain(|r| !(r.case == 3 && r.pantograph == 1));
+    let e = merge(&[a.clone(), lost]).unwrap_err().to_string();
+    assert!(
+        e.contains("case 3 holds the rows of pantographs [0]"),
+        "{e}"
+    );
+    let mut doubled = b.clone();
+    let extra = doubled.rows[1].clone();
+    doubled.rows.push(extra);
+    assert!(matches!(
+        merge(&[a.clone(), doubled]),
+        Err(SweepError::BadShardContent { index: 2, .. })
+    ));
+    let mut single = b.clone();
+    single.rows.retain(|r| r.pantograph == 0);
+    assert!(matches!(
+        merge(&[a.clone(), single]),
+        Err(SweepError::Mismatch {
+            part: 2,
+            what: "the pantograph count"
+        })
+    ));
     let mut old = b;
     old.format_version = 0;
     assert!(matches!(
