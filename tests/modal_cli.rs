@@ -83,7 +83,15 @@ fn reduce_writes_the_pseudo_modes_and_simulate_uses_them() {
         catenary(&refs);
         report(out)
     };
+    // A reused output directory: an earlier run's figure of a seventh pantograph goes, the
+    // user's own file stays.
+    std::fs::create_dir_all(dir.join("file")).unwrap();
+    for f in ["contact_force_p7.png", "mine.png"] {
+        std::fs::write(dir.join("file").join(f), "earlier").unwrap();
+    }
     let from_file = sim(Some(&aug), &[], &dir.join("file"));
+    assert!(!dir.join("file/contact_force_p7.png").exists());
+    assert!(dir.join("file/mine.png").exists() && dir.join("file/contact_force_p1.png").exists());
     let computed = sim(None, &[], &dir.join("computed"));
     let without = sim(Some(&plain), &[], &dir.join("plain"));
     let computed_plain = sim(None, &["--no-augment"], &dir.join("computed-plain"));

@@ -3,6 +3,7 @@
 
 use super::output::csv::write_columns;
 use super::output::plot::{Band, LegendPosition, LinePlot, LineSeries, SeriesStyle};
+use super::output::stale::Family;
 use anyhow::{Context, Result};
 use catenary::dynamics::run::{RecordOptions, RunOutcome, simulate};
 use catenary::modal::ReducedModel;
@@ -310,6 +311,15 @@ fn print_summary(r: &SimulateReport<'_>) {
 }
 
 fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
+    // A reused directory: an earlier run's figures of more pantographs, or its dropper forces
+    // when this run records none, would pass for this run's.
+    super::output::stale::remove_stale(
+        dir,
+        &[
+            Family::numbered("contact_force_p", ".png"),
+            Family::one("dropper_forces", ".csv"),
+        ],
+    )?;
     let h = &out.history;
     let fs = 1.0 / run.time_step_s;
     // Contact-force histories.

@@ -4,6 +4,7 @@
 use super::output::contour::ContourPlot;
 use super::output::csv::write_rows;
 use super::output::plot::{LinePlot, LineSeries, Marker};
+use super::output::stale::Family;
 use anyhow::{Context, Result};
 use catenary::method::intervals::{Formula, IntervalKind, IntervalTable};
 use catenary::method::sweep::{Shard, SweepResult, SweepRow};
@@ -87,6 +88,15 @@ fn formula_colour(f: Formula) -> usize {
 }
 
 fn write_plots(result: &SweepResult, dir: &Path) -> Result<()> {
+    // A reused directory: an earlier sweep's figures of other speeds, or its map when this
+    // sweep draws none, would pass for this sweep's.
+    super::output::stale::remove_stale(
+        dir,
+        &[
+            Family::numbered("sigma_vs_spacing_", "kmh.png"),
+            Family::one("sigma_map", ".png"),
+        ],
+    )?;
     let trailing = result.trailing_index();
     let spacings = &result.plan.spacings_m;
     let (lo, hi) = (

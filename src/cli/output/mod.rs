@@ -8,6 +8,7 @@
 //!   overlay lines such as the pantograph's trajectory.
 //! - [`csv`]: [`csv::write_columns`] for equal-length `f64` columns and [`csv::write_rows`] for
 //!   serde records; numbers are written so that they parse back to the same value.
+//! - [`stale`]: [`stale::remove_stale`], a command's earlier outputs it will not rewrite.
 //!
 //! Figures are PNG files drawn with plotters' bitmap backend and the system's sans-serif font
 //! (through fontconfig). When no font can be loaded, a warning is printed once and figures are
@@ -29,3 +30,4 @@ pub mod contour;
 pub mod csv;
 pub mod plot;
 mod record;
+pub mod stale;
