@@ -407,14 +407,7 @@ fn sigint_stops_the_run_and_finishes_the_report_and_the_recording() {
         .spawn()
         .unwrap();
     // The recording is created when the loop starts (after the model and the bare loop).
-    let started = std::time::Instant::now();
-    while !mcap.exists() {
-        assert!(
-            started.elapsed() < std::time::Duration::from_secs(300),
-            "the run did not start"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    common::wait_for_file(&mcap);
     std::thread::sleep(std::time::Duration::from_millis(500));
     // SAFETY: sending a signal to our own child process.
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);

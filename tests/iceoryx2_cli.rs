@@ -67,6 +67,21 @@ impl Drop for Peer {
     }
 }
 
+/// `catenary rig CONFIG --link iceoryx2:PREFIX EXTRA…`, waiting long for the emulator (which
+/// builds its model first: tens of seconds on a loaded VM), stdout and stderr piped.
+fn rig_process(cfg: &Path, prefix: &str, extra: &[&str]) -> Peer {
+    let rig = catenary()
+        .args(["rig", cfg.to_str().unwrap()])
+        .args(["--link", &format!("iceoryx2:{prefix}")])
+        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start catenary rig");
+    Peer(Some(rig))
+}
+
 fn emulate(cfg: &Path, prefix: &str) -> serde_json::Value {
     let out = catenary()
         .args(["emulate", cfg.to_str().unwrap()])
@@ -184,18 +199,15 @@ fn emulate_against_catenary_rig_in_another_process() {
     let dir = common::scratch("iceoryx2-rig");
     let cfg = config(&dir);
     let prefix = prefix("rig");
-    let rig = catenary()
-        .args(["rig", cfg.to_str().unwrap()])
-        .args(["--link", &format!("iceoryx2:{prefix}")])
-        // The emulator builds its model first (tens of seconds on a loaded VM).
-        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
-        .stdout(Stdio::null())
-        .spawn()
-        .expect("start catenary rig");
-    let mut rig = Peer(Some(rig));
+    let mut rig = rig_process(&cfg, &prefix, &[]);
     let report = emulate(&cfg, &prefix);
-    let status = rig.0.take().unwrap().wait().unwrap();
-    assert!(status.success(), "catenary rig failed: {status:?}");
+    let out = rig.0.take().unwrap().wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "catenary rig failed: {:?}: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     println!("emulator links: {}", report["links"]);
     check_report(&report, false);
 }
@@ -209,16 +221,7 @@ fn a_rig_of_the_other_causality_is_a_rig_fault_not_a_normal_run() {
     let dir = common::scratch("iceoryx2-causality");
     let cfg = config(&dir);
     let prefix = prefix("causality");
-    let rig = catenary()
-        .args(["rig", cfg.to_str().unwrap()])
-        .args(["--link", &format!("iceoryx2:{prefix}")])
-        .args(["--causality", "displacement-in"])
-        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start catenary rig");
-    let mut rig = Peer(Some(rig));
+    let mut rig = rig_process(&cfg, &prefix, &["--causality", "displacement-in"]);
     let out = catenary()
         .args(["emulate", cfg.to_str().unwrap()])
         .args(["--link", &format!("iceoryx2:{prefix}")])
@@ -248,15 +251,7 @@ fn sigint_on_the_rig_is_an_emergency_stop_the_emulator_hears() {
     let cfg = config(&dir);
     let prefix = prefix("rig-sigint");
     let mcap = dir.join("run.mcap");
-    let rig = catenary()
-        .args(["rig", cfg.to_str().unwrap(), "--json"])
-        .args(["--link", &format!("iceoryx2:{prefix}")])
-        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start catenary rig");
-    let mut rig = Peer(Some(rig));
+    let mut rig = rig_process(&cfg, &prefix, &["--json"]);
     let emulator = catenary()
         .args(["emulate", cfg.to_str().unwrap(), "--json", "--no-offline"])
         .args(["--link", &format!("iceoryx2:{prefix}")])
@@ -267,14 +262,7 @@ fn sigint_on_the_rig_is_an_emergency_stop_the_emulator_hears() {
         .expect("start catenary emulate");
     let mut emulator = Peer(Some(emulator));
     // The recording is created when the emulator's loop starts; then let it run a while.
-    let started = std::time::Instant::now();
-    while !mcap.exists() {
-        assert!(
-            started.elapsed() < std::time::Duration::from_secs(300),
-            "the emulator did not start"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    common::wait_for_file(&mcap);
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let rig = rig.0.take().unwrap();
     // SAFETY: sending a signal to our own child process.
@@ -305,15 +293,7 @@ fn a_rig_at_another_rate_is_reported_by_both_sides() {
     let cfg = config(&dir);
     let prefix = prefix("rig-rate");
     let rig_hz = RATE_HZ / 2.0;
-    let rig = catenary()
-        .args(["rig", cfg.to_str().unwrap(), "--json"])
-        .args(["--link", &format!("iceoryx2:{prefix}")])
-        .args(["--rate-hz", &rig_hz.to_string()])
-        .args(["--duration-s", "300", "--connect-timeout-s", "240"])
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start catenary rig");
-    let mut rig = Peer(Some(rig));
+    let mut rig = rig_process(&cfg, &prefix, &["--json", "--rate-hz", &rig_hz.to_string()]);
     let out = catenary()
         .args(["emulate", cfg.to_str().unwrap(), "--json", "--no-offline"])
         .args(["--link", &format!("iceoryx2:{prefix}")])

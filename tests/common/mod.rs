@@ -105,3 +105,18 @@ pub fn transport_rig(dir: &Path) -> PathBuf {
     std::fs::write(&path, fast).expect("write rig");
     path
 }
+
+/// Waits until `path` exists (a recording a child process creates when its loop starts); fails
+/// after five minutes.
+#[allow(dead_code)]
+pub fn wait_for_file(path: &Path) {
+    let started = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(300),
+            "{} did not appear: the run did not start",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
