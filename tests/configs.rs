@@ -5,6 +5,7 @@
 //! differs from a valid file by exactly one mistake.
 
 use catenary::reference::en50318;
+use catenary::rig::RigConfig;
 use catenary::spec::{ConfigError, LineSpec, PantographSpec, RunSpec};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -148,7 +149,12 @@ enum Kind {
     Pantograph,
     /// The EN 50318 double 320 km/h run, naming the built-in line and pantograph.
     Run,
+    /// The reference rig, `configs/rigs/reference-rig.toml`.
+    Rig,
 }
+
+/// The shipped reference rig.
+const RIG_TOML: &str = include_str!("../configs/rigs/reference-rig.toml");
 
 /// One invalid config: the edit made to the shipped EN 50318 text and the substrings its
 /// message must contain (besides the file name).
@@ -552,6 +558,385 @@ const CASES: &[Case] = &[
             "expected a finite number > 0, found 0",
         ],
     },
+    // --- plausible ranges (catenary::spec::plausible): one value off by orders of magnitude ---
+    Case {
+        what: "plausible: a wire tension of 1e300 N",
+        kind: Kind::Line,
+        edits: &[("tension_n = 22000.0", "tension_n = 1e300")],
+        expect: &[
+            "key `contact_wire.tension_n`",
+            "expected a wire tension between 1 and 1e6 N, found 1e300",
+        ],
+    },
+    Case {
+        what: "plausible: a span of 10^9 m",
+        kind: Kind::Line,
+        edits: &[("length_m = 55.0", "length_m = 1e9")],
+        expect: &[
+            "key `spans.length_m`",
+            "expected a span length between 1 and 1000 m, found 1e9",
+        ],
+    },
+    Case {
+        what: "plausible: a trillion spans (refused before they are allocated)",
+        kind: Kind::Line,
+        edits: &[("count = 20", "count = 1000000000000")],
+        expect: &[
+            "key `spans.count`",
+            "expected a number of spans between 1 and 10000, found 1e12",
+        ],
+    },
+    Case {
+        what: "plausible: a contact wire of 1350 kg/m",
+        kind: Kind::Line,
+        edits: &[(
+            "line_density_kg_per_m = 1.35",
+            "line_density_kg_per_m = 1350.0",
+        )],
+        expect: &[
+            "key `contact_wire.line_density_kg_per_m`",
+            "expected a mass per length between 0.01 and 100 kg/m, found 1350",
+        ],
+    },
+    Case {
+        what: "plausible: a messenger EA of 1e15 N",
+        kind: Kind::Line,
+        edits: &[("axial_stiffness_n = 1.164e7", "axial_stiffness_n = 1e15")],
+        expect: &[
+            "key `messenger_wire.axial_stiffness_n`",
+            "expected an axial stiffness EA between 10000 and 1e10 N, found 1e15",
+        ],
+    },
+    Case {
+        what: "plausible: a contact-wire EI of a girder",
+        kind: Kind::Line,
+        edits: &[(
+            "bending_stiffness_n_m2 = 195.0",
+            "bending_stiffness_n_m2 = 1.95e7",
+        )],
+        expect: &[
+            "key `contact_wire.bending_stiffness_n_m2`",
+            "expected a bending stiffness EI between 0 and 1e5 N·m², found 1.95e7",
+        ],
+    },
+    Case {
+        what: "plausible: droppers 5 cm apart (the spacing printed without binary noise)",
+        kind: Kind::Line,
+        edits: &[("[4.5, 10.25, 16.0,", "[4.5, 4.55, 16.0,")],
+        expect: &[
+            "key `droppers.positions_m[1]`",
+            "expected a dropper spacing between 0.1 and 1000 m from the previous dropper, found 0.05 (4.55 after 4.5)",
+        ],
+    },
+    Case {
+        what: "plausible: a dropper EA of 2e12 N",
+        kind: Kind::Line,
+        edits: &[("axial_stiffness_n = 2.0e5", "axial_stiffness_n = 2.0e12")],
+        expect: &[
+            "key `droppers.axial_stiffness_n`",
+            "expected a dropper axial stiffness EA between 1000 and 1e9 N, found 2e12",
+        ],
+    },
+    Case {
+        what: "plausible: a clamp of 165 kg",
+        kind: Kind::Line,
+        edits: &[(
+            "clamp_mass_contact_kg = 0.165",
+            "clamp_mass_contact_kg = 165.0",
+        )],
+        expect: &[
+            "key `droppers.clamp_mass_contact_kg`",
+            "expected a clamp mass between 0 and 10 kg, found 165",
+        ],
+    },
+    Case {
+        what: "plausible: a steady arm of 1 t",
+        kind: Kind::Line,
+        edits: &[(
+            "line_density_kg_per_m = 0.739",
+            "line_density_kg_per_m = 739.0",
+        )],
+        expect: &[
+            "key `steady_arm.line_density_kg_per_m`",
+            "expected a steady-arm mass per length between 0 and 100 kg/m, found 739",
+        ],
+    },
+    Case {
+        what: "plausible: a steady-arm damper of 1e9 N·s/m",
+        kind: Kind::Line,
+        edits: &[(
+            "vertical_damping_n_s_per_m = 0.0",
+            "vertical_damping_n_s_per_m = 1e9",
+        )],
+        expect: &[
+            "key `steady_arm.vertical_damping_n_s_per_m`",
+            "expected a support damping between 0 and 1e5 N·s/m, found 1e9",
+        ],
+    },
+    Case {
+        what: "plausible: a messenger support of 1e15 N/m",
+        kind: Kind::Line,
+        edits: &[("stiffness_n_per_m = 5.0e5", "stiffness_n_per_m = 1e15")],
+        expect: &[
+            "key `messenger_support.stiffness_n_per_m`",
+            "expected a support stiffness between 0 and 1e10 N/m, found 1e15",
+        ],
+    },
+    Case {
+        what: "plausible: an encumbrance of 120 m",
+        kind: Kind::Line,
+        edits: &[("encumbrance_m = 1.2", "encumbrance_m = 120.0")],
+        expect: &[
+            "key `geometry.encumbrance_m`",
+            "expected an encumbrance between 0.1 and 10 m, found 120",
+        ],
+    },
+    Case {
+        what: "plausible: a stagger of 20 m",
+        kind: Kind::Line,
+        edits: &[("stagger_m = 0.2", "stagger_m = 20.0")],
+        expect: &[
+            "key `geometry.stagger_m`",
+            "expected a stagger between 0 and 2 m, found 20",
+        ],
+    },
+    Case {
+        what: "plausible: a contact wire 530 m above rail",
+        kind: Kind::Line,
+        edits: &[(
+            "contact_wire_height_m = 5.3",
+            "contact_wire_height_m = 530.0",
+        )],
+        expect: &[
+            "key `geometry.contact_wire_height_m`",
+            "expected a height above rail between 0 and 20 m, found 530",
+        ],
+    },
+    Case {
+        what: "plausible: a Rayleigh beta of 0.5 s",
+        kind: Kind::Line,
+        edits: &[("rayleigh_beta_s = 1.0e-4", "rayleigh_beta_s = 0.5")],
+        expect: &[
+            "key `damping.rayleigh_beta_s`",
+            "expected a Rayleigh beta between 0 and 0.01 s, found 0.5",
+        ],
+    },
+    Case {
+        what: "plausible: a Rayleigh alpha of 125 1/s",
+        kind: Kind::Line,
+        edits: &[(
+            "rayleigh_alpha_per_s = 0.0125",
+            "rayleigh_alpha_per_s = 125.0",
+        )],
+        expect: &[
+            "key `damping.rayleigh_alpha_per_s`",
+            "expected a Rayleigh alpha between 0 and 10 1/s, found 125",
+        ],
+    },
+    Case {
+        what: "plausible: 10 µm elements",
+        kind: Kind::Line,
+        edits: &[(
+            "target_element_length_m = 0.25",
+            "target_element_length_m = 1e-5",
+        )],
+        expect: &[
+            "key `mesh.target_element_length_m`",
+            "expected an element length between 0.001 and 10 m, found 1e-5",
+        ],
+    },
+    Case {
+        what: "plausible: a pantograph mass of 9000 t",
+        kind: Kind::Pantograph,
+        edits: &[("mass_kg = 9.0 ", "mass_kg = 9.0e6 ")],
+        expect: &[
+            "key `masses[1].mass_kg`",
+            "expected a pantograph mass between 0.01 and 1000 kg, found 9e6",
+        ],
+    },
+    Case {
+        what: "plausible: a pantograph spring of 7e9 N/m",
+        kind: Kind::Pantograph,
+        edits: &[(
+            "stiffness_below_n_per_m = 7000.0",
+            "stiffness_below_n_per_m = 7.0e9",
+        )],
+        expect: &[
+            "key `masses[0].stiffness_below_n_per_m`",
+            "expected a pantograph stiffness between 0 and 1e7 N/m, found 7e9",
+        ],
+    },
+    Case {
+        what: "plausible: a pantograph damper of 4.5e7 N·s/m",
+        kind: Kind::Pantograph,
+        edits: &[(
+            "damping_below_n_s_per_m = 45.0",
+            "damping_below_n_s_per_m = 4.5e7",
+        )],
+        expect: &[
+            "key `masses[0].damping_below_n_s_per_m`",
+            "expected a pantograph damping between 0 and 1e5 N·s/m, found 4.5e7",
+        ],
+    },
+    Case {
+        what: "plausible: an aerodynamic coefficient of 50",
+        kind: Kind::Pantograph,
+        edits: &[(
+            "damping_below_n_s_per_m = 45.0",
+            "damping_below_n_s_per_m = 45.0\naero_coefficient_n_s2_per_m2 = 50.0",
+        )],
+        expect: &[
+            "key `masses[0].aero_coefficient_n_s2_per_m2`",
+            "expected an aerodynamic coefficient between -1 and 1 N·s²/m², found 50",
+        ],
+    },
+    Case {
+        what: "plausible: a contact stiffness of 5e12 N/m",
+        kind: Kind::Pantograph,
+        edits: &[(
+            "contact_stiffness_n_per_m = 50000.0",
+            "contact_stiffness_n_per_m = 5.0e12",
+        )],
+        expect: &[
+            "key `contact_stiffness_n_per_m`",
+            "expected a contact stiffness between 1000 and 1e8 N/m, found 5e12",
+        ],
+    },
+    Case {
+        what: "plausible: a static uplift of 70 kN",
+        kind: Kind::Pantograph,
+        edits: &[("a_n = 70.0", "a_n = 7.0e4")],
+        expect: &[
+            "key `static_uplift.a_n`",
+            "expected an uplift force between -1000 and 1000 N, found 70000",
+        ],
+    },
+    Case {
+        what: "plausible: an uplift speed coefficient of 9.7",
+        kind: Kind::Pantograph,
+        edits: &[("b_n_per_kmh2 = 0.00097", "b_n_per_kmh2 = 9.7")],
+        expect: &[
+            "key `static_uplift.b_n_per_kmh2`",
+            "expected an uplift speed coefficient between -0.1 and 0.1 N/(km/h)², found 9.7",
+        ],
+    },
+    Case {
+        what: "plausible: a train at 10 000 km/h",
+        kind: Kind::Run,
+        edits: &[("speed_kmh = 320.0", "speed_kmh = 1.0e4")],
+        expect: &[
+            "key `speed_kmh`",
+            "expected a train speed between 0 and 720 km/h, found 10000",
+        ],
+    },
+    Case {
+        what: "plausible: a pantograph 20 000 km behind",
+        kind: Kind::Run,
+        edits: &[("behind_leading_m = 200.0", "behind_leading_m = 2.0e7")],
+        expect: &[
+            "key `pantographs[1].behind_leading_m`",
+            "expected a distance behind the leading pantograph between 0 and 5000 m, found 2e7",
+        ],
+    },
+    Case {
+        what: "plausible: a run with 10 µm elements",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\nelement_length_m = 1e-5")],
+        expect: &[
+            "key `simulation.element_length_m`",
+            "expected an element length between 0.001 and 10 m, found 1e-5",
+        ],
+    },
+    Case {
+        what: "plausible: a rig stroke up to 500 m",
+        kind: Kind::Rig,
+        edits: &[("stroke_max_m = 5.6 ", "stroke_max_m = 500.0 ")],
+        expect: &[
+            "key `stroke_max_m`",
+            "expected a height above rail between 0 and 20 m, found 500",
+        ],
+    },
+    Case {
+        what: "plausible: a rig at 10 km/s",
+        kind: Kind::Rig,
+        edits: &[("max_velocity_mps = 1.0 ", "max_velocity_mps = 1e4 ")],
+        expect: &[
+            "key `max_velocity_mps`",
+            "expected an actuator velocity between 0.001 and 100 m/s, found 10000",
+        ],
+    },
+    Case {
+        what: "plausible: a rig at 1e9 m/s²",
+        kind: Kind::Rig,
+        edits: &[(
+            "max_acceleration_mps2 = 200.0 ",
+            "max_acceleration_mps2 = 1e9 ",
+        )],
+        expect: &[
+            "key `max_acceleration_mps2`",
+            "expected an actuator acceleration between 0.1 and 1e5 m/s², found 1e9",
+        ],
+    },
+    Case {
+        what: "plausible: a rig force of 1 GN",
+        kind: Kind::Rig,
+        edits: &[("max_force_n = 1000.0 ", "max_force_n = 1e9 ")],
+        expect: &[
+            "key `max_force_n`",
+            "expected an actuator force between 1 and 1e6 N, found 1e9",
+        ],
+    },
+    Case {
+        what: "plausible: an interface mass of 10 t",
+        kind: Kind::Rig,
+        edits: &[("interface_mass_kg = 1.0 ", "interface_mass_kg = 1e4 ")],
+        expect: &[
+            "key `interface_mass_kg`",
+            "expected an interface mass between 0 and 100 kg, found 10000",
+        ],
+    },
+    Case {
+        what: "plausible: a load-cell noise of 100 kN",
+        kind: Kind::Rig,
+        edits: &[(
+            "load_cell_noise_std_n = 0.5 ",
+            "load_cell_noise_std_n = 1e5 ",
+        )],
+        expect: &[
+            "key `load_cell_noise_std_n`",
+            "expected a load-cell noise between 0 and 100 N, found 1e5",
+        ],
+    },
+    Case {
+        what: "plausible: a rig contact stiffness of 1e12 N/m",
+        kind: Kind::Rig,
+        edits: &[(
+            "noise_seed = 1 ",
+            "contact_stiffness_n_per_m = 1e12\nnoise_seed = 1 ",
+        )],
+        expect: &[
+            "key `contact_stiffness_n_per_m`",
+            "expected a contact stiffness between 1000 and 1e8 N/m, found 1e12",
+        ],
+    },
+    Case {
+        what: "plausible: an actuator bandwidth of 1 GHz",
+        kind: Kind::Rig,
+        edits: &[("bandwidth_hz = 40.0 ", "bandwidth_hz = 1e9 ")],
+        expect: &[
+            "key `actuator.bandwidth_hz`",
+            "expected an actuator bandwidth between 0.1 and 1e5 Hz, found 1e9",
+        ],
+    },
+    Case {
+        what: "plausible: an actuator damping ratio of 1000",
+        kind: Kind::Rig,
+        edits: &[("damping_ratio = 0.7 ", "damping_ratio = 1000.0 ")],
+        expect: &[
+            "key `actuator.damping_ratio`",
+            "expected an actuator damping ratio between 0.01 and 10, found 1000",
+        ],
+    },
 ];
 
 /// The EN 50318 line and pantograph a run names, from the texts built into the library.
@@ -572,6 +957,7 @@ fn shipped_text(kind: Kind) -> &'static str {
         Kind::Line => en50318::LINE_TOML,
         Kind::Pantograph => en50318::PANTOGRAPH_TOML,
         Kind::Run => en50318::CASES[3].1,
+        Kind::Rig => RIG_TOML,
     }
 }
 
@@ -582,6 +968,7 @@ fn error_message(kind: Kind, text: &str) -> Result<String, String> {
         Kind::Line => LineSpec::parse(path, text).map(|_| ()),
         Kind::Pantograph => PantographSpec::parse(path, text).map(|_| ()),
         Kind::Run => RunSpec::parse_with(path, text, &built_in_file).map(|_| ()),
+        Kind::Rig => RigConfig::parse(path, text).map(|_| ()),
     }
     .map_or_else(|e| Ok(e.to_string()), |()| Err("accepted".to_string()))
 }
@@ -631,6 +1018,7 @@ fn the_unedited_texts_are_valid() {
     let run = RunSpec::parse_with(Path::new(FILE), shipped_text(Kind::Run), &built_in_file)
         .expect("the double 320 km/h run");
     assert_eq!(run.pantographs.len(), 2);
+    assert!(RigConfig::parse(Path::new(FILE), RIG_TOML).is_ok());
 }
 
 /// Regression: errors raised while deserialising (unknown key, missing key, wrong type) once
@@ -771,6 +1159,10 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
             "key `compensation.actuator.bandwidth_hz`",
         ),
         (
+            "[compensation]\nactuator = { delay_s = 0.002, bandwidth_hz = 1e9, damping_ratio = 0.7 }".into(),
+            "key `compensation.actuator.bandwidth_hz`: expected an actuator bandwidth between 0.1 and 1e5 Hz, found 1e9",
+        ),
+        (
             "[compensation]\nactuator = { delay_s = 1e6, bandwidth_hz = 40.0, damping_ratio = 0.7 }".into(),
             "key `compensation.actuator.delay_s`: expected a delay of at most 1 s, found 1000000",
         ),
@@ -884,4 +1276,22 @@ fn a_pantograph_that_does_not_push_up_is_refused() {
             && err.contains("of -0.7 N"),
         "{err}"
     );
+}
+
+/// `docs/configs.md` lists every plausible range as the code has it: one row per constant of
+/// `catenary::spec::plausible::ALL`, with its bounds and unit.
+#[test]
+fn the_documented_plausible_ranges_are_those_of_the_code() {
+    use catenary::spec::plausible::{ALL, readable};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/configs.md");
+    let doc = fs::read_to_string(&path).expect("docs/configs.md");
+    for (name, r) in ALL {
+        let row = doc
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{name}` |")))
+            .unwrap_or_else(|| panic!("docs/configs.md has no row for {name}"));
+        let unit = if r.unit.is_empty() { "–" } else { r.unit };
+        let want = format!("| {} | {} | {unit} |", readable(r.min), readable(r.max));
+        assert!(row.contains(&want), "{name}: `{want}` not in: {row}");
+    }
 }

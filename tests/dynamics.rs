@@ -3,6 +3,7 @@
 
 use catenary::dynamics::{MovingForce, Newmark, Simulation, SimulationSettings};
 use catenary::fem::Dof;
+use catenary::model::DropperStiffness;
 use catenary::spec::LineSpec;
 use catenary::statics::prepare;
 use std::f64::consts::PI;
@@ -10,6 +11,10 @@ use std::path::Path;
 
 /// A line whose contact wire behaves as a taut string pinned at both ends: no bending, no
 /// damping, steady arms without stiffness, droppers so soft that they decouple the messenger.
+///
+/// The messenger's 10 MN and the droppers' 10⁻⁶ N/m are outside what a line file may give
+/// (`catenary::spec::plausible`): the file gives real values, and the idealisation is set on the
+/// validated line.
 fn string_line(
     tension_n: f64,
     rho: f64,
@@ -27,7 +32,7 @@ line_density_kg_per_m = {rho}
 axial_stiffness_n = 1e7
 bending_stiffness_n_m2 = 0.0
 [messenger_wire]
-tension_n = 1e7
+tension_n = 16000.0
 line_density_kg_per_m = 1.0
 axial_stiffness_n = 1e9
 bending_stiffness_n_m2 = 0.0
@@ -37,7 +42,7 @@ length_m = {span_m}
 [droppers]
 positions_m = [{half}]
 presag_m = [0.0]
-stiffness_n_per_m = 1e-6
+stiffness_n_per_m = 1e5
 line_density_kg_per_m = 0.0
 clamp_mass_contact_kg = 0.0
 clamp_mass_messenger_kg = 0.0
@@ -58,7 +63,10 @@ target_element_length_m = {element_m}
 "#,
         half = span_m / 2.0
     );
-    LineSpec::parse(Path::new("string.toml"), &text).unwrap()
+    let mut line = LineSpec::parse(Path::new("string.toml"), &text).unwrap();
+    line.messenger.tension_n = 1e7;
+    line.dropper_stiffness = DropperStiffness::Fixed(1e-6);
+    line
 }
 
 #[test]

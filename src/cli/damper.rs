@@ -34,6 +34,9 @@ pub struct DamperArgs {
 /// Runs the command.
 pub fn run(a: &DamperArgs) -> Result<ExitCode> {
     let base = RunSpec::load(&a.run)?;
+    if let Some(w) = base.wave_speed_warning() {
+        eprintln!("warning: {}: {w}", a.run.display());
+    }
     let values = a.damping_n_s_per_m.values_n_s_per_m();
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let bar = count_bar(values.len() as u64, "steady-arm damper");

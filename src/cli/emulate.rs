@@ -186,6 +186,7 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         );
     }
     let e = resolve(args)?;
+    print_warnings(args, &e);
     if let Some(path) = &args.record {
         check_record_path(path, args, &e)?;
     }
@@ -226,6 +227,24 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Warns (stderr) of a modal cut-off below the 20 Hz statistics band and of a speed near the
+/// contact wire's wave speed: allowed, but the emulation cannot stand for EN 50318.
+fn print_warnings(args: &EmulateArgs, e: &Emulation) {
+    let file = args
+        .config
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("<built-in>"));
+    if let Some(w) = catenary::modal::cut_off_warning(e.spec.max_hz) {
+        match args.max_hz {
+            Some(m) => eprintln!("warning: --max-hz {m}: {w}"),
+            None => eprintln!("warning: {}: key `max_hz`: {w}", file.display()),
+        }
+    }
+    if let Some(w) = e.speed_warning(&file) {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// A recording never replaces one of the run's configs, nor, without `--overwrite`, any file

@@ -26,6 +26,9 @@ pub fn run(
         anyhow::ensure!(h > 0.0, "--element-length-m must be > 0, found {h}");
         line = line.with_element_length(h);
     }
+    if let Some(w) = catenary::modal::cut_off_warning(max_hz) {
+        eprintln!("warning: --max-hz {max_hz}: {w}");
+    }
     let t0 = Instant::now();
     let model = catenary::modal::reduce_with(&line, max_hz, augment_droppers)
         .with_context(|| format!("reducing {}", line_path.display()))?;

@@ -132,6 +132,9 @@ pub fn run(
 ) -> Result<ExitCode> {
     model.check()?;
     let mut run = RunSpec::load(path)?;
+    if let Some(w) = run.wave_speed_warning() {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     override_time_step(&mut run, time_step_s)?;
     let reduced = match model.model {
         ModelKind::Full => None,
@@ -257,9 +260,15 @@ pub(crate) fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedMode
             let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
             let name = p.display().to_string();
             let m = decode_checked(&bytes, &name, &line_hash(&run.line))?;
+            if let Some(w) = catenary::modal::cut_off_warning(m.max_frequency_hz) {
+                eprintln!("warning: --modes-file {name}: {w}");
+            }
             Ok((m, name))
         }
         None => {
+            if let Some(w) = catenary::modal::cut_off_warning(args.max_hz) {
+                eprintln!("warning: --max-hz {}: {w}", args.max_hz);
+            }
             let t0 = Instant::now();
             let m = catenary::modal::reduce_with(&run.line, args.max_hz, !args.no_augment)
                 .context("computing the modal model")?;

@@ -81,6 +81,18 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     let speeds_mps = (!args.speed_kmh.is_empty())
         .then(|| args.speed_kmh.iter().copied().map(kmh_to_mps).collect());
     let mut plan = SweepPlan::new(&base, speeds_mps, &args.spacing_m)?;
+    if args.speed_kmh.is_empty() {
+        if let Some(w) = base.wave_speed_warning() {
+            eprintln!("warning: {}: {w}", args.run.display());
+        }
+    } else {
+        let wave_speed_mps = base.line.contact.wave_speed_mps();
+        for (&kmh, &v) in args.speed_kmh.iter().zip(&plan.speeds_mps) {
+            if let Some(w) = catenary::spec::run::wave_speed_warning(v, wave_speed_mps) {
+                eprintln!("warning: --speed-kmh {kmh}: {w}");
+            }
+        }
+    }
     let modal = match args.model.model {
         ModelKind::Full => None,
         ModelKind::Modal => {

@@ -242,12 +242,11 @@ impl EmulateSpec {
     fn check_rates(&self, file: &Path) -> Result<(), ConfigError> {
         let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
         if let Some(a) = self.compensation.actuator {
-            a.validate().map_err(|e| {
-                bad(
-                    &format!("compensation.actuator.{}", e.field),
-                    format!("expected {}, found {}", e.expected, e.found),
-                )
-            })?;
+            crate::rig::config::check_actuator(
+                &crate::spec::Checker { file },
+                "compensation.actuator",
+                &a,
+            )?;
         }
         if let Some(d) = self.compensation.extra_delay_s
             && !(d.is_finite() && (0.0..=MAX_DELAY_S).contains(&d))
@@ -435,6 +434,37 @@ impl Emulation {
             ));
         }
         Ok(())
+    }
+
+    /// The warning for the emulation's speed (the profile's fastest point, or the run's
+    /// constant speed) at or above 70 % of the contact wire's wave speed
+    /// ([`crate::spec::run::wave_speed_warning`]), naming the file and key; `file` names this
+    /// config. (The run refuses its own speed at the wave speed; a profile's speeds are not
+    /// bounded by it.)
+    pub fn speed_warning(&self, file: &Path) -> Option<String> {
+        // With a profile, its fastest point; else the run's constant speed.
+        let fastest = (0..self.spec.speed_profile.len())
+            .max_by(|&i, &j| {
+                let v = |k: usize| self.spec.speed_profile[k].speed_kmh;
+                v(i).total_cmp(&v(j))
+            })
+            .map(|i| {
+                (
+                    format!("{}: key `speed_profile[{i}].speed_kmh`", file.display()),
+                    crate::model::kmh_to_mps(self.spec.speed_profile[i].speed_kmh),
+                )
+            });
+        let (key, speed_mps) = fastest.unwrap_or_else(|| {
+            let run = self
+                .spec
+                .run
+                .as_ref()
+                .map_or_else(|| "<built-in run>".to_string(), |p| p.display().to_string());
+            (format!("{run}: key `speed_kmh`"), self.run.speed_mps)
+        });
+        let wave_speed_mps = self.run.line.contact.wave_speed_mps();
+        crate::spec::run::wave_speed_warning(speed_mps, wave_speed_mps)
+            .map(|w| format!("{key}: {w}"))
     }
 
     /// Loop period \[ns\].

@@ -43,6 +43,23 @@ pub use error::ModalError;
 pub const DEFAULT_MAX_FREQUENCY_HZ: f64 = 80.0;
 pub use reduced::ReducedModel;
 
+/// Upper edge of the band the EN 50318 statistics are computed in (0–20 Hz) \[Hz\]: a modal
+/// model cut off below it leaves out modes the statistics see ([`cut_off_warning`]).
+pub const STATISTICS_BAND_HZ: f64 = 20.0;
+
+/// The warning for a modal model cut off at `max_frequency_hz` below [`STATISTICS_BAND_HZ`],
+/// or `None`. Not an error: a low cut-off is a legitimate quick look.
+pub fn cut_off_warning(max_frequency_hz: f64) -> Option<String> {
+    (max_frequency_hz < STATISTICS_BAND_HZ).then(|| {
+        format!(
+            "a modal cut-off of {} Hz is below {STATISTICS_BAND_HZ} Hz: the model leaves out \
+             modes of the 0–{STATISTICS_BAND_HZ} Hz band the EN 50318 statistics are computed \
+             in, so it cannot represent them (default {DEFAULT_MAX_FREQUENCY_HZ} Hz)",
+            crate::spec::plausible::readable(max_frequency_hz)
+        )
+    })
+}
+
 /// Builds the reduced model of `line` with every mode below `max_frequency_hz` and one
 /// dropper pseudo-mode per dropper ([`augment`]): the default model.
 ///
@@ -74,4 +91,20 @@ pub fn reduce_with(
     let mut model = ReducedModel::new(line, &prepared.structure, &modes, max_frequency_hz)?;
     model.pseudo_mode_count = info.added;
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cut_off_warning_is_for_cut_offs_below_the_statistics_band() {
+        let w = cut_off_warning(19.9).expect("below 20 Hz");
+        assert!(
+            w.starts_with("a modal cut-off of 19.9 Hz is below 20 Hz"),
+            "{w}"
+        );
+        assert_eq!(cut_off_warning(STATISTICS_BAND_HZ), None);
+        assert_eq!(cut_off_warning(DEFAULT_MAX_FREQUENCY_HZ), None);
+    }
 }

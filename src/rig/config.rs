@@ -4,6 +4,7 @@
 
 use super::actuator::{ActuatorDynamics, ActuatorError};
 use crate::model::Pantograph;
+use crate::spec::plausible as p;
 use crate::spec::{Checker, ConfigError, check_schema, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -151,8 +152,8 @@ impl RigConfig {
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         check_schema(file, self.schema_version, RIG_SCHEMA_VERSION)?;
         let c = Checker { file };
-        c.finite("stroke_min_m", self.stroke_min_m)?;
-        c.finite("stroke_max_m", self.stroke_max_m)?;
+        c.finite_in("stroke_min_m", self.stroke_min_m, &p::HEIGHT_ABOVE_RAIL_M)?;
+        c.finite_in("stroke_max_m", self.stroke_max_m, &p::HEIGHT_ABOVE_RAIL_M)?;
         if self.stroke_max_m <= self.stroke_min_m {
             return Err(c.fail(
                 "stroke_max_m",
@@ -162,20 +163,35 @@ impl RigConfig {
                 ),
             ));
         }
-        c.positive("max_velocity_mps", self.max_velocity_mps)?;
-        c.positive("max_acceleration_mps2", self.max_acceleration_mps2)?;
-        c.positive("max_force_n", self.max_force_n)?;
-        c.non_negative("interface_mass_kg", self.interface_mass_kg)?;
-        c.non_negative("load_cell_noise_std_n", self.load_cell_noise_std_n)?;
+        c.positive_in(
+            "max_velocity_mps",
+            self.max_velocity_mps,
+            &p::RIG_VELOCITY_MPS,
+        )?;
+        c.positive_in(
+            "max_acceleration_mps2",
+            self.max_acceleration_mps2,
+            &p::RIG_ACCELERATION_MPS2,
+        )?;
+        c.positive_in("max_force_n", self.max_force_n, &p::RIG_FORCE_N)?;
+        c.non_negative_in(
+            "interface_mass_kg",
+            self.interface_mass_kg,
+            &p::INTERFACE_MASS_KG,
+        )?;
+        c.non_negative_in(
+            "load_cell_noise_std_n",
+            self.load_cell_noise_std_n,
+            &p::LOAD_CELL_NOISE_STD_N,
+        )?;
         if let Some(k) = self.contact_stiffness_n_per_m {
-            c.positive("contact_stiffness_n_per_m", k)?;
+            c.positive_in(
+                "contact_stiffness_n_per_m",
+                k,
+                &p::CONTACT_STIFFNESS_N_PER_M,
+            )?;
         }
-        self.actuator.validate().map_err(|e: ActuatorError| {
-            c.fail(
-                &format!("actuator.{}", e.field),
-                format!("expected {}, found {}", e.expected, e.found),
-            )
-        })
+        check_actuator(&c, "actuator", &self.actuator)
     }
 
     /// The contact stiffness this rig uses with pantograph `p` [N/m].
@@ -183,6 +199,37 @@ impl RigConfig {
         self.contact_stiffness_n_per_m
             .unwrap_or(p.contact_stiffness_n_per_m)
     }
+}
+
+/// Checks an actuator model of a config under the key `prefix` (`actuator`, or the emulator's
+/// `compensation.actuator`): [`ActuatorDynamics::validate`], then the plausible bandwidth and
+/// damping ratio, so that both files refuse the same actuators.
+///
+/// # Errors
+///
+/// [`ConfigError`] naming `prefix.field`.
+pub(crate) fn check_actuator(
+    c: &Checker<'_>,
+    prefix: &str,
+    a: &ActuatorDynamics,
+) -> Result<(), ConfigError> {
+    a.validate().map_err(|e: ActuatorError| {
+        c.fail(
+            &format!("{prefix}.{}", e.field),
+            format!("expected {}, found {}", e.expected, e.found),
+        )
+    })?;
+    c.plausible(
+        &format!("{prefix}.bandwidth_hz"),
+        a.bandwidth_hz,
+        &p::ACTUATOR_BANDWIDTH_HZ,
+    )?;
+    c.plausible(
+        &format!("{prefix}.damping_ratio"),
+        a.damping_ratio,
+        &p::ACTUATOR_DAMPING_RATIO,
+    )?;
+    Ok(())
 }
 
 #[cfg(test)]

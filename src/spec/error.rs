@@ -1,5 +1,6 @@
 //! Configuration errors: every error names the file, the key path and what was expected.
 
+use super::plausible::{Plausible, readable};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -86,6 +87,48 @@ impl Checker<'_> {
                 format!("expected a finite number, found {value}"),
             ))
         }
+    }
+
+    /// `value` must be finite and within `range` ([`super::plausible`]).
+    pub fn plausible(&self, key: &str, value: f64, range: &Plausible) -> Result<f64, ConfigError> {
+        if range.contains(value) {
+            Ok(value)
+        } else {
+            Err(ConfigError::new(
+                self.file,
+                key,
+                format!(
+                    "expected {}, found {}",
+                    range.expectation(),
+                    readable(value)
+                ),
+            ))
+        }
+    }
+
+    /// [`Checker::positive`], then [`Checker::plausible`].
+    pub fn positive_in(
+        &self,
+        key: &str,
+        value: f64,
+        range: &Plausible,
+    ) -> Result<f64, ConfigError> {
+        self.plausible(key, self.positive(key, value)?, range)
+    }
+
+    /// [`Checker::non_negative`], then [`Checker::plausible`].
+    pub fn non_negative_in(
+        &self,
+        key: &str,
+        value: f64,
+        range: &Plausible,
+    ) -> Result<f64, ConfigError> {
+        self.plausible(key, self.non_negative(key, value)?, range)
+    }
+
+    /// [`Checker::finite`], then [`Checker::plausible`].
+    pub fn finite_in(&self, key: &str, value: f64, range: &Plausible) -> Result<f64, ConfigError> {
+        self.plausible(key, self.finite(key, value)?, range)
     }
 
     /// A failed check with a free-form expectation.

@@ -1,6 +1,7 @@
 //! `configs/lines/*.toml`: the line config and its validation into [`Line`].
 
 use super::error::{Checker, ConfigError, check_schema, parse_toml, read_toml};
+use super::plausible::{self as p, readable};
 use crate::model::{
     Anchoring, DropperStiffness, Line, MessengerSupport, SteadyArm, SteadyArmStatic, Wire,
 };
@@ -229,8 +230,9 @@ impl LineSpec {
                 if list.is_empty() {
                     return Err(c.fail("spans.lengths_m", "expected at least one span length"));
                 }
+                c.plausible("spans.lengths_m", list.len() as f64, &p::SPAN_COUNT)?;
                 for (i, l) in list.iter().enumerate() {
-                    c.positive(&format!("spans.lengths_m[{i}]"), *l)?;
+                    c.positive_in(&format!("spans.lengths_m[{i}]"), *l, &p::SPAN_LENGTH_M)?;
                 }
                 list.clone()
             }
@@ -238,7 +240,8 @@ impl LineSpec {
                 if n == 0 {
                     return Err(c.fail("spans.count", "expected at least 1 span, found 0"));
                 }
-                vec![c.positive("spans.length_m", l)?; n]
+                c.plausible("spans.count", n as f64, &p::SPAN_COUNT)?;
+                vec![c.positive_in("spans.length_m", l, &p::SPAN_LENGTH_M)?; n]
             }
             _ => {
                 return Err(c.fail(
@@ -276,12 +279,26 @@ impl LineSpec {
                     format!("expected positions in increasing order, found {x} after {prev}"),
                 ));
             }
+            if i > 0 && !p::DROPPER_SPACING_M.contains(x - prev) {
+                return Err(c.fail(
+                    &key,
+                    format!(
+                        "expected {} from the previous dropper, found {} ({x} after {prev})",
+                        p::DROPPER_SPACING_M.expectation(),
+                        readable(x - prev)
+                    ),
+                ));
+            }
             if *x >= shortest_span {
                 return Err(c.fail(&key, format!("expected a position inside the shortest span (< {shortest_span} m), found {x}")));
             }
             prev = *x;
         }
-        c.positive("geometry.encumbrance_m", self.geometry.encumbrance_m)?;
+        c.positive_in(
+            "geometry.encumbrance_m",
+            self.geometry.encumbrance_m,
+            &p::ENCUMBRANCE_M,
+        )?;
         for (i, s) in d.presag_m.iter().enumerate() {
             let key = format!("droppers.presag_m[{i}]");
             let s = c.finite(&key, *s)?;
@@ -296,12 +313,16 @@ impl LineSpec {
             }
         }
         let dropper_stiffness = match (d.axial_stiffness_n, d.stiffness_n_per_m) {
-            (Some(ea), None) => {
-                DropperStiffness::AxialRigidity(c.positive("droppers.axial_stiffness_n", ea)?)
-            }
-            (None, Some(k)) => {
-                DropperStiffness::Fixed(c.positive("droppers.stiffness_n_per_m", k)?)
-            }
+            (Some(ea), None) => DropperStiffness::AxialRigidity(c.positive_in(
+                "droppers.axial_stiffness_n",
+                ea,
+                &p::DROPPER_AXIAL_STIFFNESS_N,
+            )?),
+            (None, Some(k)) => DropperStiffness::Fixed(c.positive_in(
+                "droppers.stiffness_n_per_m",
+                k,
+                &p::DROPPER_STIFFNESS_N_PER_M,
+            )?),
             _ => {
                 return Err(c.fail(
                     "droppers",
@@ -310,13 +331,20 @@ impl LineSpec {
             }
         };
 
-        let stagger_m = c.non_negative("geometry.stagger_m", self.geometry.stagger_m)?;
+        let stagger_m =
+            c.non_negative_in("geometry.stagger_m", self.geometry.stagger_m, &p::STAGGER_M)?;
         let s = &self.steady_arm;
-        let length_m = c.positive("steady_arm.length_m", s.length_m)?;
+        let length_m = c.positive_in("steady_arm.length_m", s.length_m, &p::STEADY_ARM_LENGTH_M)?;
         let mass_kg = match (s.mass_kg, s.line_density_kg_per_m) {
-            (Some(m), None) => c.non_negative("steady_arm.mass_kg", m)?,
+            (Some(m), None) => {
+                c.non_negative_in("steady_arm.mass_kg", m, &p::STEADY_ARM_MASS_KG)?
+            }
             (None, Some(rho)) => {
-                c.non_negative("steady_arm.line_density_kg_per_m", rho)? * length_m
+                c.non_negative_in(
+                    "steady_arm.line_density_kg_per_m",
+                    rho,
+                    &p::STEADY_ARM_LINE_DENSITY_KG_PER_M,
+                )? * length_m
             }
             _ => {
                 return Err(c.fail(
@@ -326,7 +354,11 @@ impl LineSpec {
             }
         };
         let vertical_stiffness_n_per_m = match s.vertical_stiffness_n_per_m {
-            Some(k) => c.non_negative("steady_arm.vertical_stiffness_n_per_m", k)?,
+            Some(k) => c.non_negative_in(
+                "steady_arm.vertical_stiffness_n_per_m",
+                k,
+                &p::SUPPORT_STIFFNESS_N_PER_M,
+            )?,
             None => {
                 // Lateral pull of the zig-zag: the wire turns by 2·(2·stagger/span) at each
                 // support, so the arm pulls with T·4·stagger/span; a hinged arm of length l under
@@ -343,21 +375,29 @@ impl LineSpec {
             dropper_positions_m: d.positions_m.clone(),
             dropper_presag_m: d.presag_m.clone(),
             dropper_stiffness,
-            dropper_line_density_kg_per_m: c
-                .non_negative("droppers.line_density_kg_per_m", d.line_density_kg_per_m)?,
-            clamp_mass_contact_kg: c
-                .non_negative("droppers.clamp_mass_contact_kg", d.clamp_mass_contact_kg)?,
-            clamp_mass_messenger_kg: c.non_negative(
+            dropper_line_density_kg_per_m: c.non_negative_in(
+                "droppers.line_density_kg_per_m",
+                d.line_density_kg_per_m,
+                &p::DROPPER_LINE_DENSITY_KG_PER_M,
+            )?,
+            clamp_mass_contact_kg: c.non_negative_in(
+                "droppers.clamp_mass_contact_kg",
+                d.clamp_mass_contact_kg,
+                &p::CLAMP_MASS_KG,
+            )?,
+            clamp_mass_messenger_kg: c.non_negative_in(
                 "droppers.clamp_mass_messenger_kg",
                 d.clamp_mass_messenger_kg,
+                &p::CLAMP_MASS_KG,
             )?,
             steady_arm: SteadyArm {
                 length_m,
                 mass_kg,
                 vertical_stiffness_n_per_m,
-                vertical_damping_n_s_per_m: c.non_negative(
+                vertical_damping_n_s_per_m: c.non_negative_in(
                     "steady_arm.vertical_damping_n_s_per_m",
                     s.vertical_damping_n_s_per_m,
+                    &p::SUPPORT_DAMPING_N_S_PER_M,
                 )?,
                 static_load: match s.static_load {
                     SteadyArmStaticSpec::NoLoad => SteadyArmStatic::NoLoad,
@@ -365,27 +405,34 @@ impl LineSpec {
                 },
             },
             messenger_support: MessengerSupport {
-                stiffness_n_per_m: c.positive(
+                stiffness_n_per_m: c.positive_in(
                     "messenger_support.stiffness_n_per_m",
                     self.messenger_support.stiffness_n_per_m,
+                    &p::SUPPORT_STIFFNESS_N_PER_M,
                 )?,
-                damping_n_s_per_m: c.non_negative(
+                damping_n_s_per_m: c.non_negative_in(
                     "messenger_support.damping_n_s_per_m",
                     self.messenger_support.damping_n_s_per_m,
+                    &p::SUPPORT_DAMPING_N_S_PER_M,
                 )?,
             },
             encumbrance_m: c.positive("geometry.encumbrance_m", self.geometry.encumbrance_m)?,
             stagger_m,
-            contact_wire_height_m: c.finite(
+            contact_wire_height_m: c.finite_in(
                 "geometry.contact_wire_height_m",
                 self.geometry.contact_wire_height_m,
+                &p::HEIGHT_ABOVE_RAIL_M,
             )?,
-            rayleigh_alpha_per_s: c.non_negative(
+            rayleigh_alpha_per_s: c.non_negative_in(
                 "damping.rayleigh_alpha_per_s",
                 self.damping.rayleigh_alpha_per_s,
+                &p::RAYLEIGH_ALPHA_PER_S,
             )?,
-            rayleigh_beta_s: c
-                .non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?,
+            rayleigh_beta_s: c.non_negative_in(
+                "damping.rayleigh_beta_s",
+                self.damping.rayleigh_beta_s,
+                &p::RAYLEIGH_BETA_S,
+            )?,
             anchoring: match self.ends.anchoring {
                 AnchoringSpec::Pinned => Anchoring::Pinned,
                 AnchoringSpec::Clamped => Anchoring::Clamped,
@@ -404,21 +451,33 @@ impl LineSpec {
                 ),
             ));
         }
+        // After the span check, whose message says what the element must fit.
+        c.plausible(
+            "mesh.target_element_length_m",
+            line.element_length_m,
+            &p::ELEMENT_LENGTH_M,
+        )?;
         Ok(line)
     }
 }
 
 fn wire(c: &Checker<'_>, key: &str, w: &WireSpec) -> Result<Wire, ConfigError> {
     Ok(Wire {
-        tension_n: c.positive(&format!("{key}.tension_n"), w.tension_n)?,
-        line_density_kg_per_m: c.positive(
+        tension_n: c.positive_in(&format!("{key}.tension_n"), w.tension_n, &p::WIRE_TENSION_N)?,
+        line_density_kg_per_m: c.positive_in(
             &format!("{key}.line_density_kg_per_m"),
             w.line_density_kg_per_m,
+            &p::WIRE_LINE_DENSITY_KG_PER_M,
         )?,
-        axial_stiffness_n: c.positive(&format!("{key}.axial_stiffness_n"), w.axial_stiffness_n)?,
-        bending_stiffness_n_m2: c.non_negative(
+        axial_stiffness_n: c.positive_in(
+            &format!("{key}.axial_stiffness_n"),
+            w.axial_stiffness_n,
+            &p::WIRE_AXIAL_STIFFNESS_N,
+        )?,
+        bending_stiffness_n_m2: c.non_negative_in(
             &format!("{key}.bending_stiffness_n_m2"),
             w.bending_stiffness_n_m2,
+            &p::WIRE_BENDING_STIFFNESS_N_M2,
         )?,
     })
 }

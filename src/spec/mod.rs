@@ -7,6 +7,7 @@
 mod error;
 pub mod line;
 pub mod pantograph;
+pub mod plausible;
 pub mod run;
 
 pub use error::ConfigError;

@@ -1,6 +1,7 @@
 //! `configs/pantographs/*.toml`: the pantograph config and its validation into [`Pantograph`].
 
 use super::error::{Checker, ConfigError, check_schema, parse_toml, read_toml};
+use super::plausible as p;
 use crate::model::{LumpedMass, Pantograph, StaticUplift};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -88,23 +89,37 @@ impl PantographSpec {
             }
             masses.push(LumpedMass {
                 name: m.name.clone(),
-                mass_kg: c.positive(&key("mass_kg"), m.mass_kg)?,
-                stiffness_below_n_per_m: c
-                    .non_negative(&key("stiffness_below_n_per_m"), m.stiffness_below_n_per_m)?,
-                damping_below_n_s_per_m: c
-                    .non_negative(&key("damping_below_n_s_per_m"), m.damping_below_n_s_per_m)?,
-                aero_coefficient_n_s2_per_m2: c.finite(
+                mass_kg: c.positive_in(&key("mass_kg"), m.mass_kg, &p::PANTOGRAPH_MASS_KG)?,
+                stiffness_below_n_per_m: c.non_negative_in(
+                    &key("stiffness_below_n_per_m"),
+                    m.stiffness_below_n_per_m,
+                    &p::PANTOGRAPH_STIFFNESS_N_PER_M,
+                )?,
+                damping_below_n_s_per_m: c.non_negative_in(
+                    &key("damping_below_n_s_per_m"),
+                    m.damping_below_n_s_per_m,
+                    &p::PANTOGRAPH_DAMPING_N_S_PER_M,
+                )?,
+                aero_coefficient_n_s2_per_m2: c.finite_in(
                     &key("aero_coefficient_n_s2_per_m2"),
                     m.aero_coefficient_n_s2_per_m2,
+                    &p::AERO_COEFFICIENT_N_S2_PER_M2,
                 )?,
             });
         }
         let u = &self.static_uplift;
         let (constant_n, b_kmh) = match (u.constant_n, u.a_n, u.b_n_per_kmh2) {
-            (Some(f), None, None) => (c.finite("static_uplift.constant_n", f)?, 0.0),
+            (Some(f), None, None) => (
+                c.finite_in("static_uplift.constant_n", f, &p::UPLIFT_FORCE_N)?,
+                0.0,
+            ),
             (None, Some(a), Some(b)) => (
-                c.finite("static_uplift.a_n", a)?,
-                c.finite("static_uplift.b_n_per_kmh2", b)?,
+                c.finite_in("static_uplift.a_n", a, &p::UPLIFT_FORCE_N)?,
+                c.finite_in(
+                    "static_uplift.b_n_per_kmh2",
+                    b,
+                    &p::UPLIFT_SPEED_COEFFICIENT_N_PER_KMH2,
+                )?,
             ),
             _ => {
                 return Err(c.fail(
@@ -132,8 +147,11 @@ impl PantographSpec {
                 speed_coefficient_n_s2_per_m2: b_kmh * 3.6 * 3.6,
                 applied_to,
             },
-            contact_stiffness_n_per_m: c
-                .positive("contact_stiffness_n_per_m", self.contact_stiffness_n_per_m)?,
+            contact_stiffness_n_per_m: c.positive_in(
+                "contact_stiffness_n_per_m",
+                self.contact_stiffness_n_per_m,
+                &p::CONTACT_STIFFNESS_N_PER_M,
+            )?,
         })
     }
 }

@@ -2,6 +2,7 @@
 //! Paths inside a run file are relative to the run file.
 
 use super::error::{Checker, ConfigError, check_schema, read_toml};
+use super::plausible;
 use super::{LineSpec, PantographSpec};
 use crate::model::{Line, Pantograph, kmh_to_mps};
 use serde::{Deserialize, Serialize};
@@ -21,6 +22,31 @@ pub const MAX_TIME_STEP_S: f64 = 0.01;
 /// Smallest distance between two pantographs of a run \[m\]. Pantographs of a train stand
 /// metres apart; two heads closer than this would act as one collector with twice the uplift.
 pub const MIN_SPACING_M: f64 = 1.0;
+
+/// Fraction of the contact wire's wave speed c = √(T/ρ) from which a run is warned about
+/// ([`Run::wave_speed_warning`]); at c itself it is refused. Near c the wire's uplift ahead of
+/// the pantograph piles up (Doppler), the contact force's variation grows sharply and contact
+/// is lost; the usual design rule keeps the running speed at most 70 % of c (e.g. Kiessling
+/// et al., *Contact Lines for Electric Railways*). The EN 50318 cases run at up to 320 km/h,
+/// 69.6 % of their 459.6 km/h.
+pub const WAVE_SPEED_WARNING_FRACTION: f64 = 0.7;
+
+/// The warning for a train at `speed_mps` on a contact wire of wave speed `wave_speed_mps`,
+/// from [`WAVE_SPEED_WARNING_FRACTION`] of it on (`None` below); the caller names the key.
+pub fn wave_speed_warning(speed_mps: f64, wave_speed_mps: f64) -> Option<String> {
+    let ratio = speed_mps / wave_speed_mps;
+    (ratio >= WAVE_SPEED_WARNING_FRACTION).then(|| {
+        format!(
+            "{} km/h is {:.0} % of the contact wire's wave speed \
+             √(T/ρ) = {:.1} km/h; from {:.0} % on the dynamic behaviour degrades sharply \
+             (growing force variation, contact loss), so the results are of little use",
+            plausible::readable(speed_mps * 3.6),
+            100.0 * ratio,
+            wave_speed_mps * 3.6,
+            100.0 * WAVE_SPEED_WARNING_FRACTION
+        )
+    })
+}
 
 /// A run as written in TOML.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -220,6 +246,13 @@ impl Run {
         Ok(())
     }
 
+    /// The warning for this run's speed, at or above [`WAVE_SPEED_WARNING_FRACTION`] of the
+    /// contact wire's wave speed (it is refused at the wave speed itself), or `None`.
+    pub fn wave_speed_warning(&self) -> Option<String> {
+        wave_speed_warning(self.speed_mps, self.line.contact.wave_speed_mps())
+            .map(|w| format!("key `speed_kmh`: {w}"))
+    }
+
     /// A copy at another speed (sweeps).
     pub fn with_speed_mps(&self, speed_mps: f64) -> Run {
         Run {
@@ -286,9 +319,14 @@ impl RunSpec {
                     format!("expected at most the shortest span ({shortest} m), found {h}"),
                 ));
             }
+            c.plausible(
+                "simulation.element_length_m",
+                h,
+                &plausible::ELEMENT_LENGTH_M,
+            )?;
             line = line.with_element_length(h);
         }
-        let speed_kmh = c.positive("speed_kmh", self.speed_kmh)?;
+        let speed_kmh = c.positive_in("speed_kmh", self.speed_kmh, &plausible::TRAIN_SPEED_KMH)?;
         if self.pantographs.is_empty() {
             return Err(c.fail("pantographs", "expected at least one pantograph"));
         }
@@ -296,9 +334,10 @@ impl RunSpec {
         for (i, p) in self.pantographs.iter().enumerate() {
             let pp = dir.join(&p.config);
             let model = PantographSpec::parse(&pp, &read(&pp)?)?;
-            let behind = c.non_negative(
+            let behind = c.non_negative_in(
                 &format!("pantographs[{i}].behind_leading_m"),
                 p.behind_leading_m,
+                &plausible::PANTOGRAPH_SPACING_M,
             )?;
             // The chain pushes the head against the wire: a net force down (or none) at the
             // run's speed would have it fall away from the wire from the first step.
@@ -372,5 +411,29 @@ impl RunSpec {
         }
         run.check_geometry(file)?;
         Ok(run)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wave_speed_warning_starts_at_70_percent_of_the_wave_speed() {
+        let run = crate::reference::en50318::case("single_320").unwrap();
+        // 320 km/h is 69.6 % of the EN 50318 contact wire's 459.6 km/h.
+        assert_eq!(run.wave_speed_warning(), None);
+        let c = run.line.contact.wave_speed_mps();
+        assert_eq!(run.with_speed_mps(0.699 * c).wave_speed_warning(), None);
+        let w = run
+            .with_speed_mps(WAVE_SPEED_WARNING_FRACTION * c)
+            .wave_speed_warning()
+            .expect("warns at 70 %");
+        assert!(
+            w.starts_with("key `speed_kmh`: 321.7")
+                && w.contains("is 70 % of")
+                && w.contains("459.6 km/h"),
+            "{w}"
+        );
     }
 }
