@@ -54,7 +54,7 @@ pub fn cut_off_warning(max_frequency_hz: f64) -> Option<String> {
         format!(
             "a modal cut-off of {} Hz is below {STATISTICS_BAND_HZ} Hz: the model leaves out \
              modes of the 0–{STATISTICS_BAND_HZ} Hz band the EN 50318 statistics are computed \
-             in, so it cannot represent them (default {DEFAULT_MAX_FREQUENCY_HZ} Hz)",
+             in, so it cannot represent them",
             crate::spec::plausible::readable(max_frequency_hz)
         )
     })

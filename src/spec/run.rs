@@ -430,7 +430,7 @@ mod tests {
             .wave_speed_warning()
             .expect("warns at 70 %");
         assert!(
-            w.starts_with("key `speed_kmh`: 321.7")
+            w.starts_with("key `speed_kmh`: 321.6955")
                 && w.contains("is 70 % of")
                 && w.contains("459.6 km/h"),
             "{w}"
