@@ -28,7 +28,8 @@ pub fn run(path: &Path, force_n: f64, json: bool) -> Result<ExitCode> {
 pub fn render(r: &StaticReport) -> String {
     let mut out = format!(
         "{}: {} spans, {} stations, {} DOFs; shape found in {} iterations\n\
-         evaluated span: {} (of {}), test force {:.0} N\n\n",
+         evaluated span: {} of {} (`evaluated_span` = {} in --json, counted from 0), test force \
+         {:.0} N\n\n",
         r.line,
         r.spans,
         r.stations,
@@ -36,6 +37,7 @@ pub fn render(r: &StaticReport) -> String {
         r.shape_iterations,
         r.evaluated_span + 1,
         r.spans,
+        r.evaluated_span,
         r.elasticity_force_n
     );
     let mut t = Table::new(&[
