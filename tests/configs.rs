@@ -1146,6 +1146,11 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
         ),
         ("safe_cw_height_m = nan".into(), "key `safe_cw_height_m`"),
         (
+            // The EN 50318 contact wire (22 kN, 1.35 kg/m) carries waves at 459.6 km/h.
+            "[[speed_profile]]\ntime_s = 0.0\nspeed_kmh = 300.0\n[[speed_profile]]\ntime_s = 5.0\nspeed_kmh = 460.0".into(),
+            "key `speed_profile[1].speed_kmh`: expected a speed below the contact-wire wave speed (459.6 km/h), found 460",
+        ),
+        (
             "safe_force_n = 5000.0".into(),
             "key `safe_force_n`: expected a force within the command limits, 0 to 1000 N, found 5000",
         ),

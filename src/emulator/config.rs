@@ -256,6 +256,7 @@ impl EmulateSpec {
             rig,
         };
         emulation.check_against_rig(file)?;
+        emulation.check_profile_speeds(file)?;
         self.check_rates(file)?;
         Ok(emulation)
     }
@@ -458,11 +459,32 @@ impl Emulation {
         Ok(())
     }
 
+    /// Every speed of the profile below the contact wire's wave speed, as the run's own speed
+    /// must be: at it the wire's response ahead of the head is unbounded (a moving load at the
+    /// critical speed), and the model's results mean nothing.
+    fn check_profile_speeds(&self, file: &Path) -> Result<(), ConfigError> {
+        let c_mps = self.run.line.contact.wave_speed_mps();
+        for (i, p) in self.spec.speed_profile.iter().enumerate() {
+            if crate::model::kmh_to_mps(p.speed_kmh) >= c_mps {
+                return Err(ConfigError::new(
+                    file,
+                    format!("speed_profile[{i}].speed_kmh"),
+                    format!(
+                        "expected a speed below the contact-wire wave speed ({:.1} km/h), found {}",
+                        c_mps * 3.6,
+                        p.speed_kmh
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The warning for the emulation's speed (the profile's fastest point, or the run's
     /// constant speed) at or above 70 % of the contact wire's wave speed
     /// ([`crate::spec::run::wave_speed_warning`]), naming the file and key; `file` names this
-    /// config. (The run refuses its own speed at the wave speed; a profile's speeds are not
-    /// bounded by it.)
+    /// config. (Speeds at or above the wave speed are refused: the run's by the run, the
+    /// profile's by [`EmulateSpec::resolve`].)
     pub fn speed_warning(&self, file: &Path) -> Option<String> {
         // With a profile, its fastest point; else the run's constant speed.
         let fastest = (0..self.spec.speed_profile.len())
