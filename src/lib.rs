@@ -19,6 +19,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod display;
 pub mod dynamics;
 pub mod emulator;
 pub mod fem;

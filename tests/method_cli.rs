@@ -429,3 +429,79 @@ fn study_all_plans_every_study_and_runs_a_chosen_one() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(text(&bad.stderr).contains("study `sweeps`: expected `all` or one of"));
 }
+
+#[test]
+fn speed_errors_name_the_option_in_km_per_h() {
+    let dir = scratch("speed-errors");
+    let line = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lines/en50318-2018.toml");
+    let line = line.to_str().expect("utf-8");
+    let out_dir = dir.join("wave");
+    let out_dir = out_dir.to_str().expect("utf-8");
+    let run = small_run(&dir);
+    let run = run.to_str().expect("utf-8 path");
+    let wave =
+        |speed_arg: &'static str| vec!["wave", line, speed_arg, "--out", out_dir, "--no-modes"];
+    for (args, expected) in [
+        (
+            wave("--speed-kmh=-10"),
+            "--speed-kmh -10: expected a speed above 0 km/h",
+        ),
+        (
+            wave("--speed-kmh=NaN"),
+            "--speed-kmh NaN: expected a speed above 0 km/h",
+        ),
+        (
+            wave("--speed-kmh=2000"),
+            "--speed-kmh 2000: expected a speed below the contact wire's wave speed, 459.565 \
+             km/h (127.657 m/s); the method needs waves ahead of the force",
+        ),
+        (
+            vec!["intervals", line, "--speed-kmh", "0"],
+            "--speed-kmh 0: expected a speed above 0 km/h",
+        ),
+        (
+            vec!["intervals", line, "--speed-kmh", "2000"],
+            "--speed-kmh 2000: expected a speed below the contact wire's wave speed, 459.565 \
+             km/h (127.657 m/s)",
+        ),
+        (
+            vec![
+                "intervals",
+                "--speed-kmh",
+                "300",
+                "--f-c-hz",
+                "0",
+                "--l-c-m",
+                "3",
+            ],
+            "--f-c-hz 0: expected a finite value above 0",
+        ),
+        (
+            vec!["intervals", line, "--speed-kmh", "300", "--k-max", "0"],
+            "--k-max 0: expected 1 to 10000",
+        ),
+        (
+            vec![
+                "sweep",
+                run,
+                "--spacing-m",
+                "20:60:20",
+                "--speed-kmh",
+                "2000",
+                "--no-wave",
+            ],
+            "--speed-kmh 2000: expected a speed above 0 and below the contact wire's wave speed",
+        ),
+    ] {
+        let out = catenary(&args);
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = text(&out.stderr);
+        assert!(err.contains(expected), "{args:?}: {err}");
+        // Neither the SI name nor a converted value with all its digits.
+        assert!(
+            !err.contains("speed_mps") && !err.contains("555.555") && !err.contains("2.777"),
+            "{args:?}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -6,8 +6,9 @@
 //! Xu–Song–Liu is listed.
 
 use anyhow::{Result, bail};
+use catenary::display::Sig;
+use catenary::method::intervals::IntervalError;
 use catenary::method::intervals::{Formula, IntervalInputs, IntervalTable};
-use catenary::model::kmh_to_mps;
 use catenary::spec::LineSpec;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -66,9 +67,41 @@ struct FormulaNote {
     citation: &'static str,
 }
 
+/// An input the calculator refused, named as the option (or line value) it came from, in the
+/// units the user gave; other errors as they are.
+fn option_error(e: IntervalError, args: &IntervalsArgs) -> anyhow::Error {
+    let source = match &e {
+        IntervalError::NotPositive { name, value } => {
+            let option = match *name {
+                "speed_mps" => {
+                    return anyhow::anyhow!(
+                        "--speed-kmh {}: expected a speed above 0 km/h",
+                        Sig(args.speed_kmh)
+                    );
+                }
+                "span_length_m" if args.span_m.is_some() => "--span-m".to_owned(),
+                "span_length_m" => "the line's first span (span_lengths_m[0], in m)".to_owned(),
+                "wave_speed_mps" if args.wave_speed_mps.is_some() => "--wave-speed-mps".to_owned(),
+                "wave_speed_mps" if args.tension_n.is_some() => {
+                    "the wave speed of --tension-n and --line-density-kg-per-m (in m/s)".to_owned()
+                }
+                "wave_speed_mps" => "the line's contact-wire wave speed (in m/s)".to_owned(),
+                "zhang_alpha" => "--zhang-alpha".to_owned(),
+                "f_c_hz" => "--f-c-hz".to_owned(),
+                "l_c_m" => "--l-c-m".to_owned(),
+                _ => return e.into(),
+            };
+            format!("{option} {}: expected a finite value above 0", Sig(*value))
+        }
+        IntervalError::InvalidK { k, max } => format!("--k-max {k}: expected 1 to {max}"),
+        _ => return e.into(),
+    };
+    anyhow::anyhow!(source)
+}
+
 /// Runs the command.
 pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
-    let speed_mps = kmh_to_mps(args.speed_kmh);
+    let speed_mps = super::speed::checked_mps("--speed-kmh", args.speed_kmh)?;
     let line = args.line.as_deref().map(LineSpec::load).transpose()?;
     let span_length_m = args.span_m.or_else(|| {
         line.as_ref()
@@ -97,6 +130,17 @@ pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
              --line-density-kg-per-m (or --f-c-hz and --l-c-m for Xu-Song-Liu only)"
         ),
     };
+    if let (true, Some(c)) = (formulas.contains(&Formula::Liu), wave_speed_mps) {
+        if c.is_finite() && c > 0.0 {
+            super::speed::below_wave_speed(
+                "--speed-kmh",
+                args.speed_kmh,
+                c,
+                "Liu et al. 2016 needs the train slower than the waves (its intervals are not \
+                 positive otherwise)",
+            )?;
+        }
+    }
     // Xu–Song–Liu alone does not use L or C; NaN marks them unknown in the JSON.
     let mut inputs = IntervalInputs::new(
         span_length_m.unwrap_or(f64::NAN),
@@ -107,7 +151,8 @@ pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
     if let Some((f_c_hz, l_c_m)) = passage {
         inputs = inputs.with_passage(f_c_hz, l_c_m);
     }
-    let table = IntervalTable::for_formulas(&inputs, &formulas, args.k_max)?;
+    let table = IntervalTable::for_formulas(&inputs, &formulas, args.k_max)
+        .map_err(|e| option_error(e, args))?;
     if args.json {
         let report = IntervalsReport {
             inputs: &inputs,
@@ -133,15 +178,15 @@ pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
         }
     };
     println!(
-        "speed {:.1} km/h ({:.2} m/s), span {}, wave speed {}, alpha {}",
-        args.speed_kmh,
+        "speed {} km/h ({:.2} m/s), span {}, wave speed {}, alpha {}",
+        Sig(args.speed_kmh),
         speed_mps,
         known(inputs.span_length_m, "m"),
         known(inputs.wave_speed_mps, "m/s"),
-        inputs.zhang_alpha
+        Sig(inputs.zhang_alpha)
     );
     if let Some((f, l)) = passage {
-        println!("f_c {f} Hz, L_c {l} m");
+        println!("f_c {} Hz, L_c {} m", Sig(f), Sig(l));
     }
     for f in &formulas {
         println!("  {}: {}", f.name(), f.expression());

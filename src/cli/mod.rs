@@ -16,6 +16,7 @@ mod replay;
 mod rig;
 mod rt_check;
 mod simulate;
+mod speed;
 mod static_cmd;
 mod study;
 mod sweep;

@@ -8,12 +8,14 @@ use super::output::plot::{Band, LinePlot, LineSeries, Marker, MultiPanel};
 use super::progress::fraction_bar;
 use anyhow::{Context, Result};
 use catenary::analysis::spectrum::amplitude_spectrum;
+use catenary::display::Sig;
 use catenary::method::intervals::{IntervalInputs, IntervalTable};
 use catenary::method::passage::{CombinedPassage, PassageDiagnostic, PassageSettings, TimeSpan};
 use catenary::method::wave::{
-    DEFAULT_FORCE_N, WaveAnalysis, WaveRecord, WaveSettings, analyse_record, run as run_wave,
+    DEFAULT_FORCE_N, WaveAnalysis, WaveError, WaveRecord, WaveSettings, analyse_record,
+    run as run_wave,
 };
-use catenary::model::{Line, kmh_to_mps};
+use catenary::model::Line;
 use catenary::spec::LineSpec;
 use catenary::statics::prepare;
 use serde::Serialize;
@@ -117,6 +119,35 @@ struct WaveReport<'a> {
     intervals: &'a IntervalTable,
 }
 
+/// A setting the wave run refused, named as the option that gave it (`--speed-kmh`,
+/// `--force-n`, `--time-step-s`, `--start-m`) with a readable value; other errors as what
+/// stopped the run.
+fn option_error(e: WaveError, args: &WaveArgs, settings: &WaveSettings) -> anyhow::Error {
+    let WaveError::BadSetting {
+        name,
+        value,
+        expected,
+    } = &e
+    else {
+        return anyhow::Error::new(e).context("running the moving force");
+    };
+    let (option, value) = match *name {
+        "speed_mps" => ("--speed-kmh", args.speed_kmh),
+        "force_n" => ("--force-n", *value),
+        "time_step_s" => ("--time-step-s", *value),
+        "start_x_m" => {
+            return anyhow::anyhow!(
+                "--start-m {}: expected a position at least 0 m and before the end of the run at \
+                 {} m",
+                Sig(*value),
+                Sig(settings.end_x_m)
+            );
+        }
+        _ => return anyhow::Error::new(e).context("running the moving force"),
+    };
+    anyhow::anyhow!("{option} {}: expected {expected}", Sig(value))
+}
+
 /// Runs the command.
 pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     let mut line = LineSpec::load(&args.line)?;
@@ -127,7 +158,14 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
         );
         line = line.with_element_length(h);
     }
-    let speed_mps = kmh_to_mps(args.speed_kmh);
+    // The speed is checked here, in the km/h of `--speed-kmh` (the library names m/s).
+    let speed_mps = super::speed::checked_mps("--speed-kmh", args.speed_kmh)?;
+    super::speed::below_wave_speed(
+        "--speed-kmh",
+        args.speed_kmh,
+        line.contact.wave_speed_mps(),
+        "the method needs waves ahead of the force",
+    )?;
     let mut settings = WaveSettings::for_line(&line, speed_mps, args.force_n, args.time_step_s)?;
     if let Some(x) = args.start_m {
         settings.start_x_m = x;
@@ -149,7 +187,7 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     let record = run_wave(&prepared.structure, &line, &settings, &mut |f| {
         bar.set_position((f * 1000.0) as u64)
     })
-    .context("running the moving force")?;
+    .map_err(|e| option_error(e, args, &settings))?;
     bar.finish_and_clear();
     let wall_s = t0.elapsed().as_secs_f64();
     let analysis = analyse_record(&record, &line, &passage_settings, args.k_max)?;
@@ -224,16 +262,16 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
 fn print_summary(r: &WaveReport<'_>, a: &WaveAnalysis) {
     let s = r.settings;
     println!(
-        "{}: {:.0} N at {:.0} km/h from {:.0} m to {:.0} m, {} DOFs ({} m elements), dt {} s, \
+        "{}: {:.0} N at {} km/h from {:.0} m to {:.0} m, {} DOFs ({} m elements), dt {} s, \
          {} steps in {:.1} s, at most {} slack droppers",
         r.line,
         s.force_n,
-        r.speed_kmh,
+        Sig(r.speed_kmh),
         s.start_x_m,
         s.end_x_m,
         r.dofs,
-        r.element_length_m,
-        s.time_step_s,
+        Sig(r.element_length_m),
+        Sig(s.time_step_s),
         r.steps,
         r.wall_s,
         r.max_slack_droppers

@@ -28,6 +28,7 @@
 //! }
 //! ```
 
+use crate::display::Sig;
 use crate::model::Line;
 
 /// Largest `k` a table may hold (a guard against absurd ranges in [`IntervalTable::covering`]).
@@ -37,7 +38,7 @@ pub const MAX_K: u32 = 10_000;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntervalError {
     /// An input that must be finite and strictly positive is not.
-    #[error("{name} must be finite and positive (got {value})")]
+    #[error("{name} must be finite and positive (got {})", Sig(*value))]
     NotPositive {
         /// Name of the input, with its unit suffix.
         name: &'static str,
@@ -47,7 +48,9 @@ pub enum IntervalError {
     /// Liu et al.'s formula needs a subsonic train (`u < C`), otherwise its intervals are ≤ 0.
     #[error(
         "Liu et al. 2016 needs a train speed below the wave speed \
-         (speed {speed_mps} m/s, wave speed {wave_speed_mps} m/s)"
+         (speed {} m/s, wave speed {} m/s)",
+        Sig(*speed_mps),
+        Sig(*wave_speed_mps)
     )]
     SpeedNotBelowWaveSpeed {
         /// Train speed [m/s].

@@ -78,6 +78,7 @@
 
 use crate::analysis::filter::{FilterError, Sos, butter_lowpass};
 use crate::analysis::spectrum::dominant_frequency;
+use crate::display::Sig;
 
 /// Fewest samples a record may have.
 pub const MIN_SAMPLES: usize = 32;
@@ -130,7 +131,10 @@ pub enum PassageError {
         expected_s: f64,
     },
     /// An input or setting is out of its range.
-    #[error("{name} must be {expected} (got {value})")]
+    #[error(
+        "{name} must be {expected} (got {})",
+        Sig(*value)
+    )]
     InvalidValue {
         /// Name of the input or setting, with its unit suffix.
         name: &'static str,
@@ -140,7 +144,11 @@ pub enum PassageError {
         expected: &'static str,
     },
     /// The low-pass cut-off is not below the Nyquist frequency of the record.
-    #[error("low-pass cut-off {cutoff_hz} Hz must be below the Nyquist frequency {nyquist_hz} Hz")]
+    #[error(
+        "low-pass cut-off {} Hz must be below the Nyquist frequency {} Hz",
+        Sig(*cutoff_hz),
+        Sig(*nyquist_hz)
+    )]
     CutoffAboveNyquist {
         /// The cut-off \[Hz\].
         cutoff_hz: f64,
@@ -148,7 +156,12 @@ pub enum PassageError {
         nyquist_hz: f64,
     },
     /// The force does not pass the observation point inside the record.
-    #[error("the force passes at {pass_time_s} s, outside the record [{start_s} s, {end_s} s]")]
+    #[error(
+        "the force passes at {} s, outside the record [{} s, {} s]",
+        Sig(*pass_time_s),
+        Sig(*start_s),
+        Sig(*end_s)
+    )]
     PassOutsideRecord {
         /// `t_pass` \[s\].
         pass_time_s: f64,
@@ -158,7 +171,11 @@ pub enum PassageError {
         end_s: f64,
     },
     /// A search window holds too few samples (it lies mostly outside the record).
-    #[error("the {stage} search window [{start_s} s, {end_s} s] holds fewer than 3 samples")]
+    #[error(
+        "the {stage} search window [{} s, {} s] holds fewer than 3 samples",
+        Sig(*start_s),
+        Sig(*end_s)
+    )]
     SearchWindowTooShort {
         /// `"drop"` (the window of the steepest fall).
         stage: &'static str,
@@ -169,8 +186,10 @@ pub enum PassageError {
     },
     /// No passage is visible: the velocity does not rise before, or drop after, the passage.
     #[error(
-        "no passage in the record: the velocity maximum {velocity_max_mps} m/s must be > 0 and \
-         the drop to the following minimum {velocity_min_mps} m/s must exceed round-off"
+        "no passage in the record: the velocity maximum {} m/s must be > 0 and \
+         the drop to the following minimum {} m/s must exceed round-off",
+        Sig(*velocity_max_mps),
+        Sig(*velocity_min_mps)
     )]
     NoPassage {
         /// Velocity maximum found [m/s].
@@ -181,8 +200,10 @@ pub enum PassageError {
     /// The uplift velocity does not fall anywhere in the drop window around the passage: no
     /// passing stage (a force pulling down, or `t_pass` wrong).
     #[error(
-        "the uplift velocity does not fall anywhere in [{start_s} s, {end_s} s] around the \
-         passage: no passing-stage drop (a force pulling down, or a wrong passage time)"
+        "the uplift velocity does not fall anywhere in [{} s, {} s] around the \
+         passage: no passing-stage drop (a force pulling down, or a wrong passage time)",
+        Sig(*start_s),
+        Sig(*end_s)
     )]
     NoDropAtPass {
         /// Start of the drop window, `t_pass − drop_search_fraction · W` \[s\].
@@ -192,8 +213,10 @@ pub enum PassageError {
     },
     /// The post-passage window is shorter than one period of the lowest band frequency.
     #[error(
-        "post-passage window of {duration_s} s is too short (at least {min_duration_s} s, one \
-         period of the lowest band frequency)"
+        "post-passage window of {} s is too short (at least {} s, one \
+         period of the lowest band frequency)",
+        Sig(*duration_s),
+        Sig(*min_duration_s)
     )]
     PostPassageTooShort {
         /// Available duration \[s\].
@@ -202,7 +225,11 @@ pub enum PassageError {
         min_duration_s: f64,
     },
     /// The spectrum of the post-passage window has no peak inside the band.
-    #[error("no spectral peak between {min_hz} Hz and {max_hz} Hz after the passage")]
+    #[error(
+        "no spectral peak between {} Hz and {} Hz after the passage",
+        Sig(*min_hz),
+        Sig(*max_hz)
+    )]
     NoDominantFrequency {
         /// Band start \[Hz\].
         min_hz: f64,

@@ -18,6 +18,7 @@
 //! assert_eq!(shard.select(10), vec![1, 5, 9]);
 //! ```
 
+use crate::display::Sig;
 use crate::dynamics::run::{PantographStats, RecordOptions, RunError, simulate_on};
 use crate::fem::Structure;
 use crate::method::intervals::IntervalInputs;
@@ -64,8 +65,11 @@ pub enum SweepError {
     },
     /// A speed is not finite and positive, or not below the contact-wire wave speed.
     #[error(
-        "sweep speed {speed_mps} m/s must be finite, positive and below the contact-wire wave \
-         speed {wave_speed_mps} m/s"
+        "--speed-kmh {}: expected a speed above 0 and below the contact wire's wave speed, {} \
+         km/h ({} m/s)",
+        Sig(*speed_mps * 3.6),
+        Sig(*wave_speed_mps * 3.6),
+        Sig(*wave_speed_mps)
     )]
     BadSpeed {
         /// The speed [m/s].

@@ -22,6 +22,7 @@
 //! SI: m, s, N, m/s. Uplift is the upward displacement of the contact wire from its static
 //! position under gravity.
 
+use crate::display::Sig;
 use crate::dynamics::{MovingForce, Newmark, Simulation, SimulationError, SimulationSettings};
 use crate::fem::Structure;
 use crate::method::intervals::{IntervalError, IntervalInputs, IntervalTable};
@@ -43,7 +44,7 @@ const MAX_ITERATIONS: usize = 100;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WaveError {
     /// A setting is out of range.
-    #[error("{name} must be {expected} (got {value})")]
+    #[error("{name} must be {expected} (got {})", Sig(*value))]
     BadSetting {
         /// Setting name with its unit suffix.
         name: &'static str,
@@ -62,7 +63,7 @@ pub enum WaveError {
     #[error(transparent)]
     Simulation(#[from] SimulationError),
     /// The passage analysis of an observation point failed.
-    #[error("passage analysis at the {point} (x = {x_m} m)")]
+    #[error("passage analysis at the {point} (x = {} m)", Sig(*x_m))]
     Passage {
         /// Which point.
         point: &'static str,
