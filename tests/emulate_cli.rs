@@ -565,3 +565,70 @@ fn a_replay_names_the_config_that_changed_since_the_recording() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A recording with one flipped byte, or cut short, is refused by `catenary replay` with a
+/// message that says it is damaged and where (record and bytes), exit status 2, no panic.
+#[test]
+fn a_replay_of_a_damaged_or_truncated_recording_says_where() {
+    let dir = common::scratch("emulate-damaged-recording");
+    let cfg = config(&dir);
+    let mcap = dir.join("run.mcap");
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+        ])
+        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&mcap).unwrap();
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0xff;
+    let cases = [
+        (
+            "flipped.mcap",
+            flipped,
+            vec!["damaged recording", "chunk, bytes "],
+        ),
+        (
+            "truncated.mcap",
+            bytes[..bytes.len() / 2].to_vec(),
+            vec!["damaged recording", "truncated"],
+        ),
+        (
+            "empty.mcap",
+            Vec::new(),
+            vec!["damaged recording", "shorter than the MCAP magic"],
+        ),
+    ];
+    for (name, content, expected) in cases {
+        let file = dir.join(name);
+        std::fs::write(&file, content).unwrap();
+        let out = catenary()
+            .current_dir(&dir)
+            .args(["replay", file.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        for e in expected {
+            assert!(stderr.contains(e), "{name}: `{e}` not in {stderr}");
+        }
+        // The file is named once, and no cause is printed twice.
+        assert_eq!(stderr.matches(name).count(), 1, "{stderr}");
+        let line = stderr.lines().next().unwrap_or("");
+        for part in line.split(": ") {
+            assert_eq!(line.matches(part).count(), 1, "`{part}` repeated in {line}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -669,3 +669,39 @@ fn python_peer_reports_a_wrong_count() {
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("20 messages"));
 }
+
+#[test]
+fn a_damaged_chunk_is_named_with_its_bytes() {
+    let path = temp_file("chunk-damage");
+    record_through_queue(&path, 200);
+    let mut bytes = std::fs::read(&path).expect("read");
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0xff;
+    let damaged = temp_file("chunk-damaged");
+    std::fs::write(&damaged, &bytes).expect("write");
+    let err = McapReader::open(&damaged).expect_err("damaged file rejected");
+    let text = err.to_string();
+    eprintln!("{text}");
+    match &err {
+        McapReadError::Corrupt { at: Some(at), .. } => {
+            // The flipped byte lies in the record named.
+            let end = at.offset + at.len.expect("length within the file");
+            assert!(
+                (at.offset..end).contains(&(middle as u64)),
+                "{at:?} against byte {middle}"
+            );
+        }
+        other => panic!("expected Corrupt with a record, got {other:?}"),
+    }
+    assert!(
+        text.contains("recording-chunk-damaged.mcap")
+            && text.contains("damaged recording")
+            && text.contains("record "),
+        "{text}"
+    );
+    // The mcap crate's error is the source, not repeated in the message.
+    let source = std::error::Error::source(&err)
+        .expect("a source")
+        .to_string();
+    assert!(!text.contains(&source), "{text}");
+}

@@ -13,7 +13,8 @@ use std::process::ExitCode;
 
 /// Runs the command.
 pub fn run(file: &Path, json: bool) -> Result<ExitCode> {
-    let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
+    // The reader's errors name the file and, for a damaged one, the record and its bytes.
+    let reader = McapReader::open(file)?;
     let e = spec_of_recording(&reader, file)?;
     let changed = changed_configs(&reader, &e);
     for what in &changed {

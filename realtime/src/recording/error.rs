@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use super::validate::RecordAt;
 use crate::error::TelemetryError;
 
 /// Failure while writing an MCAP recording.
@@ -129,7 +130,7 @@ pub enum McapWriteError {
 #[derive(Debug, Error)]
 pub enum McapReadError {
     /// The file could not be read.
-    #[error("{}: cannot read the recording: {source}", path.display())]
+    #[error("{}: cannot read the recording", path.display())]
     Read {
         /// File being read.
         path: PathBuf,
@@ -138,13 +139,19 @@ pub enum McapReadError {
         source: std::io::Error,
     },
     /// The file is not a complete MCAP file (truncated, unfinished, or
-    /// damaged), or one of its records is corrupt.
-    #[error("{}: {what}: {source}", path.display())]
+    /// damaged), or one of its records is corrupt. The message says what
+    /// failed and, where known, at which record and byte offset; the mcap
+    /// crate's error is the source (not repeated in the message).
+    #[error("{}: damaged recording: {what}{}", path.display(), location(at, *file_len))]
     Corrupt {
         /// File being read.
         path: PathBuf,
-        /// What failed, e.g. "cannot read the summary (truncated or unfinished file?)".
+        /// What failed, e.g. "a chunk does not decompress".
         what: String,
+        /// The top-level record the check failed in, when known.
+        at: Option<RecordAt>,
+        /// Size of the file \[bytes\].
+        file_len: u64,
         /// Error of the `mcap` crate.
         #[source]
         source: mcap::McapError,
@@ -177,7 +184,7 @@ pub enum McapReadError {
         encoding: String,
     },
     /// A message record of the topic could not be read.
-    #[error("{}: topic `{topic}` message {index}: {source}", path.display())]
+    #[error("{}: topic `{topic}` message {index} cannot be read", path.display())]
     Message {
         /// File being read.
         path: PathBuf,
@@ -190,7 +197,7 @@ pub enum McapReadError {
         source: mcap::McapError,
     },
     /// A message does not decode into the requested type.
-    #[error("{}: topic `{topic}` message {index}: cannot decode as {type_name}: {source}", path.display())]
+    #[error("{}: topic `{topic}` message {index}: cannot decode as {type_name}", path.display())]
     Decode {
         /// File being read.
         path: PathBuf,
@@ -217,4 +224,13 @@ pub enum McapReadError {
         /// Messages found.
         found: u64,
     },
+}
+
+/// ` (in record 2 (chunk, bytes 863 to 138527) of the 205305-byte file)`, or the file size
+/// alone.
+fn location(at: &Option<RecordAt>, file_len: u64) -> String {
+    match at {
+        Some(a) => format!(" (in {a} of the {file_len}-byte file)"),
+        None => format!(" (a {file_len}-byte file)"),
+    }
 }

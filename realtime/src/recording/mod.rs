@@ -71,4 +71,5 @@ pub use recorder::{
     McapRecorder, RECORDING_METADATA, RecordingCounts, Stamp, record_channel_to_mcap,
     record_to_mcap,
 };
+pub use validate::RecordAt;
 pub use writer::{ChunkCompression, MESSAGE_ENCODING, McapWriter, SCHEMA_ENCODING, TypedChannel};

@@ -11,7 +11,7 @@ use mcap::sans_io::indexed_reader::{
 use serde::de::DeserializeOwned;
 
 use super::error::McapReadError;
-use super::validate::count_messages;
+use super::validate::{RecordAt, count_messages, record_before};
 use super::writer::MESSAGE_ENCODING;
 
 /// One channel of a recording.
@@ -94,25 +94,50 @@ impl McapReader {
             path: path.clone(),
             source,
         })?;
-        let corrupt = |what: &str, source| McapReadError::Corrupt {
+        let file_len = bytes.len() as u64;
+        let corrupt = |what: &str, at: Option<RecordAt>, source| McapReadError::Corrupt {
             path: path.clone(),
             what: what.to_owned(),
+            at,
+            file_len,
             source,
         };
+        if !bytes.starts_with(mcap::MAGIC) {
+            let what = if bytes.len() < mcap::MAGIC.len() {
+                "the file is shorter than the MCAP magic bytes it must start with (truncated, \
+                 or not a recording)"
+            } else {
+                "it does not start with the MCAP magic bytes (not an MCAP recording, or its \
+                 first bytes are damaged)"
+            };
+            return Err(corrupt(what, None, mcap::McapError::BadMagic));
+        }
         let summary = mcap::Summary::read(&bytes)
             .map_err(|e| {
-                corrupt(
-                    "cannot read the summary (truncated, unfinished or damaged file?)",
-                    e,
-                )
+                let what = match e {
+                    mcap::McapError::BadMagic | mcap::McapError::UnexpectedEof => {
+                        "it does not end with the MCAP footer and magic bytes: the file is \
+                         truncated (cut short, or the recording was not finished), or its last \
+                         bytes are damaged"
+                    }
+                    _ => {
+                        "the summary section at the end of the file (channels, counts, \
+                          indexes) cannot be read"
+                    }
+                };
+                corrupt(what, None, e)
             })?
             .ok_or_else(|| McapReadError::NoSummary { path: path.clone() })?;
 
         let mut metadata = Vec::with_capacity(summary.metadata_indexes.len());
         for index in &summary.metadata_indexes {
             let record = mcap::read::metadata(&bytes, index).map_err(|e| {
+                let at = usize::try_from(index.offset)
+                    .ok()
+                    .and_then(|o| record_before(&bytes, o.saturating_add(1)));
                 corrupt(
-                    &format!("cannot read the metadata record `{}`", index.name),
+                    &format!("the metadata record `{}` cannot be read", index.name),
+                    at,
                     e,
                 )
             })?;
@@ -129,8 +154,35 @@ impl McapReader {
             .iter()
             .map(|c| usize::try_from(c.uncompressed_size).unwrap_or(usize::MAX))
             .fold(bytes.len(), usize::max);
-        let counts = count_messages(&bytes, limit)
-            .map_err(|e| corrupt("damaged recording (record or CRC check failed)", e))?;
+        let counts = count_messages(&bytes, limit).map_err(|(e, at)| {
+            if let (mcap::McapError::BadDataCrc { .. }, Some(a)) = (&e, at) {
+                let what = format!(
+                    "the data section's CRC does not match: a byte from {} to {} (in a record \
+                     no other CRC covers) is damaged",
+                    mcap::MAGIC.len(),
+                    a.offset.saturating_sub(1)
+                );
+                return corrupt(&what, at, e);
+            }
+            let what = match e {
+                mcap::McapError::BadChunkCrc { .. } => "a chunk's CRC does not match its content",
+                mcap::McapError::DecompressionError(_) => "a chunk does not decompress",
+                mcap::McapError::BadDataCrc { .. } => {
+                    "the data section's CRC does not match (a byte before the record named is \
+                     damaged)"
+                }
+                mcap::McapError::BadSummaryCrc { .. } => "the summary section's CRC does not match",
+                mcap::McapError::RecordTooLarge { .. } | mcap::McapError::ChunkTooLarge(_) => {
+                    "a record's length field is impossible (larger than the file or its chunk)"
+                }
+                mcap::McapError::UnexpectedEof => {
+                    "the file ends in the middle of a record (truncated)"
+                }
+                mcap::McapError::UnexpectedEoc => "a chunk ends in the middle of a record",
+                _ => "a record does not parse",
+            };
+            corrupt(what, at, e)
+        })?;
 
         let mut channels: Vec<ChannelInfo> = summary
             .channels
