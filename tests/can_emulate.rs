@@ -180,3 +180,53 @@ fn two_processes(name: &str, options: &str) {
     assert!(rig.status.success(), "the rig failed");
     assert_eq!(report["running_cycles"], 2000);
 }
+
+/// `--link socketcand:…` with an option socketcand does not take is refused naming it and the
+/// accepted ones; a TCP peer that speaks something else than socketcand (a greeting of
+/// `hello`) or closes at once fails the rig's handshake with the address and what was expected.
+#[test]
+fn a_bad_socketcand_option_or_peer_gets_a_clear_error() {
+    let out = catenary()
+        .args(["rig", "--link", "socketcand:127.0.0.1:29536,bogus"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("`socketcand:127.0.0.1:29536,bogus`")
+            && stderr.contains("the option `bogus` is unknown")
+            && stderr.contains("accepted, each once: fd"),
+        "{stderr}"
+    );
+    for (greeting, expected) in [
+        (
+            &b"hello\n"[..],
+            "but the peer sent `hello\\n` and closed the connection",
+        ),
+        (
+            &b""[..],
+            "but the peer closed the connection without a word",
+        ),
+    ] {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let peer = std::thread::spawn(move || {
+            use std::io::Write;
+            let (mut c, _) = listener.accept().unwrap();
+            c.write_all(greeting).unwrap();
+        });
+        let out = catenary()
+            .args(["rig", "--link", &format!("socketcand:{addr}")])
+            .args(["--connect-timeout-s", "5"])
+            .output()
+            .unwrap();
+        peer.join().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(
+            stderr.contains(&format!("handshake with {addr}: expected `< hi >`"))
+                && stderr.contains(expected),
+            "{stderr}"
+        );
+    }
+}

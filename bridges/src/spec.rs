@@ -93,8 +93,8 @@ impl Ros2Rmw {
 pub struct LinkSpecError {
     /// The text given.
     pub text: String,
-    /// What was expected instead.
-    pub expected: &'static str,
+    /// What was expected instead (for an unknown option: its name and the accepted ones).
+    pub expected: String,
 }
 
 impl LinkSpec {
@@ -115,10 +115,22 @@ impl LinkSpec {
     }
 }
 
-fn err(text: &str, expected: &'static str) -> LinkSpecError {
+fn err(text: &str, expected: &str) -> LinkSpecError {
     LinkSpecError {
         text: text.to_string(),
-        expected,
+        expected: expected.to_string(),
+    }
+}
+
+/// An option after the address that the transport does not know (or given twice): named,
+/// with the ones `form` accepts.
+fn unknown_option(text: &str, option: &str, accepted: &str, form: &str) -> LinkSpecError {
+    LinkSpecError {
+        text: text.to_string(),
+        expected: format!(
+            "{form}; the option `{option}` is unknown or given twice (accepted, each once: \
+             {accepted})"
+        ),
     }
 }
 
@@ -183,7 +195,14 @@ impl FromStr for LinkSpec {
                                 _ => return Err(err(text, FORM)),
                             });
                         }
-                        _ => return Err(err(text, FORM)),
+                        _ => {
+                            return Err(unknown_option(
+                                text,
+                                opt,
+                                "domain=N, rmw=cyclonedds|fastrtps",
+                                FORM,
+                            ));
+                        }
                     }
                 }
                 Ok(Self::Ros2 {
@@ -216,7 +235,14 @@ impl FromStr for LinkSpec {
                                 err(text, "dbitrate=BPS between 10000 and 20000000")
                             })?
                         }
-                        _ => return Err(err(text, FORM)),
+                        _ => {
+                            return Err(unknown_option(
+                                text,
+                                opt,
+                                "fd, bitrate=BPS, dbitrate=BPS",
+                                FORM,
+                            ));
+                        }
                     }
                 }
                 // Linux interface names: at most 15 bytes, no '/', ':' or whitespace.
@@ -237,10 +263,17 @@ impl FromStr for LinkSpec {
             }
             ("can", None) => Err(err(text, "can:IFACE (e.g. can:vcan0)")),
             ("socketcand", Some(r)) => {
-                let (r, fd) = match r.strip_suffix(",fd") {
-                    Some(addr) => (addr, true),
-                    None => (r, false),
-                };
+                const FORM: &str = "socketcand:HOST:PORT[,fd] (e.g. socketcand:127.0.0.1:29536)";
+                // HOST:PORT, then options (a host holds no `,`, not even in `[IPv6]`).
+                let mut parts = r.split(',');
+                let r = parts.next().unwrap_or("");
+                let mut fd = false;
+                for opt in parts {
+                    match opt {
+                        "fd" if !fd => fd = true,
+                        _ => return Err(unknown_option(text, opt, "fd", FORM)),
+                    }
+                }
                 let (host, port) = r.rsplit_once(':').ok_or_else(|| {
                     err(
                         text,
@@ -496,5 +529,40 @@ mod tests {
             assert!(msg.contains(&format!("`{text}`")), "{msg}");
             assert!(!e.expected.is_empty());
         }
+    }
+
+    #[test]
+    fn an_unknown_option_is_named_with_the_accepted_ones() {
+        for (text, option, accepted) in [
+            (
+                "socketcand:127.0.0.1:29536,bogus",
+                "bogus",
+                "(accepted, each once: fd)",
+            ),
+            (
+                "socketcand:[::1]:29536,fd,fd",
+                "fd",
+                "(accepted, each once: fd)",
+            ),
+            ("can:vcan0,xl", "xl", "fd, bitrate=BPS, dbitrate=BPS"),
+            (
+                "ros2:/a,qos=1",
+                "qos=1",
+                "domain=N, rmw=cyclonedds|fastrtps",
+            ),
+        ] {
+            let msg = text.parse::<LinkSpec>().unwrap_err().to_string();
+            assert!(
+                msg.contains(&format!("the option `{option}` is unknown"))
+                    && msg.contains(accepted),
+                "{msg}"
+            );
+        }
+        // The port is still checked on its own.
+        let msg = "socketcand:localhost:99999,fd"
+            .parse::<LinkSpec>()
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("port 1-65535"), "{msg}");
     }
 }

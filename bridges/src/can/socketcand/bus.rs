@@ -220,7 +220,9 @@ impl SocketcandBus {
             match TcpStream::connect(addr) {
                 Ok(s) => break s,
                 Err(e) if start.elapsed() >= timeout => {
-                    return Err(transport(format!("cannot connect to {addr}: {e}")));
+                    return Err(transport(format!(
+                        "no socketcand server answered at {addr} within {timeout:?}: {e}"
+                    )));
                 }
                 Err(_) => std::thread::sleep(Duration::from_millis(20)),
             }
@@ -385,50 +387,141 @@ impl CanBackend for SocketcandPort {
     }
 }
 
-/// Reads one `< … >` element, blocking (handshake only).
-fn read_element(mut s: &TcpStream) -> std::io::Result<Element> {
+/// Longest piece of what a peer sent that a handshake error quotes \[bytes\].
+const QUOTED_BYTES: usize = 40;
+
+/// `what` as printable text for a message, shortened to [`QUOTED_BYTES`].
+fn quoted(what: &[u8]) -> String {
+    let shown = &what[..what.len().min(QUOTED_BYTES)];
+    let text: String = shown.escape_ascii().to_string();
+    if what.len() > QUOTED_BYTES {
+        format!("`{text}`…")
+    } else {
+        format!("`{text}`")
+    }
+}
+
+/// Reads one `< … >` element, blocking (handshake only). `want` (e.g. `< hi >`) names what
+/// the handshake expects, for the error: a peer that sends something else than the
+/// socketcand protocol, closes the connection or stays silent is told apart, with what it
+/// sent.
+fn read_element(mut s: &TcpStream, want: &str) -> std::io::Result<Element> {
     let mut buf = Vec::with_capacity(64);
+    // Bytes before the element's `<` (none from a socketcand peer).
+    let mut before: Vec<u8> = Vec::new();
     let mut byte = [0u8; 1];
+    let failed = |kind: ErrorKind, why: String| std::io::Error::new(kind, why);
     loop {
-        if s.read(&mut byte)? == 0 {
-            return Err(ErrorKind::UnexpectedEof.into());
+        match s.read(&mut byte) {
+            Ok(0) => {
+                let sent = [&before[..], &buf[..]].concat();
+                return Err(failed(
+                    ErrorKind::UnexpectedEof,
+                    if sent.is_empty() {
+                        format!(
+                            "expected {want}, but the peer closed the connection without a word"
+                        )
+                    } else {
+                        format!(
+                            "expected {want}, but the peer sent {} and closed the connection \
+                             (it does not speak the socketcand protocol?)",
+                            quoted(&sent)
+                        )
+                    },
+                ));
+            }
+            Ok(_) => {}
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+                let sent = [&before[..], &buf[..]].concat();
+                return Err(failed(
+                    ErrorKind::TimedOut,
+                    if sent.is_empty() {
+                        format!(
+                            "expected {want}, but the peer sent nothing within {} s (is it a \
+                             socketcand server?)",
+                            HANDSHAKE_TIMEOUT.as_secs()
+                        )
+                    } else {
+                        format!(
+                            "expected {want}, but within {} s the peer sent only {} (it does not \
+                             speak the socketcand protocol?)",
+                            HANDSHAKE_TIMEOUT.as_secs(),
+                            quoted(&sent)
+                        )
+                    },
+                ));
+            }
+            Err(e) => return Err(e),
         }
         if buf.is_empty() && byte[0] != b'<' {
+            if before.len() < QUOTED_BYTES + 1 {
+                before.push(byte[0]);
+            } else {
+                return Err(failed(
+                    ErrorKind::InvalidData,
+                    format!(
+                        "expected {want}, but the peer sent {}: it does not speak the socketcand \
+                         protocol",
+                        quoted(&before)
+                    ),
+                ));
+            }
             continue;
         }
         buf.push(byte[0]);
         if byte[0] == b'>' {
-            return line::parse(&buf).map_err(|e| std::io::Error::new(ErrorKind::InvalidData, e));
+            return line::parse(&buf).map_err(|e| {
+                failed(
+                    ErrorKind::InvalidData,
+                    format!("expected {want}, got {} ({e})", quoted(&buf)),
+                )
+            });
         }
         if buf.len() > MAX_LINE_LEN {
-            return Err(std::io::Error::new(
+            return Err(failed(
                 ErrorKind::InvalidData,
-                "element too long",
+                format!(
+                    "expected {want}, got an element longer than {MAX_LINE_LEN} bytes, starting {}",
+                    quoted(&buf)
+                ),
             ));
         }
     }
 }
 
 fn expect(s: &TcpStream, want: Element, what: &str) -> std::io::Result<()> {
-    let got = read_element(s)?;
+    let got = read_element(s, what)?;
     if got == want {
         Ok(())
     } else {
         Err(std::io::Error::new(
             ErrorKind::InvalidData,
-            format!("expected {what}, got {got:?}"),
+            format!("expected {what}, got {}", element_text(&got)),
         ))
+    }
+}
+
+/// How an element reads on the wire, for a message.
+fn element_text(e: &Element) -> &'static str {
+    match e {
+        Element::Hi => "`< hi >`",
+        Element::Ok => "`< ok >`",
+        Element::Error => "`< error … >` (the server refused the request)",
+        Element::Open => "`< open … >`",
+        Element::Rawmode => "`< rawmode >`",
+        Element::Send(_) => "a `< send … >` frame",
+        Element::Frame(_) => "a `< frame … >` frame",
     }
 }
 
 fn client_handshake(stream: &TcpStream) -> std::io::Result<()> {
     stream.set_read_timeout(Some(HANDSHAKE_TIMEOUT))?;
     let mut w = stream;
-    expect(stream, Element::Hi, "< hi >")?;
+    expect(stream, Element::Hi, "`< hi >` (the socketcand greeting)")?;
     w.write_all(b"< open can0 >")?;
-    expect(stream, Element::Ok, "< ok >")?;
+    expect(stream, Element::Ok, "`< ok >` to `< open can0 >`")?;
     w.write_all(b"< rawmode >")?;
-    expect(stream, Element::Ok, "< ok >")?;
+    expect(stream, Element::Ok, "`< ok >` to `< rawmode >`")?;
     stream.set_read_timeout(None)
 }
 
@@ -437,9 +530,9 @@ fn server_handshake(stream: &TcpStream) -> std::io::Result<()> {
     stream.set_read_timeout(Some(HANDSHAKE_TIMEOUT))?;
     let mut w = stream;
     w.write_all(b"< hi >")?;
-    expect(stream, Element::Open, "< open BUS >")?;
+    expect(stream, Element::Open, "`< open BUS >`")?;
     w.write_all(b"< ok >")?;
-    expect(stream, Element::Rawmode, "< rawmode >")?;
+    expect(stream, Element::Rawmode, "`< rawmode >`")?;
     w.write_all(b"< ok >")?;
     stream.set_read_timeout(None)?;
     // python-can reads each handshake answer with one recv(): let the last
