@@ -454,7 +454,10 @@ fn a_socketcand_rig_gives_up_after_its_connect_timeout() {
     ]);
     let waited = started.elapsed();
     assert!(!status.success());
-    assert!(err.contains("cannot connect to 127.0.0.1:1"), "{err}");
+    assert!(
+        err.contains("no socketcand server answered at 127.0.0.1:1 within 1s"),
+        "{err}"
+    );
     // It retried for the timeout, and not for the old 30 s (a bound far above any noise).
     assert!(
         waited >= std::time::Duration::from_millis(900)
