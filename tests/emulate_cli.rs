@@ -233,6 +233,12 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
             &["--connect-timeout-s", "1e12"][..],
             "--connect-timeout-s: expected a number of seconds above 0 and at most 3600",
         ),
+        // A CPU that does not exist is bad input, not a refused permission: an error naming
+        // the option and the CPUs there are, not a warning.
+        (
+            &["--cpu", "100000", "--sim-clock"][..],
+            "--cpu 100000: no CPU 100000 to run on: this process may use CPU(s) 0",
+        ),
     ] {
         let (status, err) =
             status_and_stderr(&[&["emulate", good.to_str().unwrap()][..], args].concat());

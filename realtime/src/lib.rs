@@ -78,6 +78,9 @@ pub use histogram::{Histogram, HistogramConfig, MAX_SUB_BUCKET_BITS, MIN_SUB_BUC
 pub use loop_config::LoopConfig;
 pub use monotonic_clock::MonotonicClock;
 pub use report::{DistributionSummary, TimingReport};
-pub use rt_setup::{RtSetup, RtSetupError, RtSetupReport, StepOutcome, timer_slack_ns};
+pub use rt_setup::{
+    NoSuchCpu, RtSetup, RtSetupError, RtSetupReport, StepOutcome, available_cpus, check_cpu,
+    timer_slack_ns,
+};
 pub use sim_clock::SimClock;
 pub use stats::{CycleStats, StatsConfig};

@@ -142,15 +142,103 @@ pub struct RtSetupError {
     pub report: Box<RtSetupReport>,
 }
 
+/// A CPU that this process cannot run on: it does not exist on this machine, is offline, or
+/// is outside the process's affinity (cpuset, `taskset`). Bad input, not a missing
+/// permission: [`RtSetup::apply`] refuses it even when not strict.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error(
+    "no CPU {cpu} to run on: this process may use CPU(s) {}",
+    cpu_list(available)
+)]
+pub struct NoSuchCpu {
+    /// The CPU asked for.
+    pub cpu: usize,
+    /// The CPUs the process may run on, ascending.
+    pub available: Vec<usize>,
+}
+
+/// `0-3,6`: CPU numbers as ranges.
+fn cpu_list(cpus: &[usize]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < cpus.len() {
+        let mut j = i;
+        while j + 1 < cpus.len() && cpus[j + 1] == cpus[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j > i {
+            format!("{}-{}", cpus[i], cpus[j])
+        } else {
+            cpus[i].to_string()
+        });
+        i = j + 1;
+    }
+    if parts.is_empty() {
+        "(none known)".to_owned()
+    } else {
+        parts.join(",")
+    }
+}
+
+/// The CPUs the calling thread may run on (`sched_getaffinity`), ascending; `None` when the
+/// kernel does not say.
+pub fn available_cpus() -> Option<Vec<usize>> {
+    // SAFETY: cpu_set_t is plain data; pid 0 is the calling thread; the size is the set's.
+    let set = unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return None;
+        }
+        set
+    };
+    let setsize = 8 * std::mem::size_of::<libc::cpu_set_t>();
+    // SAFETY: every index is below the set's size.
+    Some(
+        (0..setsize)
+            .filter(|&c| unsafe { libc::CPU_ISSET(c, &set) })
+            .collect(),
+    )
+}
+
+/// Checks that the process may run on `cpu` (see [`NoSuchCpu`]). When the kernel does not
+/// say which CPUs the process may use, any `cpu` passes (pinning then reports its own
+/// outcome).
+///
+/// # Errors
+/// [`NoSuchCpu`] with the CPUs available.
+pub fn check_cpu(cpu: usize) -> Result<(), NoSuchCpu> {
+    match available_cpus() {
+        Some(available) if !available.contains(&cpu) => Err(NoSuchCpu { cpu, available }),
+        _ => Ok(()),
+    }
+}
+
 impl RtSetup {
     /// Apply the requested steps in order: memory lock, affinity, SCHED_FIFO, timer slack.
     /// Priority, affinity and timer slack apply to the calling thread; the memory lock to
-    /// the process.
+    /// the process. A [`cpu`](Self::cpu) the process cannot run on ([`check_cpu`]) is an
+    /// error before any step, strict or not: it is bad input, not a refusal.
     ///
     /// # Real-time
     /// Not real-time safe (syscalls, may allocate error text); call once
     /// before the loop, from the thread that will run it.
     pub fn apply(&self) -> Result<RtSetupReport, RtSetupError> {
+        if let Some(Err(e)) = self.cpu.map(check_cpu) {
+            let outcome = StepOutcome::Failed {
+                errno: libc::EINVAL,
+                message: e.to_string(),
+            };
+            return Err(RtSetupError {
+                step: "cpu_affinity",
+                outcome: outcome.clone(),
+                report: Box::new(RtSetupReport {
+                    fifo: StepOutcome::Skipped,
+                    lock_memory: StepOutcome::Skipped,
+                    affinity: outcome,
+                    timer_slack: StepOutcome::Skipped,
+                }),
+            });
+        }
         let report = RtSetupReport {
             lock_memory: if self.lock_memory {
                 lock_memory()
@@ -295,16 +383,40 @@ mod tests {
     }
 
     #[test]
-    fn bad_priority_and_cpu_are_failures_and_strict_errors() {
+    fn a_cpu_the_process_cannot_run_on_is_an_error_even_when_not_strict() {
+        let available = available_cpus().expect("sched_getaffinity");
+        assert!(!available.is_empty());
+        let absent = available.last().copied().unwrap_or(0) + 1;
+        for cpu in [absent, 1 << 20] {
+            let err = RtSetup {
+                cpu: Some(cpu),
+                ..RtSetup::default()
+            }
+            .apply()
+            .expect_err("absent CPU refused");
+            assert_eq!(err.step, "cpu_affinity");
+            let text = err.to_string();
+            assert!(
+                text.contains(&format!("no CPU {cpu} to run on"))
+                    && text.contains(&cpu_list(&available)),
+                "{text}"
+            );
+        }
+        // An available one passes the check (pinning may still be refused).
+        assert!(check_cpu(available[0]).is_ok());
+        assert_eq!(cpu_list(&[0, 1, 2, 3, 6, 8, 9]), "0-3,6,8-9");
+        assert_eq!(cpu_list(&[1]), "1");
+    }
+
+    #[test]
+    fn bad_priority_is_a_failure_and_a_strict_error() {
         let setup = RtSetup {
             fifo_priority: Some(10_000),
-            cpu: Some(1 << 20),
             ..RtSetup::default()
         };
         let report = setup.apply().expect("non-strict never errors");
         assert!(matches!(report.fifo, StepOutcome::Failed { errno, .. } if errno == libc::EINVAL));
-        assert!(report.affinity.is_problem());
-        assert_eq!(report.warnings().len(), 2);
+        assert_eq!(report.warnings().len(), 1);
         let strict = RtSetup {
             strict: true,
             ..setup

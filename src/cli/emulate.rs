@@ -89,7 +89,8 @@ pub struct EmulateArgs {
     /// Lock memory (mlockall).
     #[arg(long)]
     pub lock_memory: bool,
-    /// Pin the loop to this CPU.
+    /// Pin the loop to this CPU (one this process may run on: a CPU that does not exist is
+    /// refused; a pinning the system refuses falls back with a warning).
     #[arg(long)]
     pub cpu: Option<usize>,
     /// Record every cycle to this MCAP file (a new file: see `--overwrite`).
@@ -178,6 +179,11 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
              {MAX_CONNECT_TIMEOUT_S}, found {}",
             args.connect_timeout_s
         );
+    }
+    // A CPU that does not exist here is bad input, refused before anything is built (a
+    // pinning refused for lack of privilege stays a warning, from the set-up).
+    if let Some(cpu) = args.cpu {
+        catenary_realtime::check_cpu(cpu).map_err(|e| anyhow::anyhow!("--cpu {cpu}: {e}"))?;
     }
     if args.operator_start && !super::links::has_operator_panel(&link) {
         bail!(
