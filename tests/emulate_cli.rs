@@ -641,3 +641,41 @@ fn a_replay_of_a_damaged_or_truncated_recording_says_where() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `catenary rt-check` advises with the options a user types (`--cpu`, `--fifo-priority`),
+/// never with the names of `RtSetup`'s fields.
+#[test]
+fn rt_check_advice_names_the_command_line_options() {
+    let out = catenary().args(["rt-check"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for internal in ["RtSetup", "fifo_priority", "lock_memory", "spin_us"] {
+        assert!(!text.contains(internal), "`{internal}` in:\n{text}");
+    }
+    let line = |name: &str| {
+        text.lines()
+            .find(|l| l.split_whitespace().nth(1) == Some(name))
+            .unwrap_or_else(|| panic!("no {name} in:\n{text}"))
+            .to_owned()
+    };
+    assert!(line("isolated_cpus").contains("--cpu N"), "{text}");
+    let fifo = line("sched_fifo");
+    assert!(
+        fifo.starts_with("bad") || fifo.contains("--fifo-priority P"),
+        "{fifo}"
+    );
+    assert!(line("memlock").contains("--lock-memory"), "{text}");
+    // The JSON carries the same advice.
+    let out = catenary().args(["rt-check", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let isolated = v["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|i| i["name"] == "isolated_cpus")
+        .unwrap();
+    assert!(
+        isolated["advice"].as_str().unwrap().contains("--cpu N"),
+        "{isolated}"
+    );
+}

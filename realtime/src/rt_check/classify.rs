@@ -81,7 +81,7 @@ pub(crate) fn sched_fifo(
             NAME,
             format!("permitted (RLIMIT_RTPRIO {limit})"),
             Verdict::Ok,
-            "the loop thread can run with RtSetup::fifo_priority",
+            "the loop thread can run under SCHED_FIFO",
         ),
         Some(Err(e)) => RtCheckItem::new(
             NAME,
@@ -140,14 +140,9 @@ pub(crate) fn isolated(content: Option<&str>) -> RtCheckItem {
             NAME,
             "none",
             Verdict::Warn,
-            "boot with isolcpus=N (and pin the loop with RtSetup::cpu) to keep other work off its CPU",
+            "boot with isolcpus=N (and pin the loop to that CPU) to keep other work off its CPU",
         ),
-        Some(list) => RtCheckItem::new(
-            NAME,
-            list,
-            Verdict::Ok,
-            "pin the loop to one of these with RtSetup::cpu",
-        ),
+        Some(list) => RtCheckItem::new(NAME, list, Verdict::Ok, "pin the loop to one of these"),
     }
 }
 

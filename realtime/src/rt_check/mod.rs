@@ -2,6 +2,10 @@
 //! limits and gives each a [`Verdict`] with one line of advice.
 //!
 //! Never panics: a missing file or refused call yields `Verdict::Unknown`.
+//!
+//! The advice names kernel settings and what to do with the loop (run it under SCHED_FIFO,
+//! pin it, lock memory), not how a program exposes that: a caller appends its own options
+//! (the `catenary` program: `--fifo-priority`, `--cpu`, `--lock-memory`, `--spin-us`).
 
 mod classify;
 mod probes;
