@@ -237,3 +237,50 @@ fn a_rig_of_the_other_causality_is_a_rig_fault_not_a_normal_run() {
         "{rig_err}"
     );
 }
+
+/// A rig that never connects: the report says the run never started because the rig never
+/// answered within the connect timeout, naming the link and channels (not `Stopped
+/// (Operator)`, how the loop was ended), the JSON says so in `never_started`, and the exit
+/// status is non-zero.
+#[test]
+fn a_rig_that_never_answers_is_reported_as_such() {
+    let dir = common::scratch("iceoryx2-no-rig");
+    let cfg = config(&dir);
+    let prefix = prefix("no-rig");
+    let link = format!("iceoryx2:{prefix}");
+    let run = |json: bool| {
+        let mut c = catenary();
+        c.current_dir(&dir)
+            .args(["emulate", cfg.to_str().unwrap(), "--no-offline"])
+            .args(["--link", &link, "--connect-timeout-s", "0.5"]);
+        if json {
+            c.arg("--json");
+        }
+        c.output().unwrap()
+    };
+    let out = run(false);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
+    let expected = format!(
+        "--link {link}: the rig never answered: no measurement on channel(s) 0, 1 within the \
+         connect timeout of 0.5 s (--connect-timeout-s)"
+    );
+    assert!(
+        stdout.contains(&format!("the run never started: {expected}")),
+        "{stdout}"
+    );
+    assert!(
+        !stdout.contains("Operator") && !stdout.contains("section"),
+        "{stdout}"
+    );
+    assert!(stderr.contains(&expected), "{stderr}");
+    let out = run(true);
+    assert_eq!(out.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["never_started"].as_str(), Some(expected.as_str()), "{v}");
+    assert!(v["started_at_cycle"].is_null());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -211,6 +211,10 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     } else {
         emulate(&e, &model, MonotonicClock, args, &link, budget_warning)?
     };
+    let mut report = report;
+    if report.started_at_cycle.is_none() && !link.is_in_process() {
+        report.never_started = Some(never_answered(&link, &report, args.connect_timeout_s));
+    }
     print_report(&report, args.json)?;
     if let Some(err) = &report.recording_error {
         bail!("--record: the recording failed (the run above is not recorded whole): {err}");
@@ -219,12 +223,9 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from((128 + signal) as u8));
     }
     if report.started_at_cycle.is_none() {
-        let silent = super::links::silent_channels(&report.links);
         bail!(
-            "--link {link}: no measurement from the rig on channel(s) {} within {} s; is the rig \
-             running (e.g. `catenary rig --link {link}`)?",
-            silent,
-            args.connect_timeout_s
+            "{}; is the rig running (e.g. `catenary rig --link {link}`)?",
+            never_answered(&link, &report, args.connect_timeout_s)
         );
     }
     Ok(if report.final_reason_ok() {
@@ -232,6 +233,17 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Why a run on a remote rig never started: the link, the channels that stayed silent and
+/// for how long.
+fn never_answered(link: &LinkSpec, report: &EmulateReport, connect_timeout_s: f64) -> String {
+    format!(
+        "--link {link}: the rig never answered: no measurement on channel(s) {} within the \
+         connect timeout of {} s (--connect-timeout-s)",
+        super::links::silent_channels(&report.links),
+        catenary::display::Sig(connect_timeout_s)
+    )
 }
 
 /// A recording never replaces one of the run's configs, nor, without `--overwrite`, any file

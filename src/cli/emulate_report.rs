@@ -175,6 +175,11 @@ pub struct EmulateReport {
     /// The cycle at which running was requested (every rig had answered); `None` when a rig
     /// never answered.
     pub started_at_cycle: Option<u64>,
+    /// Why the run never started, when a remote rig never answered within the connect
+    /// timeout (the link, its silent channels and the timeout); the final state's reason
+    /// is then only how the loop was ended.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub never_started: Option<String>,
     /// Telemetry samples dropped (recording).
     pub telemetry_dropped: u64,
     /// Recording counts.
@@ -298,6 +303,7 @@ impl EmulateReport {
             created_power_limit_w: e.spec.supervisor.max_created_power_w,
             created_power_window_s: emu.created_power(0).window_s(),
             started_at_cycle: outcome.started_at,
+            never_started: None,
             links: outcome.links,
             telemetry_dropped,
             recording,
@@ -367,12 +373,20 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
             _ => "off",
         }
     );
-    println!(
-        "{} cycles ({} running); final state {:?} ({:?})",
-        r.cycles, r.running_cycles, r.final_state, r.final_reason
-    );
-    if let Some((c, s, why)) = r.left_running {
-        println!("left running at cycle {c}: {s:?} ({why:?})");
+    if let Some(why) = &r.never_started {
+        // The loop was ended as an operator would, but nobody stopped it: say what happened.
+        println!(
+            "{} cycles ({} running); the run never started: {why}",
+            r.cycles, r.running_cycles
+        );
+    } else {
+        println!(
+            "{} cycles ({} running); final state {:?} ({:?})",
+            r.cycles, r.running_cycles, r.final_state, r.final_reason
+        );
+        if let Some((c, s, why)) = r.left_running {
+            println!("left running at cycle {c}: {s:?} ({why:?})");
+        }
     }
     if r.spin_us > 0.0 {
         println!(
@@ -406,7 +420,13 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
     );
     let g = |s: &Option<ForceStats>, f: fn(&ForceStats) -> f64| s.as_ref().map(f);
     let raw = |s: &Option<RawForceStats>, f: fn(&RawForceStats) -> f64| s.as_ref().map(f);
-    for (i, p) in r.pantographs.iter().enumerate() {
+    // Without a start there is no contact force to compare.
+    let pantographs = if r.never_started.is_some() {
+        &[][..]
+    } else {
+        &r.pantographs[..]
+    };
+    for (i, p) in pantographs.iter().enumerate() {
         let with_full = r.full_reference;
         if p.section_m.1 > p.section_m.0 {
             println!(
