@@ -148,8 +148,8 @@ pub enum McapReadError {
         path: PathBuf,
         /// What failed, e.g. "a chunk does not decompress".
         what: String,
-        /// The top-level record the check failed in, when known.
-        at: Option<RecordAt>,
+        /// The top-level record the check failed in, when known (boxed: errors stay small).
+        at: Option<Box<RecordAt>>,
         /// Size of the file \[bytes\].
         file_len: u64,
         /// Error of the `mcap` crate.
@@ -228,7 +228,7 @@ pub enum McapReadError {
 
 /// ` (in record 2 (chunk, bytes 863 to 138527) of the 205305-byte file)`, or the file size
 /// alone.
-fn location(at: &Option<RecordAt>, file_len: u64) -> String {
+fn location(at: &Option<Box<RecordAt>>, file_len: u64) -> String {
     match at {
         Some(a) => format!(" (in {a} of the {file_len}-byte file)"),
         None => format!(" (a {file_len}-byte file)"),

@@ -98,7 +98,7 @@ impl McapReader {
         let corrupt = |what: &str, at: Option<RecordAt>, source| McapReadError::Corrupt {
             path: path.clone(),
             what: what.to_owned(),
-            at,
+            at: at.map(Box::new),
             file_len,
             source,
         };
