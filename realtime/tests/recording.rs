@@ -477,7 +477,17 @@ fn damaged_bytes_give_errors_not_panics() {
         // Either a clear error at open, or a file whose messages read (or
         // fail) cleanly: never a panic.
         let outcome = std::panic::catch_unwind(|| match McapReader::open(&damaged) {
-            Err(_) => true,
+            Err(e) => {
+                // The whole chain reads as one line (no parser trace under it).
+                let mut chain = e.to_string();
+                let mut cause = std::error::Error::source(&e);
+                while let Some(c) = cause {
+                    chain.push_str(&format!(": {c}"));
+                    cause = c.source();
+                }
+                assert!(!chain.contains('\n'), "flip at {pos}: {chain}");
+                true
+            }
             Ok(reader) => reader.read_all::<Sample>(TOPIC).is_err(),
         });
         match outcome {

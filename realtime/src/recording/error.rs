@@ -154,7 +154,7 @@ pub enum McapReadError {
         file_len: u64,
         /// Error of the `mcap` crate.
         #[source]
-        source: mcap::McapError,
+        source: McapCause,
     },
     /// The file has no summary section (written without one, or the
     /// writer was never finished).
@@ -194,7 +194,7 @@ pub enum McapReadError {
         index: u64,
         /// Error of the `mcap` crate.
         #[source]
-        source: mcap::McapError,
+        source: McapCause,
     },
     /// A message does not decode into the requested type.
     #[error("{}: topic `{topic}` message {index}: cannot decode as {type_name}", path.display())]
@@ -232,5 +232,32 @@ fn location(at: &Option<Box<RecordAt>>, file_len: u64) -> String {
     match at {
         Some(a) => format!(" (in {a} of the {file_len}-byte file)"),
         None => format!(" (a {file_len}-byte file)"),
+    }
+}
+
+/// An error of the `mcap` crate as a cause, on one line: a record that does not parse ends the
+/// chain at "Record parse failed" (the parser's own error below it is a multi-line,
+/// terminal-coloured trace of its fields, not a message).
+#[derive(Debug)]
+pub struct McapCause(pub mcap::McapError);
+
+impl std::fmt::Display for McapCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for McapCause {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match &self.0 {
+            mcap::McapError::Parse(_) => None,
+            other => std::error::Error::source(other),
+        }
+    }
+}
+
+impl From<mcap::McapError> for McapCause {
+    fn from(e: mcap::McapError) -> Self {
+        Self(e)
     }
 }

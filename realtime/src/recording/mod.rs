@@ -65,7 +65,7 @@ mod recorder;
 mod validate;
 mod writer;
 
-pub use error::{McapReadError, McapWriteError};
+pub use error::{McapCause, McapReadError, McapWriteError};
 pub use reader::{ChannelInfo, McapReader, Messages, MetadataRecord, Recorded};
 pub use recorder::{
     McapRecorder, RECORDING_METADATA, RecordingCounts, Stamp, record_channel_to_mcap,

@@ -10,7 +10,7 @@ use mcap::sans_io::indexed_reader::{
 };
 use serde::de::DeserializeOwned;
 
-use super::error::McapReadError;
+use super::error::{McapCause, McapReadError};
 use super::validate::{RecordAt, count_messages, record_before};
 use super::writer::MESSAGE_ENCODING;
 
@@ -100,7 +100,7 @@ impl McapReader {
             what: what.to_owned(),
             at: at.map(Box::new),
             file_len,
-            source,
+            source: McapCause(source),
         };
         if !bytes.starts_with(mcap::MAGIC) {
             let what = if bytes.len() < mcap::MAGIC.len() {
@@ -302,7 +302,7 @@ impl McapReader {
                     path: self.path.clone(),
                     topic: topic.to_owned(),
                     index: 0,
-                    source,
+                    source: McapCause(source),
                 }
             })?;
         Ok(Messages {
@@ -365,7 +365,7 @@ impl<T: DeserializeOwned> Messages<'_, T> {
             path: self.reader.path.clone(),
             topic: self.channel.topic.clone(),
             index: self.index,
-            source,
+            source: McapCause(source),
         }))
     }
 }
