@@ -233,6 +233,12 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
             &["--connect-timeout-s", "1e12"][..],
             "--connect-timeout-s: expected a number of seconds above 0 and at most 3600",
         ),
+        // A CPU that does not exist is bad input, not a refused permission: an error naming
+        // the option and the CPUs there are, not a warning.
+        (
+            &["--cpu", "100000", "--sim-clock"][..],
+            "--cpu 100000: no CPU 100000 to run on: this process may use CPU(s) 0",
+        ),
     ] {
         let (status, err) =
             status_and_stderr(&[&["emulate", good.to_str().unwrap()][..], args].concat());
@@ -242,6 +248,20 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
             "{args:?}: {err}"
         );
     }
+    // `catenary rig` refuses the same CPU, naming its option, before it opens its link.
+    let (status, err) = status_and_stderr(&[
+        "rig",
+        good.to_str().unwrap(),
+        "--link",
+        "iceoryx2:catenary-test/no-such-cpu",
+        "--cpu",
+        "100000",
+    ]);
+    assert!(!status.success());
+    assert!(
+        err.contains("--cpu 100000: no CPU 100000 to run on"),
+        "{err}"
+    );
     // A recording never replaces a config, nor an existing file without --overwrite.
     let existing = dir.join("earlier.mcap");
     std::fs::write(&existing, b"an earlier measurement").unwrap();
@@ -447,7 +467,10 @@ fn a_socketcand_rig_gives_up_after_its_connect_timeout() {
     ]);
     let waited = started.elapsed();
     assert!(!status.success());
-    assert!(err.contains("cannot connect to 127.0.0.1:1"), "{err}");
+    assert!(
+        err.contains("no socketcand server answered at 127.0.0.1:1 within 1s"),
+        "{err}"
+    );
     // It retried for the timeout, and not for the old 30 s (a bound far above any noise).
     assert!(
         waited >= std::time::Duration::from_millis(900)
@@ -582,4 +605,109 @@ fn a_replay_runs_on_the_recordings_configs_and_names_the_one_that_changed() {
     let (ok, _, stderr) = replay(&["--from-disk"]);
     assert!(!ok && stderr.contains("cannot read file"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A recording with one flipped byte, or cut short, is refused by `catenary replay` with a
+/// message that says it is damaged and where (record and bytes), exit status 2, no panic.
+#[test]
+fn a_replay_of_a_damaged_or_truncated_recording_says_where() {
+    let dir = common::scratch("emulate-damaged-recording");
+    let cfg = config(&dir);
+    let mcap = dir.join("run.mcap");
+    let out = catenary()
+        .current_dir(&dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+        ])
+        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&mcap).unwrap();
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0xff;
+    let cases = [
+        (
+            "flipped.mcap",
+            flipped,
+            vec!["damaged recording", "chunk, bytes "],
+        ),
+        (
+            "truncated.mcap",
+            bytes[..bytes.len() / 2].to_vec(),
+            vec!["damaged recording", "truncated"],
+        ),
+        (
+            "empty.mcap",
+            Vec::new(),
+            vec!["damaged recording", "shorter than the MCAP magic"],
+        ),
+    ];
+    for (name, content, expected) in cases {
+        let file = dir.join(name);
+        std::fs::write(&file, content).unwrap();
+        let out = catenary()
+            .current_dir(&dir)
+            .args(["replay", file.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        for e in expected {
+            assert!(stderr.contains(e), "{name}: `{e}` not in {stderr}");
+        }
+        // The file is named once, and no cause is printed twice.
+        assert_eq!(stderr.matches(name).count(), 1, "{stderr}");
+        let line = stderr.lines().next().unwrap_or("");
+        for part in line.split(": ") {
+            assert_eq!(line.matches(part).count(), 1, "`{part}` repeated in {line}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `catenary rt-check` advises with the options a user types (`--cpu`, `--fifo-priority`),
+/// never with the names of `RtSetup`'s fields.
+#[test]
+fn rt_check_advice_names_the_command_line_options() {
+    let out = catenary().args(["rt-check"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for internal in ["RtSetup", "fifo_priority", "lock_memory", "spin_us"] {
+        assert!(!text.contains(internal), "`{internal}` in:\n{text}");
+    }
+    let line = |name: &str| {
+        text.lines()
+            .find(|l| l.split_whitespace().nth(1) == Some(name))
+            .unwrap_or_else(|| panic!("no {name} in:\n{text}"))
+            .to_owned()
+    };
+    assert!(line("isolated_cpus").contains("--cpu N"), "{text}");
+    let fifo = line("sched_fifo");
+    assert!(
+        fifo.starts_with("bad") || fifo.contains("--fifo-priority P"),
+        "{fifo}"
+    );
+    assert!(line("memlock").contains("--lock-memory"), "{text}");
+    // The JSON carries the same advice.
+    let out = catenary().args(["rt-check", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let isolated = v["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|i| i["name"] == "isolated_cpus")
+        .unwrap();
+    assert!(
+        isolated["advice"].as_str().unwrap().contains("--cpu N"),
+        "{isolated}"
+    );
 }

@@ -89,7 +89,8 @@ pub struct EmulateArgs {
     /// Lock memory (mlockall).
     #[arg(long)]
     pub lock_memory: bool,
-    /// Pin the loop to this CPU.
+    /// Pin the loop to this CPU (one this process may run on: a CPU that does not exist is
+    /// refused; a pinning the system refuses falls back with a warning).
     #[arg(long)]
     pub cpu: Option<usize>,
     /// Record every cycle to this MCAP file (a new file: see `--overwrite`).
@@ -179,6 +180,11 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
             args.connect_timeout_s
         );
     }
+    // A CPU that does not exist here is bad input, refused before anything is built (a
+    // pinning refused for lack of privilege stays a warning, from the set-up).
+    if let Some(cpu) = args.cpu {
+        catenary_realtime::check_cpu(cpu).map_err(|e| anyhow::anyhow!("--cpu {cpu}: {e}"))?;
+    }
     if args.operator_start && !super::links::has_operator_panel(&link) {
         bail!(
             "--operator-start: --link {link} has no operator control; it needs --link ros2[:NS] \
@@ -206,6 +212,10 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     } else {
         emulate(&e, &model, MonotonicClock, args, &link, budget_warning)?
     };
+    let mut report = report;
+    if report.started_at_cycle.is_none() && !link.is_in_process() {
+        report.never_started = Some(never_answered(&link, &report, args.connect_timeout_s));
+    }
     print_report(&report, args.json)?;
     if let Some(err) = &report.recording_error {
         bail!("--record: the recording failed (the run above is not recorded whole): {err}");
@@ -214,12 +224,9 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from((128 + signal) as u8));
     }
     if report.started_at_cycle.is_none() {
-        let silent = super::links::silent_channels(&report.links);
         bail!(
-            "--link {link}: no measurement from the rig on channel(s) {} within {} s; is the rig \
-             running (e.g. `catenary rig --link {link}`)?",
-            silent,
-            args.connect_timeout_s
+            "{}; is the rig running (e.g. `catenary rig --link {link}`)?",
+            never_answered(&link, &report, args.connect_timeout_s)
         );
     }
     Ok(if report.final_reason_ok() {
@@ -245,6 +252,17 @@ fn print_warnings(args: &EmulateArgs, e: &Emulation) {
     if let Some(w) = e.speed_warning(&file) {
         eprintln!("warning: {w}");
     }
+}
+
+/// Why a run on a remote rig never started: the link, the channels that stayed silent and
+/// for how long.
+fn never_answered(link: &LinkSpec, report: &EmulateReport, connect_timeout_s: f64) -> String {
+    format!(
+        "--link {link}: the rig never answered: no measurement on channel(s) {} within the \
+         connect timeout of {} s (--connect-timeout-s)",
+        super::links::silent_channels(&report.links),
+        catenary::display::Sig(connect_timeout_s)
+    )
 }
 
 /// A recording never replaces one of the run's configs, nor, without `--overwrite`, any file

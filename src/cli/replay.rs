@@ -15,7 +15,8 @@ use std::process::ExitCode;
 
 /// Runs the command.
 pub fn run(file: &Path, json: bool, from_disk: bool) -> Result<ExitCode> {
-    let reader = McapReader::open(file).with_context(|| format!("opening {}", file.display()))?;
+    // The reader's errors name the file and, for a damaged one, the record and its bytes.
+    let reader = McapReader::open(file)?;
     let uses_copies = !from_disk
         && reader
             .metadata_named(super::recorded_configs::CONFIG_FILES_METADATA)

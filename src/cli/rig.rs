@@ -93,6 +93,11 @@ fn positive(name: &str, v: f64) -> Result<()> {
 /// Runs the command.
 pub fn run(args: &RigArgs) -> Result<ExitCode> {
     let link = parse(&args.link)?;
+    // A CPU this process cannot run on is bad input (a pinning refused for lack of privilege
+    // stays a warning, from the set-up).
+    if let Some(cpu) = args.cpu {
+        catenary_realtime::check_cpu(cpu).map_err(|e| anyhow::anyhow!("--cpu {cpu}: {e}"))?;
+    }
     positive("connect-timeout-s", args.connect_timeout_s)?;
     positive("idle-stop-s", args.idle_stop_s)?;
     if let Some(d) = args.duration_s

@@ -65,10 +65,11 @@ mod recorder;
 mod validate;
 mod writer;
 
-pub use error::{McapReadError, McapWriteError};
+pub use error::{McapCause, McapReadError, McapWriteError};
 pub use reader::{ChannelInfo, McapReader, Messages, MetadataRecord, Recorded};
 pub use recorder::{
     McapRecorder, RECORDING_METADATA, RecordingCounts, Stamp, record_channel_to_mcap,
     record_to_mcap,
 };
+pub use validate::RecordAt;
 pub use writer::{ChunkCompression, MESSAGE_ENCODING, McapWriter, SCHEMA_ENCODING, TypedChannel};
