@@ -15,22 +15,33 @@ pub struct Sig(pub f64);
 
 impl fmt::Display for Sig {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let v = self.0;
-        if !v.is_finite() || v == 0.0 {
-            return write!(f, "{v}");
-        }
-        // Round to the significant digits first: the exponent is that of the rounded value
-        // (999999.7 is 1e6).
-        let sci = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, v);
-        let (mantissa, exp) = sci.split_once('e').unwrap_or((sci.as_str(), "0"));
-        let exp: i32 = exp.parse().unwrap_or(0);
-        if (-4..SIGNIFICANT_DIGITS as i32).contains(&exp) {
-            let decimals = (SIGNIFICANT_DIGITS as i32 - 1 - exp).max(0) as usize;
-            let plain = format!("{v:.decimals$}");
-            f.write_str(trim_zeros(&plain))
-        } else {
-            write!(f, "{}e{exp}", trim_zeros(mantissa))
-        }
+        f.write_str(&significant(
+            self.0,
+            SIGNIFICANT_DIGITS,
+            -4..SIGNIFICANT_DIGITS as i32,
+        ))
+    }
+}
+
+/// `v` with at most `digits` significant digits, trailing zeros dropped: written plain when
+/// the decimal exponent of the rounded value is in `plain_exponents`, else as `1.5e-9`
+/// (`NaN`, `inf` and `0` as Rust writes them). [`Sig`] and the config messages' ranges
+/// (`crate::spec::plausible::readable`) are this with their own digits and exponents.
+pub fn significant(v: f64, digits: usize, plain_exponents: core::ops::Range<i32>) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let digits = digits.max(1);
+    // Round to the significant digits first: the exponent is that of the rounded value
+    // (999999.7 is 1e6).
+    let sci = format!("{:.*e}", digits - 1, v);
+    let (mantissa, exp) = sci.split_once('e').unwrap_or((sci.as_str(), "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    if plain_exponents.contains(&exp) {
+        let decimals = (digits as i32 - 1 - exp).max(0) as usize;
+        trim_zeros(&format!("{v:.decimals$}")).to_string()
+    } else {
+        format!("{}e{exp}", trim_zeros(mantissa))
     }
 }
 

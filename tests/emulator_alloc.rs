@@ -90,5 +90,7 @@ fn emulator_cycles_allocate_nothing() {
     assert!(running > 99_000, "{running}");
     assert!(x > 250.0, "the train moved: {x}");
     assert_eq!(long, short, "allocations grow with the cycle count");
-    assert!(long <= 5, "{long}");
+    // Before the first cycle: the inputs, commands, records, answered flags and rig-rate
+    // estimates; after the last: the outcome's link counters and rig rates.
+    assert!(long <= 7, "{long}");
 }

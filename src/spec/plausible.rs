@@ -47,15 +47,7 @@ impl Plausible {
 /// value, `0.30000000000000004`, goes), plain from 0.001 to below 10⁵ (`22000`, `0.25`), in
 /// exponent form outside (`1e5`, `1e300`, `1e-4`).
 pub fn readable(value: f64) -> String {
-    if !value.is_finite() {
-        return format!("{value}");
-    }
-    let rounded: f64 = format!("{value:.8e}").parse().unwrap_or(value);
-    if rounded == 0.0 || (1e-3..1e5).contains(&rounded.abs()) {
-        format!("{rounded}")
-    } else {
-        format!("{rounded:e}")
-    }
+    crate::display::significant(value, 9, -3..5)
 }
 
 // --- lines ---------------------------------------------------------------------------------
