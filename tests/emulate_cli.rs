@@ -150,6 +150,27 @@ fn emulate_records_mcap_that_python_reads_and_replay_reproduces() {
 
 /// `catenary replay` of `mcap` (run in `dir`, where the model cache is) reproduces every
 /// recorded output.
+/// `catenary emulate CFG --sim-clock --no-offline --duration-s 0.5 --record MCAP` in `dir`,
+/// which must succeed.
+fn record_short_run(dir: &Path, cfg: &Path, mcap: &Path) {
+    let out = catenary()
+        .current_dir(dir)
+        .args([
+            "emulate",
+            cfg.to_str().unwrap(),
+            "--sim-clock",
+            "--no-offline",
+        ])
+        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn assert_replay_reproduces(dir: &Path, mcap: &Path) {
     let r = catenary()
         .current_dir(dir)
@@ -542,22 +563,7 @@ fn a_replay_runs_on_the_recordings_configs_and_names_the_one_that_changed() {
     std::fs::copy(reference_rig(), &rig).unwrap();
     let cfg = config_with_rig(&dir, &rig);
     let mcap = dir.join("run.mcap");
-    let out = catenary()
-        .current_dir(&dir)
-        .args([
-            "emulate",
-            cfg.to_str().unwrap(),
-            "--sim-clock",
-            "--no-offline",
-        ])
-        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    record_short_run(&dir, &cfg, &mcap);
     assert_replay_reproduces(&dir, &mcap);
     let text = std::fs::read_to_string(&rig).unwrap();
     // The actuator delay the compensation cancels (the rig's noise would not do: the inputs
@@ -614,22 +620,7 @@ fn a_replay_of_a_damaged_or_truncated_recording_says_where() {
     let dir = common::scratch("emulate-damaged-recording");
     let cfg = config(&dir);
     let mcap = dir.join("run.mcap");
-    let out = catenary()
-        .current_dir(&dir)
-        .args([
-            "emulate",
-            cfg.to_str().unwrap(),
-            "--sim-clock",
-            "--no-offline",
-        ])
-        .args(["--duration-s", "0.5", "--record", mcap.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    record_short_run(&dir, &cfg, &mcap);
     let bytes = std::fs::read(&mcap).unwrap();
     let mut flipped = bytes.clone();
     flipped[bytes.len() / 2] ^= 0xff;
