@@ -128,14 +128,19 @@ def publisher(service):
     )
 
 
-def take(sub, payload):
-    """The next payload copied out of shared memory (sample released at once), or None."""
+def take_into(sub, buffer) -> bool:
+    """Copies the next payload out of shared memory into `buffer` (a payload struct) and
+    releases the sample at once; False when none was waiting.
+
+    One `memmove` from the sample's address: `from_buffer_copy(sample.payload().contents)`
+    builds two ctypes objects per message, which measured about 2 µs of the Python rig's
+    round trip."""
     sample = sub.receive()
     if sample is None:
-        return None
-    value = payload.from_buffer_copy(sample.payload().contents)
+        return False
+    ctypes.memmove(ctypes.addressof(buffer), sample.payload_ptr, ctypes.sizeof(buffer))
     sample.delete()
-    return value
+    return True
 
 
 class LumpedHead:
@@ -173,25 +178,27 @@ class LumpedHead:
         self.v += self.a * dt_s
         self.y += self.v * dt_s
 
-    def measurement(self, seq: int, pantograph: int) -> MeasurementSample:
-        """The measurement of the current state."""
-        return MeasurementSample(
-            seq=seq,
-            timestamp_ns=time.monotonic_ns(),
-            status=STATUS_VALID,
-            pantograph=pantograph,
-            head_displacement_m=self.y - (self.y0 or 0.0),
-            head_velocity_mps=self.v,
-            contact_force_n=self.force,
-            actuator_position_m=self.tip,
-            actuator_acceleration_mps2=self.tip_a,
-        )
+    def measure_into(self, m: MeasurementSample, seq: int, pantograph: int) -> None:
+        """Writes the measurement of the current state into `m` (one struct per channel,
+        reused for every message instead of building one per cycle)."""
+        m.seq = seq
+        m.timestamp_ns = time.monotonic_ns()
+        m.status = STATUS_VALID
+        m.pantograph = pantograph
+        m.head_displacement_m = self.y - (self.y0 or 0.0)
+        m.head_velocity_mps = self.v
+        m.contact_force_n = self.force
+        m.actuator_position_m = self.tip
+        m.actuator_acceleration_mps2 = self.tip_a
 
 
-def valid_command(cmd) -> bool:
+def valid_command(cmd, isfinite=math.isfinite) -> bool:
     """Known mode and finite floats (the same checks as the Rust receiver)."""
-    return cmd.mode in (MODE_CW_HEIGHT, MODE_CONTACT_FORCE) and all(
-        math.isfinite(x) for x in (cmd.cw_height_m, cmd.cw_velocity_mps, cmd.contact_force_n)
+    return (
+        (cmd.mode == MODE_CW_HEIGHT or cmd.mode == MODE_CONTACT_FORCE)
+        and isfinite(cmd.cw_height_m)
+        and isfinite(cmd.cw_velocity_mps)
+        and isfinite(cmd.contact_force_n)
     )
 
 
@@ -234,6 +241,8 @@ def run_rig(args, node) -> dict:
                 "sub": subscriber(commands),
                 "pub": publisher(measurements),
                 "head": LumpedHead(),
+                "command": CommandSample(),
+                "measurement": MeasurementSample(),
                 "seq": 0,
                 "commands": SeqCounter(),
                 "rejected": 0,
@@ -251,8 +260,8 @@ def run_rig(args, node) -> dict:
             break
         busy = False
         for ch in channels:
-            cmd = take(ch["sub"], CommandSample)
-            if cmd is None:
+            cmd = ch["command"]
+            if not take_into(ch["sub"], cmd):
                 continue
             busy = True
             last_command = time.monotonic()
@@ -268,7 +277,8 @@ def run_rig(args, node) -> dict:
             ch["last_ts"] = cmd.timestamp_ns
             ch["head"].step(cmd, dt_s)
             ch["seq"] += 1
-            m = ch["head"].measurement(ch["seq"], ch["index"])
+            m = ch["measurement"]
+            ch["head"].measure_into(m, ch["seq"], ch["index"])
             if args.poison_every > 0 and ch["seq"] % args.poison_every == 0:
                 m.contact_force_n = math.nan
             if ch["pub"].send_copy(m) == 0:
@@ -304,6 +314,7 @@ def run_monitor(args, node) -> dict:
                 "services": (commands, measurements),
                 "cmd_sub": subscriber(commands),
                 "meas_sub": subscriber(measurements),
+                "buffers": {"command": CommandSample(), "measurement": MeasurementSample()},
                 "commands": SeqCounter(),
                 "measurements": SeqCounter(),
                 "last_command": None,
@@ -321,16 +332,14 @@ def run_monitor(args, node) -> dict:
             break
         busy = False
         for ch in channels:
-            for key, sub, payload in (
-                ("command", ch["cmd_sub"], CommandSample),
-                ("measurement", ch["meas_sub"], MeasurementSample),
-            ):
-                msg = take(sub, payload)
-                if msg is None:
+            for key, sub in (("command", ch["cmd_sub"]), ("measurement", ch["meas_sub"])):
+                msg = ch["buffers"][key]
+                if not take_into(sub, msg):
                     continue
                 busy = True
                 last_seen = now
                 ch[key + "s"].observe(msg.seq)
+                # The buffer is overwritten by the next message: it is always the latest.
                 ch["last_" + key] = msg
         if now >= next_print and not args.json:
             next_print += 1.0

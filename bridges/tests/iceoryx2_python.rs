@@ -123,6 +123,7 @@ fn python_rig_closes_the_loop_without_loss() {
     let first = wait_for_peer(&mut link);
     let before = link.stats();
     let mut last_force = 0.0;
+    let mut round_trips_ns = Vec::with_capacity(CYCLES as usize);
     for seq in first..first + CYCLES {
         link.send(&command(seq))
             .expect("the rig keeps up: one command in flight");
@@ -130,6 +131,7 @@ fn python_rig_closes_the_loop_without_loss() {
         loop {
             match link.poll() {
                 Poll::Ready(r) => {
+                    round_trips_ns.push(sent.elapsed().as_nanos() as u64);
                     assert_eq!(r.class, SeqClass::InOrder, "measurement for command {seq}");
                     last_force = r.msg.contact_force_n;
                     break;
@@ -164,6 +166,16 @@ fn python_rig_closes_the_loop_without_loss() {
     assert_eq!(p["commands"]["duplicates_or_late"], 0, "{sum}");
     assert_eq!(p["unheard"], 0, "{sum}");
     println!("Python rig: {sum}");
+    // Reported, not asserted: the figure depends on the machine's load (docs/performance.md).
+    round_trips_ns.sort_unstable();
+    let at = |q: f64| round_trips_ns[((round_trips_ns.len() - 1) as f64 * q) as usize] as f64 / 1e3;
+    println!(
+        "round trip to the Python rig over {} cycles: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+        round_trips_ns.len(),
+        at(0.5),
+        at(0.99),
+        at(1.0)
+    );
 }
 
 #[test]
