@@ -518,3 +518,39 @@ fn set_up_errors_name_the_argument() {
     ));
     assert!(e.contains("actuator.bandwidth_hz"), "{e}");
 }
+
+/// The active variant of the reference pantograph on the rig (the same `[control]` law as in
+/// `catenary simulate`): against a held CW height, its controller brings the measured contact
+/// force to a reference 40 N below the passive static force, which a passive rig keeps.
+#[test]
+fn an_active_pantograph_on_the_rig_holds_its_reference() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let active = catenary::spec::PantographSpec::load(
+        &root.join("configs/pantographs/en50318-2018-active.toml"),
+    )
+    .expect("active example");
+    let f0 = active.mean_contact_force_n(speed());
+    let target = f0 - 40.0;
+    let mut p = active.clone();
+    p.control.as_mut().expect("a [control] table").reference_n = Some(target);
+    let mut r = SimulatedRig::new(&p, speed(), DT, &quiet(), Causality::default(), CW0)
+        .expect("active rig");
+    let mut passive = rig(&quiet(), Causality::default());
+    let cmd = height(CW0);
+    let (mut sum, mut sum_passive, mut n) = (0.0, 0.0, 0);
+    for k in 0..20_000 {
+        let m = r.step(Some(&cmd));
+        let mp = passive.step(Some(&cmd));
+        if k >= 16_000 {
+            sum += m.contact_force_n;
+            sum_passive += mp.contact_force_n;
+            n += 1;
+        }
+    }
+    let (mean, mean_passive) = (sum / n as f64, sum_passive / n as f64);
+    assert!(
+        (mean - target).abs() < 0.5,
+        "active: {mean} N against the reference {target} N"
+    );
+    assert!((mean_passive - f0).abs() < 1e-6, "passive: {mean_passive} N");
+}

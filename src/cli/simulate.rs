@@ -317,6 +317,21 @@ fn print_summary(r: &SimulateReport<'_>) {
         "forces in N; section {:.0}-{:.0} m; {}",
         r.section_m.0, r.section_m.1, FILTER_NOTE
     );
+    for p in r.pantographs {
+        if let Some(c) = &p.control {
+            println!(
+                "pantograph {} is active: actuator force over the section mean {:.1} N, σ {:.1} N, \
+                 max |u| {:.1} N (unfiltered); contact force held {:.1} N; command at its limit \
+                 in {:.2} % of the steps",
+                p.index + 1,
+                c.mean_n,
+                c.std_n,
+                c.max_abs_n,
+                c.reference_n,
+                c.limited_pct
+            );
+        }
+    }
 }
 
 fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
@@ -349,6 +364,10 @@ fn write_outputs(run: &Run, out: &RunOutcome, dir: &Path) -> Result<()> {
             filtered,
             ph.head_displacement_m.clone(),
         ]);
+        if !ph.control_force_n.is_empty() {
+            headers.push(format!("p{}_control_force_n", p + 1));
+            cols.push(ph.control_force_n.clone());
+        }
     }
     let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
     let cr: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();

@@ -7,6 +7,7 @@ use super::simulation::{
 };
 use crate::analysis::stats::{ForceStats, StatsConfig, StatsError, contact_force_stats};
 use crate::fem::{Dof, Structure};
+use crate::pantograph::ControlSummary;
 use crate::spec::Run;
 use crate::statics::prepare;
 
@@ -19,6 +20,10 @@ pub struct PantographHistory {
     pub contact_force_n: Vec<f64>,
     /// Head displacement from its static pose \[m\].
     pub head_displacement_m: Vec<f64>,
+    /// Actuator force of an active pantograph, upwards \[N\] (empty: passive).
+    pub control_force_n: Vec<f64>,
+    /// What its controller did over the run (`None`: passive).
+    pub control: Option<ControlSummary>,
 }
 
 /// Everything recorded in a run.
@@ -54,6 +59,41 @@ pub struct PantographStats {
     /// Largest contact-wire uplift at a support of the section while this pantograph passed
     /// it (within half a span) \[m\].
     pub max_support_uplift_m: f64,
+    /// An active pantograph's actuator force over the section (`None`: passive).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<ControlStats>,
+}
+
+/// An active pantograph's actuator force over the section (unfiltered) and its controller.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ControlStats {
+    /// Contact force the controller held \[N\].
+    pub reference_n: f64,
+    /// Mean actuator force, upwards \[N\].
+    pub mean_n: f64,
+    /// Its standard deviation \[N\].
+    pub std_n: f64,
+    /// Largest magnitude \[N\].
+    pub max_abs_n: f64,
+    /// Steps of the whole run with the command at its limit [%].
+    pub limited_pct: f64,
+}
+
+impl ControlStats {
+    /// The statistics of `force_n` over `range`, with the controller's `summary`.
+    pub fn of(force_n: &[f64], range: std::ops::Range<usize>, summary: ControlSummary) -> Self {
+        let x = &force_n[range];
+        let n = x.len().max(1) as f64;
+        let mean_n = x.iter().sum::<f64>() / n;
+        let var = x.iter().map(|v| (v - mean_n) * (v - mean_n)).sum::<f64>() / n;
+        Self {
+            reference_n: summary.reference_n,
+            mean_n,
+            std_n: var.sqrt(),
+            max_abs_n: x.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+            limited_pct: summary.limited_pct,
+        }
+    }
 }
 
 /// Result of a run.
@@ -178,6 +218,9 @@ pub fn simulate_on(
             ph.x_m.push(sim.pantograph_x_m(p));
             ph.contact_force_n.push(sim.contact_force_n(p));
             ph.head_displacement_m.push(sim.head_displacement_m(p));
+            if let Some(u) = sim.control_force_n(p) {
+                ph.control_force_n.push(u);
+            }
         }
         let u = sim.displacement();
         for (k, d) in support_dofs.iter().enumerate() {
@@ -199,6 +242,9 @@ pub fn simulate_on(
         }
     }
     progress(1.0);
+    for (p, ph) in history.pantographs.iter_mut().enumerate() {
+        ph.control = sim.control_summary(p);
+    }
     let stats = statistics(run, &history)?;
     Ok(RunOutcome {
         history,
@@ -249,6 +295,9 @@ pub fn statistics(run: &Run, h: &RunHistory) -> Result<Vec<PantographStats>, Run
             behind_leading_m: run.pantographs[p].1,
             force,
             max_support_uplift_m: max_uplift,
+            control: ph
+                .control
+                .map(|c| ControlStats::of(&ph.control_force_n, first..last, c)),
         });
     }
     Ok(out)

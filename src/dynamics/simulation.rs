@@ -17,7 +17,9 @@ use crate::fem::partitioned::PartitionedCholesky;
 use crate::fem::sparse::combine;
 use crate::fem::{FemError, Structure};
 use crate::model::Pantograph;
-use crate::pantograph::{ChainDynamics, ChainState, PantographError};
+use crate::pantograph::{
+    ChainDynamics, ChainState, ControlSummary, ForceController, PantographError,
+};
 use crate::statics::solve_static;
 use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
@@ -115,6 +117,10 @@ struct Slot {
     weights: [f64; 4],
     static_cw_m: f64,
     head_free_m: f64,
+    /// The active pantograph's controller (`None`: passive).
+    control: Option<ForceController>,
+    /// Its actuator force during the last step \[N\].
+    control_applied_n: f64,
 }
 
 /// Counters of a run.
@@ -210,6 +216,10 @@ impl<'a> Simulation<'a> {
                 }
             }
             let ndof = dynamics.dof_count();
+            let control = p
+                .model
+                .control
+                .map(|c| ForceController::new(&c, dynamics.static_force_n, nm.dt_s));
             slots.push(Slot {
                 state: ChainState::at_rest(ndof),
                 dynamics,
@@ -222,6 +232,8 @@ impl<'a> Simulation<'a> {
                 weights: w,
                 static_cw_m: 0.0,
                 head_free_m: 0.0,
+                control,
+                control_applied_n: 0.0,
             });
         }
         for (i, mf) in forces.iter().enumerate() {
@@ -357,6 +369,20 @@ impl<'a> Simulation<'a> {
         self.slots[i].force_n
     }
 
+    /// Actuator force of active pantograph `i` during the last step, upwards \[N\]
+    /// (`None`: a passive pantograph).
+    pub fn control_force_n(&self, i: usize) -> Option<f64> {
+        self.slots[i]
+            .control
+            .as_ref()
+            .map(|_| self.slots[i].control_applied_n)
+    }
+
+    /// What the controller of active pantograph `i` did so far (`None`: passive).
+    pub fn control_summary(&self, i: usize) -> Option<ControlSummary> {
+        self.slots[i].control.as_ref().map(|c| c.summary())
+    }
+
     /// Head height of pantograph `i` above the static contact-wire height at its start \[m\]
     /// (its displacement from the static pose).
     pub fn head_displacement_m(&self, i: usize) -> f64 {
@@ -430,6 +456,11 @@ impl<'a> Simulation<'a> {
             }
             min_x = min_x.min(x);
             s.state.predict(&s.dynamics, &nm);
+            if let Some(c) = &s.control {
+                s.control_applied_n = c.output_n();
+                s.state
+                    .add_force(&s.dynamics, c.acts_on(), s.control_applied_n);
+            }
             s.head_free_m = s.state.head_prediction_m()
                 + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
             let (dofs, w) = self.structure.contact_weights(x);
@@ -605,6 +636,9 @@ impl<'a> Simulation<'a> {
             }
             let f = s.force_n;
             s.state.finish(&s.dynamics, &nm, f);
+            if let Some(c) = &mut s.control {
+                c.observe(f);
+            }
         }
         if non_finite {
             return Err(SimulationError::NonFinite { step: step_index });

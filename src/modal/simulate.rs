@@ -118,6 +118,9 @@ pub fn simulate_modal(
             ph.x_m.push(sim.pantograph_x_m(p));
             ph.contact_force_n.push(sim.contact_force_n(p));
             ph.head_displacement_m.push(sim.head_displacement_m(p));
+            if let Some(u) = sim.control_force_n(p) {
+                ph.control_force_n.push(u);
+            }
         }
         recorder.support_snapshot(sim, h);
         if options.record.dropper_every > 0 && step % options.record.dropper_every == 0 {
@@ -139,6 +142,9 @@ pub fn simulate_modal(
         }
     }
     recorder.finish(model, &mut history);
+    for (p, ph) in history.pantographs.iter_mut().enumerate() {
+        ph.control = sim.control_summary(p);
+    }
     progress(1.0);
     let stats = statistics(run, &history)?;
     let mc = sim.counters();

@@ -39,7 +39,7 @@ use super::reduced::ReducedModel;
 use super::residual::{BandIndex, InterfaceVector};
 use crate::dynamics::{MovingForce, Newmark, SimulationError};
 use crate::model::Pantograph;
-use crate::pantograph::ChainDynamics;
+use crate::pantograph::{ChainDynamics, ControlSummary, ForceController};
 
 /// Settings of the modal stepper.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,6 +169,10 @@ struct Slot {
     weights: (usize, [f64; 4]),
     /// Interface vector at the current position (residual flexibility).
     vec: InterfaceVector,
+    /// An active pantograph's controller (`Chain` coupling only; `None`: passive).
+    control: Option<ForceController>,
+    /// Its actuator force during the last step \[N\].
+    control_applied_n: f64,
 }
 
 /// A running reduced-model simulation.
@@ -316,6 +320,12 @@ impl<'a> ModalStepper<'a> {
                 Coupling::Chain | Coupling::Head => 0.0,
             };
             let n = dynamics.dof_count();
+            let control = match coupling {
+                Coupling::Chain => p.control.map(|c| {
+                    ForceController::new(&c, dynamics.static_force_n, settings.chain_newmark.dt_s)
+                }),
+                Coupling::Force | Coupling::Head => None,
+            };
             let mut row = vec![0.0; m];
             model.contact_row_into(*x0, &mut row);
             let vec = model.contact_vector(*x0);
@@ -337,6 +347,8 @@ impl<'a> ModalStepper<'a> {
                 row,
                 weights: model.contact_weights(*x0),
                 vec,
+                control,
+                control_applied_n: 0.0,
             });
         }
         let ratio0 = model
@@ -896,6 +908,20 @@ impl<'a> ModalStepper<'a> {
         self.slots[i].force_n
     }
 
+    /// Actuator force of active pantograph `i` during the last step, upwards \[N\]
+    /// (`None`: a passive pantograph, or one on the rig).
+    pub fn control_force_n(&self, i: usize) -> Option<f64> {
+        self.slots[i]
+            .control
+            .as_ref()
+            .map(|_| self.slots[i].control_applied_n)
+    }
+
+    /// What the controller of active pantograph `i` did so far (`None`: passive).
+    pub fn control_summary(&self, i: usize) -> Option<ControlSummary> {
+        self.slots[i].control.as_ref().map(|c| c.summary())
+    }
+
     /// Head displacement of pantograph `i` from its static pose \[m\].
     /// (For a `Head` slot, its input; for a `Force` slot, 0: the head is on the rig.)
     pub fn head_displacement_m(&self, i: usize) -> f64 {
@@ -1100,6 +1126,10 @@ impl<'a> ModalStepper<'a> {
             match s.coupling {
                 Coupling::Chain => {
                     chain_predict(s, &nm);
+                    if let Some(c) = &s.control {
+                        s.control_applied_n = c.output_n();
+                        chain_add_force(s, c.acts_on(), s.control_applied_n);
+                    }
                     s.head_free_m =
                         s.q_bar[0] + s.dynamics.head_flexibility() * s.dynamics.static_force_n;
                 }
@@ -1378,6 +1408,9 @@ impl<'a> ModalStepper<'a> {
             if s.coupling == Coupling::Chain {
                 let f = s.force_n;
                 chain_finish(s, &nm, f);
+                if let Some(c) = &mut s.control {
+                    c.observe(f);
+                }
             }
         }
         // The checks' sums of squares are finite only if every z (or q) is, and a finite z
@@ -1490,6 +1523,14 @@ fn chain_predict(s: &mut Slot, nm: &Newmark) {
             x += d.khat_inv[(i, j)] * s.r[j];
         }
         s.q_bar[i] = x;
+    }
+}
+
+/// Adds an upward force on mass `mass` during the predicted step (as `ChainState::add_force`,
+/// in place).
+fn chain_add_force(s: &mut Slot, mass: usize, force_n: f64) {
+    for i in 0..s.q_bar.len() {
+        s.q_bar[i] += s.dynamics.khat_inv[(i, mass)] * force_n;
     }
 }
 

@@ -7,7 +7,7 @@ pub mod pantograph;
 pub use line::{
     Anchoring, DropperStiffness, Line, MessengerSupport, SteadyArm, SteadyArmStatic, Wire,
 };
-pub use pantograph::{LumpedMass, Pantograph, StaticUplift};
+pub use pantograph::{ContactForceControl, LumpedMass, Pantograph, StaticUplift};
 
 /// Standard gravity [m/s²].
 pub const GRAVITY_MPS2: f64 = 9.81;

@@ -34,6 +34,33 @@ impl StaticUplift {
     }
 }
 
+/// An active pantograph's contact-force controller: a sampled PID on the measured contact
+/// force, with a first-order measurement filter, a first-order actuator lag and a force limit;
+/// the actuator pushes one mass of the chain up (positive) or down against the roof.
+///
+/// The controller samples the contact force at the end of each step and its actuator force
+/// acts from the next step on (one step of computation delay), as a digital controller does.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ContactForceControl {
+    /// Index of the mass the actuator acts on (0 = head).
+    pub acts_on: usize,
+    /// Contact force the controller holds \[N\]; `None`: the static contact force at the
+    /// run's speed (uplift plus aerodynamics).
+    pub reference_n: Option<f64>,
+    /// Proportional gain (newtons of actuator force per newton of force error).
+    pub proportional: f64,
+    /// Integral gain [1/s] (actuator newtons per newton-second of force error).
+    pub integral_per_s: f64,
+    /// Derivative gain \[s\] (actuator newtons per newton-per-second of force error).
+    pub derivative_s: f64,
+    /// Cut-off of the first-order low-pass on the measured force \[Hz\].
+    pub measurement_cutoff_hz: f64,
+    /// Time constant of the actuator's first-order lag \[s\] (0: it follows at once).
+    pub actuator_time_constant_s: f64,
+    /// Largest actuator force, up or down \[N\].
+    pub max_force_n: f64,
+}
+
 /// A pantograph: the validated form of a pantograph config.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Pantograph {
@@ -45,6 +72,8 @@ pub struct Pantograph {
     pub uplift: StaticUplift,
     /// Penalty contact stiffness between head and contact wire [N/m].
     pub contact_stiffness_n_per_m: f64,
+    /// Active contact-force control, if the pantograph has it (`None`: passive).
+    pub control: Option<ContactForceControl>,
 }
 
 impl Pantograph {

@@ -4,6 +4,10 @@
 //! the chain equations are M q̈ + C q̇ + K q = −e_head·(f_c − f_c0), where f_c0 is the static
 //! contact force (the sum of uplift and aerodynamic forces at the run's speed).
 
+pub mod control;
+
+pub use control::{ControlSummary, ForceController};
+
 use crate::dynamics::newmark::Newmark;
 use crate::model::Pantograph;
 use nalgebra::{DMatrix, DVector};
@@ -104,6 +108,13 @@ impl ChainState {
         let r = &d.mass * (&self.q * nm.a0 + &self.v * nm.a2 + &self.a * nm.a3)
             + &d.damping * (&self.q * nm.a1 + &self.v * nm.a4 + &self.a * nm.a5);
         self.q_bar = &d.khat_inv * r;
+    }
+
+    /// Adds an upward force `force_n` on mass `mass` during the step being predicted (after
+    /// [`Self::predict`]): q̄ += K̂⁻¹ e_mass · force. Forces are relative to the static pose,
+    /// as the contact force's f − f0.
+    pub fn add_force(&mut self, d: &ChainDynamics, mass: usize, force_n: f64) {
+        self.q_bar.axpy(force_n, &d.khat_inv.column(mass), 1.0);
     }
 
     /// Completes the step with contact force `f_n` (q = q̄ − K̂⁻¹ e_head (f − f0)).

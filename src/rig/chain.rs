@@ -9,7 +9,7 @@
 
 use crate::dynamics::Newmark;
 use crate::model::Pantograph;
-use crate::pantograph::{ChainDynamics, PantographError};
+use crate::pantograph::{ChainDynamics, ForceController, PantographError};
 
 /// State and step matrices of one pantograph chain.
 #[derive(Debug, Clone)]
@@ -31,6 +31,9 @@ pub(super) struct Chain {
     r: Box<[f64]>,
     /// Scratch: q̄ = K̂⁻¹ r, the displacements at n+1 if the contact force stayed f_c0.
     q_bar: Box<[f64]>,
+    /// An active pantograph's controller, fed the contact force of each step (`None`:
+    /// passive).
+    control: Option<ForceController>,
 }
 
 impl Chain {
@@ -50,6 +53,9 @@ impl Chain {
             damping: row_major(&d.damping),
             khat_inv: row_major(&d.khat_inv),
             static_force_n: d.static_force_n,
+            control: p
+                .control
+                .map(|c| ForceController::new(&c, d.static_force_n, dt_s)),
             q: zeros(),
             v: zeros(),
             a: zeros(),
@@ -100,6 +106,13 @@ impl Chain {
             let row = &self.khat_inv[i * n..(i + 1) * n];
             self.q_bar[i] = row.iter().zip(self.r.iter()).map(|(k, r)| k * r).sum();
         }
+        if let Some(c) = &self.control {
+            // An active pantograph's actuator force during this step (q̄ += K̂⁻¹ e_j u).
+            let (j, u) = (c.acts_on(), c.output_n());
+            for i in 0..n {
+                self.q_bar[i] += self.khat_inv[i * n + j] * u;
+            }
+        }
         self.q_bar[0]
     }
 
@@ -115,6 +128,9 @@ impl Chain {
             self.v[i] = nm.velocity(self.v[i], self.a[i], a_new);
             self.q[i] = q_new;
             self.a[i] = a_new;
+        }
+        if let Some(c) = &mut self.control {
+            c.observe(force_n);
         }
     }
 }

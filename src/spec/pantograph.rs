@@ -2,7 +2,7 @@
 
 use super::error::{Checker, ConfigError, check_schema, parse_toml, read_toml};
 use super::plausible as p;
-use crate::model::{LumpedMass, Pantograph, StaticUplift};
+use crate::model::{ContactForceControl, LumpedMass, Pantograph, StaticUplift};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -23,6 +23,35 @@ pub struct PantographSpec {
     pub masses: Vec<MassSpec>,
     /// Static uplift.
     pub static_uplift: UpliftSpec,
+    /// Active contact-force control (absent: a passive pantograph).
+    #[serde(default)]
+    pub control: Option<ControlSpec>,
+}
+
+/// An active pantograph's contact-force controller as written in TOML (`[control]`; see
+/// [`ContactForceControl`] for the law).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    /// Name of the mass the actuator pushes.
+    pub acts_on: String,
+    /// Contact force to hold \[N\] (default: the static contact force at the run's speed).
+    pub reference_n: Option<f64>,
+    /// Proportional gain (N of actuator force per N of force error).
+    pub proportional: f64,
+    /// Integral gain [1/s].
+    #[serde(default)]
+    pub integral_per_s: f64,
+    /// Derivative gain \[s\].
+    #[serde(default)]
+    pub derivative_s: f64,
+    /// Cut-off of the first-order low-pass on the measured contact force \[Hz\].
+    pub measurement_cutoff_hz: f64,
+    /// Time constant of the actuator's first-order lag \[s\] (default 0: ideal).
+    #[serde(default)]
+    pub actuator_time_constant_s: f64,
+    /// Largest actuator force, up or down \[N\].
+    pub max_force_n: f64,
 }
 
 /// One mass as written in TOML.
@@ -138,6 +167,60 @@ impl PantographSpec {
                 )
             })?,
         };
+        let control = match &self.control {
+            None => None,
+            Some(k) => Some(ContactForceControl {
+                acts_on: masses
+                    .iter()
+                    .position(|m| m.name == k.acts_on)
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = masses.iter().map(|m| m.name.as_str()).collect();
+                        c.fail(
+                            "control.acts_on",
+                            format!(
+                                "expected one of the mass names {names:?}, found `{}`",
+                                k.acts_on
+                            ),
+                        )
+                    })?,
+                reference_n: match k.reference_n {
+                    None => None,
+                    Some(f) => {
+                        Some(c.positive_in("control.reference_n", f, &p::CONTROL_FORCE_N)?)
+                    }
+                },
+                proportional: c.non_negative_in(
+                    "control.proportional",
+                    k.proportional,
+                    &p::CONTROL_PROPORTIONAL_GAIN,
+                )?,
+                integral_per_s: c.non_negative_in(
+                    "control.integral_per_s",
+                    k.integral_per_s,
+                    &p::CONTROL_INTEGRAL_GAIN_PER_S,
+                )?,
+                derivative_s: c.non_negative_in(
+                    "control.derivative_s",
+                    k.derivative_s,
+                    &p::CONTROL_DERIVATIVE_GAIN_S,
+                )?,
+                measurement_cutoff_hz: c.positive_in(
+                    "control.measurement_cutoff_hz",
+                    k.measurement_cutoff_hz,
+                    &p::CONTROL_CUTOFF_HZ,
+                )?,
+                actuator_time_constant_s: c.non_negative_in(
+                    "control.actuator_time_constant_s",
+                    k.actuator_time_constant_s,
+                    &p::CONTROL_TIME_CONSTANT_S,
+                )?,
+                max_force_n: c.positive_in(
+                    "control.max_force_n",
+                    k.max_force_n,
+                    &p::CONTROL_FORCE_N,
+                )?,
+            }),
+        };
         Ok(Pantograph {
             name: self.name.clone(),
             masses,
@@ -152,6 +235,7 @@ impl PantographSpec {
                 self.contact_stiffness_n_per_m,
                 &p::CONTACT_STIFFNESS_N_PER_M,
             )?,
+            control,
         })
     }
 }

@@ -404,6 +404,63 @@ pub const ACTUATOR_DAMPING_RATIO: Plausible = Plausible {
     unit: "",
 };
 
+// --- active pantographs --------------------------------------------------------------------
+
+/// `control.proportional` of an active pantograph (actuator newtons per newton of force
+/// error): published contact-force controllers use gains of order 0.1–10; at 1000 the loop
+/// would amplify the load cell's noise a thousandfold.
+pub const CONTROL_PROPORTIONAL_GAIN: Plausible = Plausible {
+    what: "a proportional gain",
+    min: 0.0,
+    max: 1000.0,
+    unit: "",
+};
+
+/// `control.integral_per_s`: integral gains of order 1–100 1/s settle the mean force within
+/// a second or less; 10⁵ 1/s would integrate faster than any loop samples.
+pub const CONTROL_INTEGRAL_GAIN_PER_S: Plausible = Plausible {
+    what: "an integral gain",
+    min: 0.0,
+    max: 1e5,
+    unit: "1/s",
+};
+
+/// `control.derivative_s`: derivative gains of order 10⁻⁴–10⁻² s; 10 s would multiply a
+/// 20 Hz force component by more than a thousand.
+pub const CONTROL_DERIVATIVE_GAIN_S: Plausible = Plausible {
+    what: "a derivative gain",
+    min: 0.0,
+    max: 10.0,
+    unit: "s",
+};
+
+/// `control.measurement_cutoff_hz`: the force measurement of an active pantograph is filtered
+/// at some 20–200 Hz; 10⁵ Hz is the highest loop rate.
+pub const CONTROL_CUTOFF_HZ: Plausible = Plausible {
+    what: "a measurement cut-off",
+    min: 0.01,
+    max: 1e5,
+    unit: "Hz",
+};
+
+/// `control.actuator_time_constant_s`: pneumatic actuators lag by some 10–100 ms, electric
+/// ones by a few ms; 0 is an ideal actuator.
+pub const CONTROL_TIME_CONSTANT_S: Plausible = Plausible {
+    what: "an actuator time constant",
+    min: 0.0,
+    max: 100.0,
+    unit: "s",
+};
+
+/// `control.max_force_n` and `control.reference_n`: contact forces and the actuator forces
+/// that correct them stay below some 400 N.
+pub const CONTROL_FORCE_N: Plausible = Plausible {
+    what: "a control force",
+    min: 0.01,
+    max: 1e4,
+    unit: "N",
+};
+
 /// Every range, by its constant's name (the table of `docs/configs.md` is checked against it).
 pub const ALL: &[(&str, Plausible)] = &[
     ("WIRE_TENSION_N", WIRE_TENSION_N),
@@ -453,6 +510,12 @@ pub const ALL: &[(&str, Plausible)] = &[
     ("LOAD_CELL_NOISE_STD_N", LOAD_CELL_NOISE_STD_N),
     ("ACTUATOR_BANDWIDTH_HZ", ACTUATOR_BANDWIDTH_HZ),
     ("ACTUATOR_DAMPING_RATIO", ACTUATOR_DAMPING_RATIO),
+    ("CONTROL_PROPORTIONAL_GAIN", CONTROL_PROPORTIONAL_GAIN),
+    ("CONTROL_INTEGRAL_GAIN_PER_S", CONTROL_INTEGRAL_GAIN_PER_S),
+    ("CONTROL_DERIVATIVE_GAIN_S", CONTROL_DERIVATIVE_GAIN_S),
+    ("CONTROL_CUTOFF_HZ", CONTROL_CUTOFF_HZ),
+    ("CONTROL_TIME_CONSTANT_S", CONTROL_TIME_CONSTANT_S),
+    ("CONTROL_FORCE_N", CONTROL_FORCE_N),
 ];
 
 #[cfg(test)]
