@@ -552,5 +552,8 @@ fn an_active_pantograph_on_the_rig_holds_its_reference() {
         (mean - target).abs() < 0.5,
         "active: {mean} N against the reference {target} N"
     );
-    assert!((mean_passive - f0).abs() < 1e-6, "passive: {mean_passive} N");
+    assert!(
+        (mean_passive - f0).abs() < 1e-6,
+        "passive: {mean_passive} N"
+    );
 }

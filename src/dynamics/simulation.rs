@@ -119,8 +119,6 @@ struct Slot {
     head_free_m: f64,
     /// The active pantograph's controller (`None`: passive).
     control: Option<ForceController>,
-    /// Its actuator force during the last step \[N\].
-    control_applied_n: f64,
 }
 
 /// Counters of a run.
@@ -233,7 +231,6 @@ impl<'a> Simulation<'a> {
                 static_cw_m: 0.0,
                 head_free_m: 0.0,
                 control,
-                control_applied_n: 0.0,
             });
         }
         for (i, mf) in forces.iter().enumerate() {
@@ -375,12 +372,12 @@ impl<'a> Simulation<'a> {
         self.slots[i]
             .control
             .as_ref()
-            .map(|_| self.slots[i].control_applied_n)
+            .map(ForceController::applied_n)
     }
 
     /// What the controller of active pantograph `i` did so far (`None`: passive).
     pub fn control_summary(&self, i: usize) -> Option<ControlSummary> {
-        self.slots[i].control.as_ref().map(|c| c.summary())
+        self.slots[i].control.as_ref().map(ForceController::summary)
     }
 
     /// Head height of pantograph `i` above the static contact-wire height at its start \[m\]
@@ -456,10 +453,8 @@ impl<'a> Simulation<'a> {
             }
             min_x = min_x.min(x);
             s.state.predict(&s.dynamics, &nm);
-            if let Some(c) = &s.control {
-                s.control_applied_n = c.output_n();
-                s.state
-                    .add_force(&s.dynamics, c.acts_on(), s.control_applied_n);
+            if let Some(c) = &mut s.control {
+                s.state.add_force(&s.dynamics, c.acts_on(), c.apply());
             }
             s.head_free_m = s.state.head_prediction_m()
                 + s.dynamics.head_flexibility() * s.dynamics.static_force_n;

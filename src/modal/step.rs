@@ -171,8 +171,6 @@ struct Slot {
     vec: InterfaceVector,
     /// An active pantograph's controller (`Chain` coupling only; `None`: passive).
     control: Option<ForceController>,
-    /// Its actuator force during the last step \[N\].
-    control_applied_n: f64,
 }
 
 /// A running reduced-model simulation.
@@ -348,7 +346,6 @@ impl<'a> ModalStepper<'a> {
                 weights: model.contact_weights(*x0),
                 vec,
                 control,
-                control_applied_n: 0.0,
             });
         }
         let ratio0 = model
@@ -914,12 +911,12 @@ impl<'a> ModalStepper<'a> {
         self.slots[i]
             .control
             .as_ref()
-            .map(|_| self.slots[i].control_applied_n)
+            .map(ForceController::applied_n)
     }
 
     /// What the controller of active pantograph `i` did so far (`None`: passive).
     pub fn control_summary(&self, i: usize) -> Option<ControlSummary> {
-        self.slots[i].control.as_ref().map(|c| c.summary())
+        self.slots[i].control.as_ref().map(ForceController::summary)
     }
 
     /// Head displacement of pantograph `i` from its static pose \[m\].
@@ -1126,9 +1123,9 @@ impl<'a> ModalStepper<'a> {
             match s.coupling {
                 Coupling::Chain => {
                     chain_predict(s, &nm);
-                    if let Some(c) = &s.control {
-                        s.control_applied_n = c.output_n();
-                        chain_add_force(s, c.acts_on(), s.control_applied_n);
+                    if let Some(c) = &mut s.control {
+                        let (mass, force_n) = (c.acts_on(), c.apply());
+                        chain_add_force(s, mass, force_n);
                     }
                     s.head_free_m =
                         s.q_bar[0] + s.dynamics.head_flexibility() * s.dynamics.static_force_n;

@@ -25,6 +25,8 @@ pub struct ForceController {
     integral_n: f64,
     last_error_n: f64,
     output_n: f64,
+    /// The force taken by the last [`Self::apply`] \[N\].
+    applied_n: f64,
     steps: u64,
     limited_steps: u64,
 }
@@ -60,6 +62,7 @@ impl ForceController {
             integral_n: 0.0,
             last_error_n: reference_n - static_force_n,
             output_n: 0.0,
+            applied_n: 0.0,
             steps: 0,
             limited_steps: 0,
         }
@@ -73,6 +76,18 @@ impl ForceController {
     /// The actuator's force during the coming step, upwards \[N\].
     pub fn output_n(&self) -> f64 {
         self.output_n
+    }
+
+    /// The actuator force for the step being taken, remembered for [`Self::applied_n`]
+    /// \[N\].
+    pub fn apply(&mut self) -> f64 {
+        self.applied_n = self.output_n;
+        self.applied_n
+    }
+
+    /// The actuator force that acted during the last step taken (0 before the first) \[N\].
+    pub fn applied_n(&self) -> f64 {
+        self.applied_n
     }
 
     /// Samples the contact force at the end of a step and updates the actuator force for the

@@ -106,9 +106,9 @@ impl Chain {
             let row = &self.khat_inv[i * n..(i + 1) * n];
             self.q_bar[i] = row.iter().zip(self.r.iter()).map(|(k, r)| k * r).sum();
         }
-        if let Some(c) = &self.control {
+        if let Some(c) = &mut self.control {
             // An active pantograph's actuator force during this step (q̄ += K̂⁻¹ e_j u).
-            let (j, u) = (c.acts_on(), c.output_n());
+            let (j, u) = (c.acts_on(), c.apply());
             for i in 0..n {
                 self.q_bar[i] += self.khat_inv[i * n + j] * u;
             }
