@@ -11,6 +11,7 @@ use ::iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
 use super::config::{Iceoryx2Config, qos};
 use super::payload::ShmMessage;
+use super::receive::{poll_latest_samples, poll_samples};
 use crate::link::{Link, LinkError, Poll, SendError};
 use crate::receiver::FrameReceiver;
 use crate::stats::LinkStats;
@@ -273,8 +274,8 @@ impl<Tx: ShmMessage, Rx: ShmMessage> Link for Iceoryx2Link<Tx, Rx> {
             return Poll::Closed;
         };
         let errors = &mut self.transport_errors;
-        let next = || take::<Rx>(&ports.subscriber, errors).map(|s| Rx::from_sample(&s));
-        self.receiver.poll_decoded_from(self.buffer_size, next)
+        let next = || take::<Rx>(&ports.subscriber, errors);
+        poll_samples(&mut self.receiver, self.buffer_size, next)
     }
 
     fn poll_latest(&mut self) -> Poll<Rx> {
@@ -282,9 +283,8 @@ impl<Tx: ShmMessage, Rx: ShmMessage> Link for Iceoryx2Link<Tx, Rx> {
             return Poll::Closed;
         };
         let errors = &mut self.transport_errors;
-        let next = || take::<Rx>(&ports.subscriber, errors).map(|s| Rx::from_sample(&s));
-        self.receiver
-            .poll_latest_decoded_from(self.buffer_size, next)
+        let next = || take::<Rx>(&ports.subscriber, errors);
+        poll_latest_samples(&mut self.receiver, self.buffer_size, next)
     }
 
     fn stats(&self) -> LinkStats {

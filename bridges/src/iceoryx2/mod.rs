@@ -12,7 +12,10 @@
 //! (`catenary::CommandSample`, `catenary::MeasurementSample`) that a
 //! Python `ctypes.Structure` can match (`examples/iceoryx2_client.py`).
 //! Received payloads are validated (finite floats, known mode) and
-//! classified by sequence number like every other transport's frames.
+//! classified by sequence number like every other transport's frames
+//! ([`poll_samples`], [`poll_latest_samples`]: the receive path without
+//! shared memory, fuzzed with every bit pattern by
+//! `bridges/tests/iceoryx2_fuzz.rs`).
 //!
 //! QoS ([`qos`]): no safe overflow, history 0, the publisher discards for
 //! a full subscriber instead of retrying. A reader that falls behind makes
@@ -38,10 +41,12 @@
 mod config;
 mod end;
 mod payload;
+mod receive;
 
 pub use config::{Iceoryx2Config, qos};
 pub use end::Iceoryx2Link;
 pub use payload::{CommandSample, MeasurementSample, ShmMessage};
+pub use receive::{poll_latest_samples, poll_samples};
 
 use crate::link::LinkError;
 use crate::{RigCommand, RigMeasurement};
