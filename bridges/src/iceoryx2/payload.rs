@@ -6,7 +6,11 @@
 //! pattern into shared memory, and [`RigCommand::mode`] is a Rust enum, for
 //! which an unknown value would be undefined behaviour. Here every field is
 //! a plain integer or float; [`ShmMessage::from_sample`] validates them
-//! (finite floats, known mode) before anything reaches the emulator.
+//! (finite floats, known mode) before anything reaches the emulator. The
+//! other fields are passed on as received: status bits (unknown ones
+//! kept), sequence number and timestamp (classified by the receiver), the
+//! pantograph index (the service name is the channel; nothing reads the
+//! field on receipt); `reserved` is ignored.
 
 use ::iceoryx2::prelude::ZeroCopySend;
 
