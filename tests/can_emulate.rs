@@ -230,3 +230,50 @@ fn a_bad_socketcand_option_or_peer_gets_a_clear_error() {
         );
     }
 }
+
+/// `catenary emulate --link LINK --json` that gives up on the rig after `connect_timeout_s`:
+/// its exit code, JSON report and standard error.
+fn emulate_without_rig(
+    cfg: &Path,
+    link: &str,
+    connect_timeout_s: &str,
+) -> (Option<i32>, serde_json::Value, String) {
+    let out = catenary()
+        .args(["emulate", cfg.to_str().unwrap(), "--link", link])
+        .args(["--json", "--no-offline", "--duration-s", "0.2"])
+        .args(["--connect-timeout-s", connect_timeout_s])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let report =
+        serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{e}: {stdout}\n{stderr}"));
+    (out.status.code(), report, stderr)
+}
+
+/// A rig that never connects ends the run with a reason of its own, `no_rig` (not
+/// `operator`: nobody stopped it), the cause in `never_started`, and exit status 2.
+#[test]
+fn a_rig_that_never_connects_ends_the_run_with_the_reason_no_rig() {
+    let _pair = common::one_pair_at_a_time();
+    let dir = common::scratch("can-emulate-no-rig");
+    let cfg = config(&dir);
+    let link = format!("socketcand:127.0.0.1:{}", free_port());
+    let (code, r, stderr) = emulate_without_rig(&cfg, &link, "0.5");
+    assert_eq!(code, Some(2), "{r}\n{stderr}");
+    assert_eq!(
+        (r["final_state"].as_str(), r["final_reason"].as_str()),
+        (Some("stopped"), Some("no_rig")),
+        "{r}"
+    );
+    assert_eq!(r["left_running"][2], "no_rig", "{r}");
+    let expected = format!(
+        "--link {link}: the rig never answered: no measurement on channel(s) 0, 1 within the \
+         connect timeout of 0.5 s (--connect-timeout-s)"
+    );
+    assert_eq!(r["never_started"].as_str(), Some(expected.as_str()), "{r}");
+    assert!(
+        stderr.contains(&format!("{expected}; is the rig running")),
+        "{stderr}"
+    );
+}

@@ -349,8 +349,8 @@ fn a_rig_at_another_rate_is_reported_by_both_sides() {
 
 /// A rig that never connects: the report says the run never started because the rig never
 /// answered within the connect timeout, naming the link and channels (not `Stopped
-/// (Operator)`, how the loop was ended), the JSON says so in `never_started`, and the exit
-/// status is non-zero.
+/// (Operator)`: nobody stopped it), the JSON says so in `never_started` with the final reason
+/// `no_rig`, and the exit status is non-zero.
 #[test]
 fn a_rig_that_never_answers_is_reported_as_such() {
     let dir = common::scratch("iceoryx2-no-rig");
@@ -390,6 +390,7 @@ fn a_rig_that_never_answers_is_reported_as_such() {
     assert_eq!(out.status.code(), Some(2));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["never_started"].as_str(), Some(expected.as_str()), "{v}");
+    assert_eq!(v["final_reason"], "no_rig", "{v}");
     assert!(v["started_at_cycle"].is_null());
     let _ = std::fs::remove_dir_all(&dir);
 }

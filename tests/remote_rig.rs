@@ -259,6 +259,8 @@ fn an_emulator_without_a_rig_gives_up_without_running() {
     let emu = run_emulator(e, options);
     assert_eq!(emu.started_at, None);
     assert_eq!(emu.state, State::Stopped);
+    // Nobody stopped it: the session gave up on the rig.
+    assert_eq!(emu.reason, Reason::NoRig);
     assert!(emu.cycles <= RATE_HZ / 10 + 2, "{}", emu.cycles);
     assert_eq!(emu.links[0].received, 0);
 }

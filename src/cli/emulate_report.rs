@@ -181,8 +181,8 @@ pub struct EmulateReport {
     /// never answered.
     pub started_at_cycle: Option<u64>,
     /// Why the run never started, when a remote rig never answered within the connect
-    /// timeout (the link, its silent channels and the timeout); the final state's reason
-    /// is then only how the loop was ended.
+    /// timeout (the link, its silent channels and the timeout); the final reason is then
+    /// `no_rig`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub never_started: Option<String>,
     /// Telemetry samples dropped (recording).
@@ -389,7 +389,7 @@ pub fn print_report(r: &EmulateReport, json: bool) -> Result<()> {
         }
     );
     if let Some(why) = &r.never_started {
-        // The loop was ended as an operator would, but nobody stopped it: say what happened.
+        // The final state (stopped, no rig) says less than why no rig answered.
         println!(
             "{} cycles ({} running); the run never started: {why}",
             r.cycles, r.running_cycles

@@ -90,6 +90,9 @@ pub enum Control {
     Start,
     /// Any → Stopped.
     Stop,
+    /// Any → Stopped with [`Reason::NoRig`]: the session gave up waiting for a rig's first
+    /// measurement (not an operator's stop).
+    GiveUp,
 }
 
 /// The emulator: model + supervisor + compensation + limits, one channel per pantograph.
@@ -226,8 +229,8 @@ impl<'m> Emulator<'m> {
 
     /// Applies a lifecycle request: Arm (Configured → Armed; the supervisors start from the
     /// links' counters of this cycle), Start (Armed → Running), Stop (any → Stopped, the
-    /// command holds; from the safe or fault state the reason is kept). Requests that do not
-    /// fit the state are ignored.
+    /// command holds; from the safe or fault state the reason is kept), GiveUp (as Stop, with
+    /// the reason `NoRig`). Requests that do not fit the state are ignored.
     fn control(&mut self, control: Control, inputs: &[ChannelInput]) {
         match control {
             Control::None => {}
@@ -240,11 +243,12 @@ impl<'m> Emulator<'m> {
             Control::Start if self.state == State::Armed => self.state = State::Running,
             // A stop from the safe or fault state keeps the reason the run ended for: the
             // report's final reason then says why, not who pressed stop afterwards.
-            Control::Stop if self.state.is_safe_or_fault() => {
+            Control::Stop | Control::GiveUp if self.state.is_safe_or_fault() => {
                 let reason = self.reason;
                 self.enter(State::Stopped, reason);
             }
             Control::Stop => self.enter(State::Stopped, Reason::Operator),
+            Control::GiveUp => self.enter(State::Stopped, Reason::NoRig),
             Control::Arm | Control::Start => {}
         }
     }

@@ -21,8 +21,8 @@ pub enum State {
     /// Fault: non-finite or implausible input, a rig fault flag, or model divergence; as the
     /// safe state. Latches until stop.
     Fault,
-    /// Stopped: the run ended (end of the duration or of the line, or an operator stop); the
-    /// command holds its last value.
+    /// Stopped: the run ended (end of the duration or of the line, an operator stop, or no
+    /// rig answered); the command holds its last value.
     Stopped,
 }
 
@@ -71,10 +71,13 @@ pub enum Reason {
     /// The interface created more power than allowed over the supervisor's window: the
     /// coupling is active (delay or lag beyond what it takes).
     ActiveInterface,
+    /// The run never started: a rig (one channel or more) sent no measurement within the
+    /// session's start timeout, and the session gave up ([`super::Control::GiveUp`]).
+    NoRig,
 }
 
 impl Reason {
-    /// Small integer code for telemetry (0–10 in declaration order).
+    /// Small integer code for telemetry (0–11 in declaration order).
     pub fn code(self) -> u8 {
         self as u8
     }
@@ -92,6 +95,7 @@ impl Reason {
         "end_of_run",
         "operator",
         "active_interface",
+        "no_rig",
     ];
 }
 
@@ -135,6 +139,7 @@ mod tests {
             R::EndOfRun,
             R::Operator,
             R::ActiveInterface,
+            R::NoRig,
         ];
         assert_eq!(reasons.len(), Reason::NAMES.len());
         for r in reasons {

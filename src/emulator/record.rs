@@ -175,7 +175,7 @@ pub const CYCLE_RECORD_SCHEMA: &str = r#"{
     "cycle": {"type": "integer"},
     "now_ns": {"type": "integer"},
     "pantograph": {"type": "integer"},
-    "control": {"type": "string", "enum": ["none", "arm", "start", "stop"]},
+    "control": {"type": "string", "enum": ["none", "arm", "start", "stop", "give_up"]},
     "state": {"type": "string", "enum": ["configured", "armed", "running", "safe", "fault", "stopped"]},
     "reason": {"type": "string"},
     "poll": {"type": "string", "enum": ["closed", "empty", "ready"]},

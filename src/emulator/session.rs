@@ -4,8 +4,9 @@
 //!
 //! The lifecycle is driven by cycle counts: arm at cycle 0, start after `arm_cycles` once every
 //! rig has answered (a remote rig may come up later than the emulator), stop after
-//! `safe_hold_cycles` in the safe or fault state, at `max_cycles`, or when no rig answered
-//! within `start_timeout_cycles`.
+//! `safe_hold_cycles` in the safe or fault state, at `max_cycles`, or when a rig has not answered
+//! within `start_timeout_cycles` (then with the reason [`Reason::NoRig`], not an operator's
+//! stop).
 //!
 //! Each cycle takes the newest fresh measurement of each link ([`Link::poll_latest`]): a rig
 //! on its own clock may deliver two in one of our periods and none in the next; the older one
@@ -36,7 +37,8 @@ pub struct SessionOptions {
     pub safe_hold_cycles: u64,
     /// Hard cycle limit (a stop is requested there).
     pub max_cycles: u64,
-    /// Cycles to wait, armed, for every link's first measurement before giving up (a stop).
+    /// Cycles to wait, armed, for every link's first measurement before giving up (a stop
+    /// with the reason [`Reason::NoRig`]).
     pub start_timeout_cycles: u64,
     /// Stay armed, once every rig has answered, until the operator's start request (needs an
     /// operator panel). `max_cycles` then counts from the start.
@@ -125,7 +127,9 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
     let mut last_compute_ns = 0u64;
     let mut safe_since: Option<u64> = None;
     let mut left_running = None;
-    let mut stop_requested = false;
+    // The stop requested, first come: the operator's or a limit's (`Stop`), or giving up on a
+    // rig that never answered (`GiveUp`).
+    let mut stop: Option<Control> = None;
     let mut answered = vec![false; n];
     let mut rig_rates = vec![PeerRate::new(); n];
     let mut started_at = None;
@@ -153,7 +157,7 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
             .map(|(ticket, r)| match r {
                 OperatorRequest::Start => {
                     let ok = started_at.is_none()
-                        && !stop_requested
+                        && stop.is_none()
                         && emulator.state() == State::Armed
                         && all_answered
                         && cycles >= options.arm_cycles.max(1);
@@ -162,22 +166,24 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
                 }
                 OperatorRequest::Stop => {
                     let ok = emulator.state() != State::Stopped;
-                    stop_requested |= ok;
+                    if ok {
+                        stop.get_or_insert(Control::Stop);
+                    }
                     (ticket, ok)
                 }
             });
         let control = if cycles == 0 {
             Control::Arm
         } else if started_at.is_none()
-            && !stop_requested
+            && stop.is_none()
             && cycles >= options.arm_cycles.max(1)
             && all_answered
             && (start_requested || !options.operator_start)
         {
             started_at = Some(cycles);
             Control::Start
-        } else if stop_requested {
-            Control::Stop
+        } else if let Some(s) = stop {
+            s
         } else {
             Control::None
         };
@@ -208,7 +214,7 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
         if after.is_safe_or_fault() {
             let since = *safe_since.get_or_insert(cycles);
             if cycles - since >= options.safe_hold_cycles {
-                stop_requested = true;
+                stop.get_or_insert(Control::Stop);
             }
         }
         // Once every rig has answered, waiting for the operator's start counts against no
@@ -221,8 +227,10 @@ pub fn run_session_with_operator<C: Clock, L: EmulatorLink>(
         let gave_up = started_at.is_none()
             && !waiting_for_operator
             && cycles >= options.start_timeout_cycles.max(options.arm_cycles);
-        if limit_reached || gave_up {
-            stop_requested = true;
+        if gave_up {
+            stop.get_or_insert(Control::GiveUp);
+        } else if limit_reached {
+            stop.get_or_insert(Control::Stop);
         }
         let end = rt.clock().now_ns();
         last_compute_ns = end.saturating_sub(info.wake_ns);
