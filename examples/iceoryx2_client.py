@@ -143,6 +143,32 @@ def take_into(sub, buffer) -> bool:
     return True
 
 
+class Sender:
+    """Sends copies of one payload struct through a publisher.
+
+    `Publisher.send_copy` of PyPI iceoryx2 0.10.0 re-checks the payload type with
+    `typing.get_origin` and four size/alignment asserts on every call (about 5 µs of the Python
+    rig's round trip on the development VM). The type was checked when the service was opened
+    and the struct is this script's own, so the sender loans, copies and sends through the
+    binding's methods those checks wrap (`__loan_uninit`, `__assume_init`); where a binding
+    lacks them it falls back to `send_copy`."""
+
+    def __init__(self, pub, payload):
+        self._pub = pub
+        self._loan = getattr(pub, "__loan_uninit", None)
+        self._address = ctypes.addressof(payload)
+        self._payload = payload
+        self._size = ctypes.sizeof(payload)
+
+    def send(self) -> int:
+        """Sends the payload struct's current contents; the number of subscribers reached."""
+        if self._loan is None:
+            return self._pub.send_copy(self._payload)
+        sample = self._loan()
+        ctypes.memmove(sample.payload_ptr, self._address, self._size)
+        return getattr(sample, "__assume_init")().send()
+
+
 class LumpedHead:
     """A pantograph head: mass m, static uplift F0, frame spring k_p and damper c; contact with
     the commanded wire height through the penalty spring k_c (semi-implicit Euler)."""
@@ -233,16 +259,17 @@ def run_rig(args, node) -> dict:
         measurements = open_service(
             node, service_name(args.prefix, i, "measurement"), MeasurementSample
         )
+        measurement = MeasurementSample()
         channels.append(
             {
                 "index": i,
                 # Keep the services alive as long as their ports.
                 "services": (commands, measurements),
                 "sub": subscriber(commands),
-                "pub": publisher(measurements),
+                "pub": Sender(publisher(measurements), measurement),
                 "head": LumpedHead(),
                 "command": CommandSample(),
-                "measurement": MeasurementSample(),
+                "measurement": measurement,
                 "seq": 0,
                 "commands": SeqCounter(),
                 "rejected": 0,
@@ -281,7 +308,7 @@ def run_rig(args, node) -> dict:
             ch["head"].measure_into(m, ch["seq"], ch["index"])
             if args.poison_every > 0 and ch["seq"] % args.poison_every == 0:
                 m.contact_force_n = math.nan
-            if ch["pub"].send_copy(m) == 0:
+            if ch["pub"].send() == 0:
                 ch["unheard"] += 1
         if not busy and args.sleep_us > 0:
             time.sleep(args.sleep_us * 1e-6)
