@@ -277,3 +277,61 @@ fn a_rig_that_never_connects_ends_the_run_with_the_reason_no_rig() {
         "{stderr}"
     );
 }
+
+/// A socketcand client that opens a bus but asks for `< bcmmode >` (socketcand's other mode)
+/// instead of `< rawmode >`: the emulator's server refuses the handshake, and the run that
+/// never started says so (the peer's address and what it sent), not only "the rig never
+/// answered".
+#[test]
+fn a_peer_that_fails_the_socketcand_handshake_is_named_when_the_run_never_starts() {
+    use std::io::{Read, Write};
+    let _pair = common::one_pair_at_a_time();
+    let dir = common::scratch("can-emulate-bcmmode");
+    let cfg = config(&dir);
+    let port = free_port();
+    let peer = std::thread::spawn(move || {
+        let start = std::time::Instant::now();
+        let mut s = loop {
+            match std::net::TcpStream::connect(("127.0.0.1", port)) {
+                Ok(s) => break s,
+                Err(e) if start.elapsed().as_secs() > 60 => panic!("no server on {port}: {e}"),
+                Err(_) => std::thread::sleep(std::time::Duration::from_millis(20)),
+            }
+        };
+        let mut greeting = [0u8; 6];
+        s.read_exact(&mut greeting).unwrap();
+        assert_eq!(&greeting, b"< hi >");
+        s.write_all(b"< open can0 >").unwrap();
+        let mut ok = [0u8; 6];
+        s.read_exact(&mut ok).unwrap();
+        assert_eq!(&ok, b"< ok >");
+        s.write_all(b"< bcmmode >").unwrap();
+        // The server closes the connection on the failed handshake.
+        let mut rest = Vec::new();
+        let _ = s.read_to_end(&mut rest);
+    });
+    let link = format!("socketcand:127.0.0.1:{port}");
+    let (code, r, stderr) = emulate_without_rig(&cfg, &link, "2");
+    peer.join().unwrap();
+    assert_eq!(code, Some(2), "{r}\n{stderr}");
+    assert_eq!(r["final_reason"], "no_rig", "{r}");
+    let problems = r["peer_problems"].as_array().expect("peer_problems");
+    assert_eq!(problems.len(), 1, "{r}");
+    let p = problems[0].as_str().unwrap();
+    assert!(
+        p.starts_with(
+            "1 peer(s) connected but failed the socketcand handshake (the last, 127.0.0.1:"
+        ) && p.contains("expected `< rawmode >`")
+            && p.contains("bcmmode"),
+        "{p}"
+    );
+    let why = r["never_started"].as_str().unwrap();
+    assert!(
+        why.contains("the rig never answered") && why.ends_with(p),
+        "{why}"
+    );
+    assert!(
+        stderr.contains(p) && !stderr.contains("is the rig running"),
+        "{stderr}"
+    );
+}

@@ -194,6 +194,17 @@ pub trait Link {
     ///
     /// Real-time safe.
     fn stats(&self) -> LinkStats;
+
+    /// What the transport saw of a peer it could not hear from, when it knows (e.g. a client
+    /// that connected but failed the socketcand handshake), for the message of a run that
+    /// never started; `None` when it saw nothing or cannot tell (the default).
+    ///
+    /// # Real-time
+    ///
+    /// Set-up time: may lock and allocate.
+    fn peer_problem(&self) -> Option<String> {
+        None
+    }
 }
 
 /// The emulator's end: sends [`RigCommand`], receives [`RigMeasurement`].
@@ -238,5 +249,9 @@ impl<L: Link + ?Sized> Link for Box<L> {
 
     fn stats(&self) -> LinkStats {
         (**self).stats()
+    }
+
+    fn peer_problem(&self) -> Option<String> {
+        (**self).peer_problem()
     }
 }

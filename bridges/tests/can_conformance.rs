@@ -91,3 +91,64 @@ fn estop_heartbeat_flags_later_messages_until_reopen() {
     let c = rig.can_stats();
     assert_eq!((c.heartbeats, c.estops), (1, 1));
 }
+
+/// A client that fails the handshake (not socketcand at all, then socketcand in `bcmmode`) is
+/// counted apart from connections, and the link names the last one for the user; a good
+/// client afterwards is served as usual.
+#[test]
+fn failed_handshakes_are_counted_and_the_last_is_named() {
+    use catenary_bridges::Link;
+    use catenary_bridges::can::{CanBackend, socketcand_emulator_end};
+    use std::io::{Read, Write};
+    let server = SocketcandBus::listen("127.0.0.1:0", 1).expect("listen");
+    let addr = server.local_addr();
+    let emu = socketcand_emulator_end(&server, 0, profile(false)).unwrap();
+    assert_eq!(emu.peer_problem(), None);
+    let wait_failed = |n: u64| {
+        let start = std::time::Instant::now();
+        while server.counters().failed_handshakes < n {
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "{:?}",
+                server.counters()
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    // Another protocol: the greeting is answered with HTTP.
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    let mut hi = [0u8; 6];
+    s.read_exact(&mut hi).unwrap();
+    s.write_all(b"GET / HTTP/1.1\r\n\r\n").unwrap();
+    wait_failed(1);
+    let first = emu.peer_problem().expect("a problem");
+    assert!(
+        first.starts_with("1 peer(s) connected but failed the socketcand handshake")
+            && first.contains("does not speak the socketcand protocol"),
+        "{first}"
+    );
+    // socketcand in the broadcast manager's mode.
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    s.read_exact(&mut hi).unwrap();
+    s.write_all(b"< open can0 >").unwrap();
+    let mut ok = [0u8; 6];
+    s.read_exact(&mut ok).unwrap();
+    s.write_all(b"< bcmmode >").unwrap();
+    wait_failed(2);
+    let second = emu.peer_problem().unwrap();
+    let local = s.local_addr().unwrap();
+    assert!(
+        second.starts_with(&format!(
+            "2 peer(s) connected but failed the socketcand handshake (the last, {local}: \
+             expected `< rawmode >`, got `< bcmmode >`"
+        )),
+        "{second}"
+    );
+    assert_eq!(server.counters().connections, 0);
+    // A socketcand client is still served.
+    let _client = SocketcandBus::connect(&addr.to_string(), 1, Duration::from_secs(5)).unwrap();
+    server.wait_connected(Duration::from_secs(5)).unwrap();
+    let c = server.counters();
+    assert_eq!((c.connections, c.failed_handshakes), (1, 2));
+    assert_eq!(server.port(0).unwrap().peer_problem(), Some(second));
+}

@@ -224,10 +224,12 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from((128 + signal) as u8));
     }
     if report.started_at_cycle.is_none() {
-        bail!(
-            "{}; is the rig running (e.g. `catenary rig --link {link}`)?",
-            never_answered(&link, &report, args.connect_timeout_s)
-        );
+        let why = never_answered(&link, &report, args.connect_timeout_s);
+        // A peer the transport saw is running, but is not a rig of this link.
+        if report.peer_problems.is_empty() {
+            bail!("{why}; is the rig running (e.g. `catenary rig --link {link}`)?");
+        }
+        bail!("{why}");
     }
     Ok(if report.final_reason_ok() {
         ExitCode::SUCCESS
@@ -256,13 +258,20 @@ fn print_warnings(args: &EmulateArgs, e: &Emulation) {
 
 /// Why a run on a remote rig never started: the link, the channels that stayed silent and
 /// for how long.
+/// What the transport saw of a peer (e.g. a client that failed the socketcand handshake)
+/// follows.
 fn never_answered(link: &LinkSpec, report: &EmulateReport, connect_timeout_s: f64) -> String {
-    format!(
+    let mut why = format!(
         "--link {link}: the rig never answered: no measurement on channel(s) {} within the \
          connect timeout of {} s (--connect-timeout-s)",
         super::links::silent_channels(&report.links),
         catenary::display::Sig(connect_timeout_s)
-    )
+    );
+    for p in &report.peer_problems {
+        why.push_str("; ");
+        why.push_str(p);
+    }
+    why
 }
 
 /// A recording never replaces one of the run's configs, nor, without `--overwrite`, any file
@@ -479,6 +488,10 @@ fn emulate<C: Clock + Clone>(
         },
     );
     on_signal.loop_ended();
+    // What the transports saw of a peer they could not hear (the channels of one bus repeat
+    // it): asked before the links close, for the message of a run that never started.
+    let mut peer_problems: Vec<String> = emu_ends.iter().filter_map(|l| l.peer_problem()).collect();
+    peer_problems.dedup();
     for l in emu_ends.iter_mut() {
         let _ = l.close();
     }
@@ -521,6 +534,7 @@ fn emulate<C: Clock + Clone>(
     )?;
     report.spin_us = spin_margin_ns as f64 / 1e3;
     report.recording_error = recording_error;
+    report.peer_problems = peer_problems;
     Ok(report)
 }
 

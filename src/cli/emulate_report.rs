@@ -185,6 +185,10 @@ pub struct EmulateReport {
     /// `no_rig`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub never_started: Option<String>,
+    /// What the transports saw of a peer they could not hear, one entry per bus (e.g. clients
+    /// that connected but failed the socketcand handshake); empty when they saw nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub peer_problems: Vec<String>,
     /// Telemetry samples dropped (recording).
     pub telemetry_dropped: u64,
     /// Recording counts.
@@ -316,6 +320,7 @@ impl EmulateReport {
                 "this emulator",
             ),
             never_started: None,
+            peer_problems: Vec::new(),
             links: outcome.links,
             telemetry_dropped,
             recording,

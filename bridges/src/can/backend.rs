@@ -20,6 +20,9 @@ pub struct BusCounters {
     pub tx_unconnected: u64,
     /// Peers connected so far (socketcand).
     pub connections: u64,
+    /// Peers that connected but failed the handshake (socketcand server; not counted in
+    /// `connections`).
+    pub failed_handshakes: u64,
 }
 
 /// A source and sink of raw CAN frames for one channel.
@@ -48,6 +51,12 @@ pub trait CanBackend: Send {
 
     /// Counters of the bus.
     fn counters(&self) -> BusCounters;
+
+    /// What the backend saw of a peer it could not serve (e.g. the last failed handshake);
+    /// `None` by default. Set-up time: may lock and allocate.
+    fn peer_problem(&self) -> Option<String> {
+        None
+    }
 }
 
 /// CLOCK_MONOTONIC in nanoseconds (Python's `time.monotonic_ns()` on Linux).

@@ -242,4 +242,8 @@ impl<Tx: CanMessage, Rx: CanMessage, B: CanBackend> Link for CanLink<Tx, Rx, B> 
         s.rejected.unknown_mode += c.unknown_mode;
         s
     }
+
+    fn peer_problem(&self) -> Option<String> {
+        self.backend.peer_problem()
+    }
 }

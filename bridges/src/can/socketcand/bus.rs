@@ -76,6 +76,7 @@ struct Counters {
     rx_overruns: AtomicU64,
     tx_unconnected: AtomicU64,
     connections: AtomicU64,
+    failed_handshakes: AtomicU64,
 }
 
 #[derive(Debug)]
@@ -86,6 +87,9 @@ struct Shared {
     stop: AtomicBool,
     connected: AtomicBool,
     wake: Wake,
+    /// The last failed handshake: the peer's address and why (server end; written by the
+    /// I/O thread, read at set-up time).
+    last_failed_handshake: Mutex<Option<String>>,
 }
 
 impl Shared {
@@ -169,6 +173,7 @@ fn new_shared(end: End, channels: u32) -> Result<Arc<Shared>, LinkError> {
         stop: AtomicBool::new(false),
         connected: AtomicBool::new(false),
         wake: Wake::new()?,
+        last_failed_handshake: Mutex::new(None),
     }))
 }
 
@@ -340,7 +345,18 @@ fn counters(s: &Shared) -> BusCounters {
         rx_overruns: r(&c.rx_overruns),
         tx_unconnected: r(&c.tx_unconnected),
         connections: r(&c.connections),
+        failed_handshakes: r(&c.failed_handshakes),
     }
+}
+
+/// The failed handshakes of a server's peers, counted, with the last one's address and cause.
+fn peer_problem(s: &Shared) -> Option<String> {
+    let failed = s.counters.failed_handshakes.load(Ordering::Relaxed);
+    let last = s.last_failed_handshake.lock().ok()?.clone()?;
+    Some(format!(
+        "{failed} peer(s) connected but failed the socketcand handshake (the last, {last}); \
+         a socketcand client must open a bus and ask for `< rawmode >`"
+    ))
 }
 
 /// One channel of a [`SocketcandBus`], a [`CanBackend`].
@@ -384,6 +400,10 @@ impl CanBackend for SocketcandPort {
 
     fn counters(&self) -> BusCounters {
         counters(&self.guard.shared)
+    }
+
+    fn peer_problem(&self) -> Option<String> {
+        peer_problem(&self.guard.shared)
     }
 }
 
@@ -544,9 +564,12 @@ fn server_handshake(stream: &TcpStream) -> std::io::Result<()> {
 fn serve_listener(shared: &Shared, listener: &TcpListener) {
     while !shared.stop.load(Ordering::Acquire) {
         match listener.accept() {
-            Ok((stream, _)) => {
-                if server_handshake(&stream).is_err() {
-                    Shared::bump(&shared.counters.malformed_lines);
+            Ok((stream, peer)) => {
+                if let Err(e) = server_handshake(&stream) {
+                    Shared::bump(&shared.counters.failed_handshakes);
+                    if let Ok(mut last) = shared.last_failed_handshake.lock() {
+                        *last = Some(format!("{peer}: {e}"));
+                    }
                     continue;
                 }
                 shared.discard_tx();
