@@ -771,7 +771,8 @@ impl Tally {
         t.duplicates += s.duplicates;
         t.out_of_order += s.out_of_order;
         t.gaps += s.gaps;
-        t.dropped += s.dropped;
+        // A case whose sequence numbers jump towards `u64::MAX` drops nearly that many.
+        t.dropped = t.dropped.saturating_add(s.dropped);
         t.silent_cycles += s.silent_cycles;
         t.stale_cycles += s.stale_cycles;
     }
