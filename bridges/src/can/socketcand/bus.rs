@@ -457,8 +457,8 @@ fn read_element(mut s: &TcpStream, want: &str) -> std::io::Result<Element> {
                     ErrorKind::TimedOut,
                     if sent.is_empty() {
                         format!(
-                            "expected {want}, but the peer sent nothing within {} s (is it a \
-                             socketcand server?)",
+                            "expected {want}, but the peer sent nothing within {} s (does it \
+                             speak the socketcand protocol?)",
                             HANDSHAKE_TIMEOUT.as_secs()
                         )
                     } else {
