@@ -347,6 +347,18 @@ const CASES: &[Case] = &[
         ],
     },
     Case {
+        what: "a zero spring above the lowest mass",
+        kind: Kind::Pantograph,
+        edits: &[(
+            "stiffness_below_n_per_m = 7000.0",
+            "stiffness_below_n_per_m = 0.0",
+        )],
+        expect: &[
+            "key `masses[0].stiffness_below_n_per_m`",
+            "expected a finite number > 0, found 0",
+        ],
+    },
+    Case {
         what: "duplicated mass name",
         kind: Kind::Pantograph,
         edits: &[("name = \"upper_frame\"", "name = \"head\"")],
@@ -492,6 +504,46 @@ const CASES: &[Case] = &[
         expect: &[
             "key `simulation.trailing_start_m`",
             "expected a start before the section (385.0 m), found 400.0 m",
+        ],
+    },
+    Case {
+        what: "run: the leading pantograph starts inside the section",
+        kind: Kind::Run,
+        edits: &[("[simulation]", "[simulation]\ntrailing_start_m = 200.0")],
+        expect: &[
+            "key `section.first_support`",
+            "expected every pantograph to start before the section (385.0 m): the leading one starts at 400.0 m, 200.0 m ahead of the trailing one's start at 200.0 m",
+        ],
+    },
+    Case {
+        what: "run: the section starts before the default trailing start",
+        kind: Kind::Run,
+        edits: &[("first_support = 7", "first_support = 0")],
+        expect: &[
+            "key `section.first_support`",
+            "expected a section that starts after the trailing pantograph's default start (one span, 55.0 m), found support 0 at 0.0 m",
+        ],
+    },
+    Case {
+        what: "run: an empty line path",
+        kind: Kind::Run,
+        edits: &[("line = \"../lines/en50318-2018.toml\"", "line = \"\"")],
+        expect: &[
+            "key `line`",
+            "expected the path of a file, found an empty string",
+        ],
+    },
+    Case {
+        what: "run: a line file that does not exist",
+        kind: Kind::Run,
+        edits: &[(
+            "line = \"../lines/en50318-2018.toml\"",
+            "line = \"../lines/missing.toml\"",
+        )],
+        expect: &[
+            "key `line`",
+            "cannot read the file it names",
+            "missing.toml",
         ],
     },
     Case {
@@ -946,6 +998,13 @@ fn built_in_file(path: &Path) -> Result<String, ConfigError> {
         Ok(en50318::LINE_TOML.to_string())
     } else if name.ends_with("pantographs/en50318-2018.toml") {
         Ok(en50318::PANTOGRAPH_TOML.to_string())
+    } else if name.ends_with("lines/missing.toml") {
+        // As the reader of files on disk says it.
+        Err(ConfigError::new(
+            path,
+            "",
+            "cannot read file: No such file or directory (os error 2)",
+        ))
     } else {
         panic!("the run names an unexpected file: {name}")
     }
@@ -1179,6 +1238,28 @@ fn emulation_values_outside_the_rig_or_without_meaning_are_refused() {
         (
             "duration_s = 1e6".into(),
             "key `duration_s`: expected at most 20000000 cycles (10000 s at 2000 Hz), found 1000000 s",
+        ),
+        (
+            "arm_cycles = 9000000000000000000".into(),
+            "key `arm_cycles`: expected at most 120000 cycles (60 s at 2000 Hz), found 9000000000000000000",
+        ),
+        (
+            // The built-in run (EN 50318, 320 km/h) starts at 55 m of the 1100 m line.
+            "duration_s = 20.0".into(),
+            "key `duration_s`: expected at most 11.74 s: running 20 s, the leading pantograph (starting at 55.0 m) would reach 1832.8 m of the 1100.0 m line",
+        ),
+        (
+            // Faster than the run: the profile leaves the line within the run's 9 s.
+            "[[speed_profile]]\ntime_s = 0.0\nspeed_kmh = 450.0".into(),
+            "key `speed_profile`: expected at most 8.35 s: running 9 s",
+        ),
+        (
+            "causality = \"displacement_in\"\n[compensation]\ninvert_lag = true".into(),
+            "key `compensation.invert_lag`: expected false with causality = \"displacement_in\"",
+        ),
+        (
+            "run = \"\"".into(),
+            "key `run`: expected the path of a file, found an empty string",
         ),
         (
             "max_hz = 1e300".into(),

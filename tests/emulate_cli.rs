@@ -260,6 +260,28 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
             &["--cpu", "100000", "--sim-clock"][..],
             "--cpu 100000: no CPU 100000 to run on: this process may use CPU(s) 0",
         ),
+        // Out of the kernel's range the set-up would only warn, and the run go on without.
+        (
+            &["--fifo-priority", "0", "--sim-clock"][..],
+            "--fifo-priority 0: expected a SCHED_FIFO priority from 1 to 99",
+        ),
+        (
+            &["--timer-slack-ns", "99999999999999"][..],
+            "--timer-slack-ns 99999999999999: expected 1 ns or more and less than the loop period (1000000 ns)",
+        ),
+        (
+            &["--causality", "displacement-in", "--invert-lag"][..],
+            "--invert-lag: needs the force-in causality",
+        ),
+        // Longer than the line: the run would stop at its end, short of the time asked for.
+        (
+            &["--duration-s", "600", "--sim-clock"][..],
+            "--duration-s 600: expected at most",
+        ),
+        (
+            &["--record", "no-such-directory/run.mcap", "--sim-clock"][..],
+            "--record no-such-directory/run.mcap: its directory no-such-directory does not exist",
+        ),
     ] {
         let (status, err) =
             status_and_stderr(&[&["emulate", good.to_str().unwrap()][..], args].concat());
@@ -281,6 +303,20 @@ fn bad_configs_and_links_are_refused_with_clear_errors() {
     assert!(!status.success());
     assert!(
         err.contains("--cpu 100000: no CPU 100000 to run on"),
+        "{err}"
+    );
+    // And a running time whose cycles could not be counted (they used to wrap the limit).
+    let (status, err) = status_and_stderr(&[
+        "rig",
+        good.to_str().unwrap(),
+        "--link",
+        "iceoryx2:catenary-test/huge-duration",
+        "--duration-s",
+        "1e16",
+    ]);
+    assert!(!status.success());
+    assert!(
+        err.contains("--duration-s 10000000000000000: expected at most 20000000 cycles"),
         "{err}"
     );
     // A recording never replaces a config, nor an existing file without --overwrite.
@@ -609,7 +645,12 @@ fn a_replay_runs_on_the_recordings_configs_and_names_the_one_that_changed() {
     let (ok, stdout, stderr) = replay(&[]);
     assert!(ok && stdout.contains(" 0 differ"), "{stdout}{stderr}");
     let (ok, _, stderr) = replay(&["--from-disk"]);
-    assert!(!ok && stderr.contains("cannot read file"), "{stderr}");
+    // The error names the key that names the missing file.
+    assert!(
+        !ok && stderr.contains("key `run`: cannot read the file it names")
+            && stderr.contains("run.toml: No such file"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -170,10 +170,28 @@ fn sharded_sweep_merges_to_the_unsharded_sweep_byte_for_byte() {
         &d("bad.csv"),
     ]);
     assert!(!out.status.success());
+    let err = text(&out.stderr);
     assert!(
-        text(&out.stderr).contains("shards missing: [2, 3] of 3"),
-        "{}",
-        text(&out.stderr)
+        err.contains("shards missing: [2, 3] of 3")
+            && err.contains("given: ")
+            && err.contains("shard-1-of-3.json = 1/3"),
+        "{err}"
+    );
+    // A shard given twice is named by its file.
+    let out = catenary(&[
+        "sweep-merge",
+        &d("shards/shard-1-of-3.json"),
+        &d("shards/shard-2-of-3.json"),
+        &d("shards/shard-2-of-3.json"),
+        "-o",
+        &d("bad.csv"),
+    ]);
+    let err = text(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains("shard-2-of-3.json, ")
+            && err.contains("shard 2/3 is given twice"),
+        "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -284,12 +302,23 @@ fn bad_range_and_shard_arguments_are_explained() {
         let err = text(&out.stderr);
         assert!(err.contains(expected), "{args:?}: {err}");
     }
-    // A spacing that would run the leading pantograph off the line is refused before running.
+    // A spacing that would run the leading pantograph off the line is refused before running,
+    // naming the options whose value it is.
+    let out = catenary(&["sweep", run, "--spacing-m", "120:400:20", "--no-wave"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("--spacing-m / --speed-kmh: case 0 (350 km/h, spacing 120 m)")
+            && err.contains("leading pantograph to stay on the line"),
+        "{err}"
+    );
+    // So is one that would start the leading pantograph inside the section (150 m here).
     let out = catenary(&["sweep", run, "--spacing-m", "20:400:20", "--no-wave"]);
     assert!(!out.status.success());
     let err = text(&out.stderr);
     assert!(
-        err.contains("spacing 120 m") && err.contains("leading pantograph"),
+        err.contains("spacing 100 m")
+            && err.contains("expected every pantograph to start before the section (150.0 m)"),
         "{err}"
     );
     // A spacing of zero would put both heads on one point: refused before running, too.
@@ -474,7 +503,36 @@ fn speed_errors_name_the_option_in_km_per_h() {
                 "--l-c-m",
                 "3",
             ],
-            "--f-c-hz 0: expected a finite value above 0",
+            "--f-c-hz 0: expected a post-passage frequency between 0.01 and 1000 Hz",
+        ),
+        (
+            vec![
+                "intervals",
+                "--speed-kmh",
+                "300",
+                "--f-c-hz",
+                "1e-300",
+                "--l-c-m",
+                "3",
+            ],
+            "--f-c-hz 1e-300: expected a post-passage frequency between 0.01 and 1000 Hz",
+        ),
+        (
+            vec!["intervals", line, "--speed-kmh", "300", "--span-m", "1e300"],
+            "--span-m 1e300: expected a span length between",
+        ),
+        (
+            vec![
+                "intervals",
+                "--speed-kmh",
+                "300",
+                "--span-m",
+                "50",
+                "--tension-n=-5",
+                "--line-density-kg-per-m",
+                "1",
+            ],
+            "--tension-n -5: expected a wire tension between 1 and 1e6 N",
         ),
         (
             vec!["intervals", line, "--speed-kmh", "300", "--k-max", "0"],
@@ -504,4 +562,65 @@ fn speed_errors_name_the_option_in_km_per_h() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The wave command refuses settings the analysis cannot use before the moving-force run,
+/// naming the option (they used to fail after the run, naming an internal record).
+#[test]
+fn wave_settings_the_analysis_cannot_use_are_refused_naming_the_option() {
+    let dir = scratch("wave-options");
+    let line = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lines/en50318-2018.toml");
+    let line = line.to_str().expect("utf-8");
+    let out_dir = dir.join("wave");
+    let out_dir = out_dir.to_str().expect("utf-8");
+    for (extra, expected) in [
+        (
+            &["--force-n", "0"][..],
+            "--force-n 0: expected an upward force, finite and positive",
+        ),
+        (
+            &["--force-n=-150"][..],
+            "--force-n -150: expected an upward force",
+        ),
+        (
+            &["--time-step-s", "1e6"][..],
+            "--time-step-s 1e6: expected at most 0.01 s",
+        ),
+        (
+            &["--start-m", "1040"][..],
+            "--start-m 1040: expected a position at least half a span before the observation support",
+        ),
+        (&["--k-max", "0"][..], "--k-max 0: expected 1 to 10000"),
+        (
+            &["--lowpass-cutoff-hz", "1e9"][..],
+            "--lowpass-cutoff-hz 1e9: expected below the record's Nyquist frequency, 1000 Hz",
+        ),
+        (
+            &["--element-length-m", "1e6"][..],
+            "--element-length-m 1e6: expected an element length between 0.001 and 10 m",
+        ),
+    ] {
+        let args = [
+            &[
+                "wave",
+                line,
+                "--speed-kmh",
+                "300",
+                "--out",
+                out_dir,
+                "--no-modes",
+            ][..],
+            extra,
+        ]
+        .concat();
+        let out = catenary(&args);
+        assert!(!out.status.success(), "{extra:?} was accepted");
+        let err = text(&out.stderr);
+        assert!(err.contains(expected), "{extra:?}: {err}");
+        // Refused, not run: the run takes tens of seconds on this line.
+        assert!(
+            !std::path::Path::new(out_dir).join("report.json").exists(),
+            "{extra:?} wrote a report"
+        );
+    }
 }

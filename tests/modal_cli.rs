@@ -236,7 +236,31 @@ fn options_that_would_be_ignored_are_refused() {
         ),
         (
             vec!["simulate", run, "--model", "modal", "--max-hz", "NaN"],
-            "--max-hz NaN: expected a cut-off > 0 Hz",
+            "--max-hz NaN: expected a cut-off above 0 and at most 1000 Hz",
+        ),
+        (
+            // Beyond what a mesh can carry: refused at once, not searched for.
+            vec!["simulate", run, "--model", "modal", "--max-hz", "1e9"],
+            "--max-hz 1e9: expected a cut-off above 0 and at most 1000 Hz",
+        ),
+        (
+            vec!["simulate", run, "--max-hz", "20"],
+            "--max-hz: needs --model modal (the full model has no cut-off)",
+        ),
+        (
+            vec!["simulate", run, "--dropper-window-spans", "3,3"],
+            "--dropper-window-spans: needs --model modal",
+        ),
+        (
+            vec![
+                "reduce",
+                line.to_str().unwrap(),
+                "--max-hz",
+                "5",
+                "-o",
+                "no-such-directory/m.modal",
+            ],
+            "-o no-such-directory/m.modal: its directory no-such-directory does not exist",
         ),
         (
             vec!["validate", "en50318", "--static", "--model", "modal"],
@@ -244,7 +268,7 @@ fn options_that_would_be_ignored_are_refused() {
         ),
         (
             vec!["static", line.to_str().unwrap(), "--force-n", "0"],
-            "--force-n 0: expected an upward test force > 0 N",
+            "--force-n 0: expected an upward test force above 0 and at most 5000 N",
         ),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_catenary"))

@@ -128,8 +128,13 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
         spec.rate_hz = r;
     }
     if let Some(d) = args.duration_s {
-        check_duration(d, spec.rate_hz).map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
-        spec.duration_s = Some(d);
+        // A rate out of range is the file's error, named by `resolve` below.
+        if spec.rate_hz.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&spec.rate_hz) {
+            check_duration(d, spec.rate_hz)
+                .map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
+        }
+        // Checked against the line once the run is loaded, as the option.
+        spec.duration_s = None;
     }
     if let Some(m) = args.max_hz {
         if !(m.is_finite() && m > 0.0 && m <= MAX_CUT_OFF_HZ) {
@@ -148,9 +153,21 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
         spec.compensation.enabled = false;
     }
     if args.invert_lag {
+        if spec.causality == Causality::DisplacementIn {
+            bail!(
+                "--invert-lag: needs the force-in causality (the lag is inverted in the height \
+                 set-point; displacement-in sends a force)"
+            );
+        }
         spec.compensation.invert_lag = true;
     }
-    Ok(spec.resolve(&file)?)
+    let mut e = spec.resolve(&file)?;
+    if let Some(d) = args.duration_s {
+        e.spec.duration_s = Some(d);
+        e.check_stays_on_line()
+            .map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
+    }
+    Ok(e)
 }
 
 /// The loop's spin margin from `--spin-us` \[ns\] (0 without it).
@@ -185,6 +202,7 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
     if let Some(cpu) = args.cpu {
         catenary_realtime::check_cpu(cpu).map_err(|e| anyhow::anyhow!("--cpu {cpu}: {e}"))?;
     }
+    super::checks::fifo_priority(args.fifo_priority)?;
     if args.operator_start && !super::links::has_operator_panel(&link) {
         bail!(
             "--operator-start: --link {link} has no operator control; it needs --link ros2[:NS] \
@@ -197,6 +215,7 @@ pub fn run(args: &EmulateArgs) -> Result<ExitCode> {
         check_record_path(path, args, &e)?;
     }
     spin_margin_ns(args.spin_us, e.period_ns())?;
+    super::checks::timer_slack_ns(args.timer_slack_ns, e.period_ns())?;
     // The bus-load check before the model is built and any link is opened.
     let budget_warning =
         super::links::check_budget(&link, e.run.pantographs.len(), e.spec.rate_hz)?;
@@ -286,6 +305,7 @@ fn check_record_path(path: &Path, args: &EmulateArgs, e: &Emulation) -> Result<(
     .flatten()
     .collect();
     super::overwrite::not_an_input("--record", path, &configs)?;
+    super::overwrite::directory_exists("--record", path)?;
     if path.is_dir() {
         bail!(
             "--record {}: is a directory, expected a file name",
@@ -375,8 +395,7 @@ fn emulate<C: Clock + Clone>(
     let (tx, rx) = telemetry::channel::<CycleRecord>(1 << 15)?;
     let recorder = match &args.record {
         Some(path) => {
-            let mut w =
-                McapWriter::create(path).with_context(|| format!("creating {}", path.display()))?;
+            let mut w = McapWriter::create(path)?;
             let spec_json = serde_json::to_string(&e.spec)?;
             w.add_metadata(
                 super::recorded_configs::CONFIG_FILES_METADATA,

@@ -10,6 +10,7 @@ use catenary::display::Sig;
 use catenary::method::intervals::IntervalError;
 use catenary::method::intervals::{Formula, IntervalInputs, IntervalTable};
 use catenary::spec::LineSpec;
+use catenary::spec::plausible::{self, Plausible};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -99,9 +100,60 @@ fn option_error(e: IntervalError, args: &IntervalsArgs) -> anyhow::Error {
     anyhow::anyhow!(source)
 }
 
+/// A contact wire's transverse wave speed √(T/ρ): 20 m/s would be a nearly slack wire, 1 km/s
+/// would need ten times the tension of any line built.
+const WAVE_SPEED_MPS: Plausible = Plausible {
+    what: "a wave speed",
+    min: 20.0,
+    max: 1000.0,
+    unit: "m/s",
+};
+
+/// A post-passage frequency f_c: the lowest span modes of built lines are near 1 Hz, the
+/// droppers' local modes some tens of Hz.
+const POST_PASSAGE_HZ: Plausible = Plausible {
+    what: "a post-passage frequency",
+    min: 0.01,
+    max: 1000.0,
+    unit: "Hz",
+};
+
+/// A passing length L_c: centimetres to kilometres covers every measured one by far.
+const PASSING_LENGTH_M: Plausible = Plausible {
+    what: "a passing length",
+    min: 0.01,
+    max: 10_000.0,
+    unit: "m",
+};
+
+/// The given numbers within plausible ranges (a 300-digit interval is a typo's result, not a
+/// design value).
+fn check_given(args: &IntervalsArgs) -> Result<()> {
+    use super::checks::plausible as check;
+    let given = [
+        ("--span-m", args.span_m, &plausible::SPAN_LENGTH_M),
+        ("--wave-speed-mps", args.wave_speed_mps, &WAVE_SPEED_MPS),
+        ("--tension-n", args.tension_n, &plausible::WIRE_TENSION_N),
+        (
+            "--line-density-kg-per-m",
+            args.line_density_kg_per_m,
+            &plausible::WIRE_LINE_DENSITY_KG_PER_M,
+        ),
+        ("--f-c-hz", args.f_c_hz, &POST_PASSAGE_HZ),
+        ("--l-c-m", args.l_c_m, &PASSING_LENGTH_M),
+    ];
+    for (option, value, range) in given {
+        if let Some(v) = value {
+            check(option, v, range)?;
+        }
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: &IntervalsArgs) -> Result<ExitCode> {
     let speed_mps = super::speed::checked_mps("--speed-kmh", args.speed_kmh)?;
+    check_given(args)?;
     let line = args.line.as_deref().map(LineSpec::load).transpose()?;
     let span_length_m = args.span_m.or_else(|| {
         line.as_ref()

@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch. I/O happens here, at the edge.
 
+mod checks;
 mod damper;
 mod emulate;
 mod emulate_model;
@@ -211,10 +212,27 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::from(2)
         }
     }
+}
+
+/// The error and its causes, `: `-separated, as `{:#}` prints them, but without a cause
+/// that the message before it already ends with (many errors here put their cause in their
+/// own message and also expose it as their source, which `{:#}` would print twice).
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.is_empty() {
+            text = part;
+        } else if !text.ends_with(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+    }
+    text
 }
 
 /// An offline command whose output is piped into `head` ends quietly when the pipe closes, as
@@ -225,5 +243,29 @@ fn default_sigpipe() {
     // SAFETY: restoring a signal's default disposition at start-up, before any thread exists.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_text;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("statistics of pantograph 0: {source}")]
+    struct Outer {
+        source: std::io::Error,
+    }
+
+    #[test]
+    fn a_cause_in_its_message_and_its_source_prints_once() {
+        let io = || std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = anyhow::Error::new(Outer { source: io() }).context("simulating run.toml");
+        assert_eq!(
+            error_text(&e),
+            "simulating run.toml: statistics of pantograph 0: no such file"
+        );
+        // A cause the message does not carry is still printed.
+        let e = anyhow::Error::new(io()).context("reading x");
+        assert_eq!(error_text(&e), "reading x: no such file");
     }
 }

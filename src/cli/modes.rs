@@ -72,9 +72,7 @@ struct ModesReport {
 
 /// Runs the command.
 pub fn run(a: &ModesArgs) -> Result<ExitCode> {
-    if !(a.max_hz.is_finite() && a.max_hz > 0.0) {
-        bail!("--max-hz {}: expected a positive frequency", a.max_hz);
-    }
+    super::checks::cut_off_hz("--max-hz", a.max_hz)?;
     if a.max_modes == Some(0) {
         bail!("--max-modes 0: expected at least one mode");
     }

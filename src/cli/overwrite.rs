@@ -25,6 +25,30 @@ pub fn not_an_input(option: &str, out: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Refuses `out` (given by `option`) when its directory does not exist (or is not a
+/// directory): checked before the work, so that a result is not computed and then lost.
+///
+/// # Errors
+/// Naming the option, the file and its directory.
+pub fn directory_exists(option: &str, out: &Path) -> Result<()> {
+    let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) else {
+        return Ok(()); // The working directory.
+    };
+    if !dir.is_dir() {
+        let what = if dir.exists() {
+            "is not a directory"
+        } else {
+            "does not exist"
+        };
+        bail!(
+            "{option} {}: its directory {} {what}",
+            out.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 /// Refuses `out` (given by `option`) when it exists and does not start with `magic`, the
 /// first bytes of the `kind` of file the command writes: a model file may replace a model
 /// file, not a config that happens to have its name.
@@ -76,6 +100,15 @@ mod tests {
         assert!(e.to_string().contains("is not a model file"), "{e}");
         only_replaces("-o", &model, b"CATMODAL", "a model file").unwrap();
         only_replaces("-o", &new, b"CATMODAL", "a model file").unwrap();
+        directory_exists("-o", &new).unwrap();
+        directory_exists("-o", Path::new("bare-name.modal")).unwrap();
+        let e = directory_exists("-o", &dir.join("missing").join("m.modal")).unwrap_err();
+        assert!(e.to_string().contains("missing does not exist"), "{e}");
+        let e = directory_exists("-o", &config.join("m.modal")).unwrap_err();
+        assert!(
+            e.to_string().contains("line.toml is not a directory"),
+            "{e}"
+        );
         let e = only_replaces("-o", &dir, b"CATMODAL", "a model file").unwrap_err();
         assert!(e.to_string().contains("is a directory"), "{e}");
         // An empty file is not a model file either.

@@ -21,9 +21,11 @@ pub fn run(
 ) -> Result<ExitCode> {
     super::overwrite::not_an_input("-o", out, &[line_path])?;
     super::overwrite::only_replaces("-o", out, catenary::modal::file::MAGIC, "a model file")?;
+    super::overwrite::directory_exists("-o", out)?;
+    super::checks::cut_off_hz("--max-hz", max_hz)?;
     let mut line = LineSpec::load(line_path)?;
     if let Some(h) = element_length_m {
-        anyhow::ensure!(h > 0.0, "--element-length-m must be > 0, found {h}");
+        super::checks::element_length_m("--element-length-m", h, &line)?;
         line = line.with_element_length(h);
     }
     if let Some(w) = catenary::modal::cut_off_warning(max_hz) {

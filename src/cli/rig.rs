@@ -98,19 +98,20 @@ pub fn run(args: &RigArgs) -> Result<ExitCode> {
     if let Some(cpu) = args.cpu {
         catenary_realtime::check_cpu(cpu).map_err(|e| anyhow::anyhow!("--cpu {cpu}: {e}"))?;
     }
+    super::checks::fifo_priority(args.fifo_priority)?;
     positive("connect-timeout-s", args.connect_timeout_s)?;
     positive("idle-stop-s", args.idle_stop_s)?;
-    if let Some(d) = args.duration_s
-        && !(d.is_finite() && d > 0.0)
-    {
-        bail!("--duration-s: expected a number of seconds > 0, found {d}");
-    }
     let e = resolve(&EmulateArgs {
         config: args.config.clone(),
         rate_hz: args.rate_hz,
         causality: args.causality.clone(),
         ..EmulateArgs::default()
     })?;
+    // At the rate: the cycles must be countable (a huge time would wrap the cycle limit).
+    if let Some(d) = args.duration_s {
+        catenary::emulator::config::check_duration(d, e.spec.rate_hz)
+            .map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
+    }
     let n = e.run.pantographs.len();
     let budget_warning = super::links::check_budget(&link, n, e.spec.rate_hz)?;
     if let Some(w) = &budget_warning {

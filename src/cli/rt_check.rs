@@ -44,7 +44,13 @@ pub fn run(json: bool) -> Result<ExitCode> {
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{report}");
+        let text = report.to_string();
+        // The report's lines are separated, not terminated: end the last one too.
+        if text.ends_with('\n') {
+            print!("{text}");
+        } else {
+            println!("{text}");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

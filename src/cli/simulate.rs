@@ -33,9 +33,9 @@ pub struct ModelArgs {
     /// Model to run.
     #[arg(long, value_enum, default_value_t = ModelKind::Full)]
     pub model: ModelKind,
-    /// Cut-off of the modal model when it is computed for this run [Hz].
-    #[arg(long, default_value_t = catenary::modal::DEFAULT_MAX_FREQUENCY_HZ)]
-    pub max_hz: f64,
+    /// Cut-off of the modal model when it is computed for this run [Hz] (default 80).
+    #[arg(long)]
+    pub max_hz: Option<f64>,
     /// Modal model file written by `catenary reduce` (checked against the run's line); its
     /// cut-off and pseudo-modes are the file's.
     #[arg(long, conflicts_with_all = ["max_hz", "no_augment"])]
@@ -47,8 +47,8 @@ pub struct ModelArgs {
     /// Droppers the modal model checks for slackening, in spans behind and ahead of each
     /// pantograph, `BEHIND,AHEAD` (others are checked every 100 steps and reported; the
     /// report's `slack_outside_window` says whether the windows held).
-    #[arg(long, value_parser = parse_window_spans, default_value = "2,1")]
-    pub dropper_window_spans: (f64, f64),
+    #[arg(long, value_parser = parse_window_spans)]
+    pub dropper_window_spans: Option<(f64, f64)>,
 }
 
 /// `BEHIND,AHEAD` in spans, each finite and positive.
@@ -157,7 +157,7 @@ pub fn run(
             None,
         ),
         Some((m, source)) => {
-            let (behind, ahead) = model.dropper_window_spans;
+            let (behind, ahead) = model.window_spans();
             let options = ModalRunOptions {
                 window_behind_spans: behind,
                 window_ahead_spans: ahead,
@@ -248,10 +248,35 @@ impl ModelArgs {
                 anyhow::bail!("--no-augment: needs --model modal");
             }
         }
-        if !(self.max_hz.is_finite() && self.max_hz > 0.0) {
-            anyhow::bail!("--max-hz {}: expected a cut-off > 0 Hz", self.max_hz);
+        if self.model == ModelKind::Full {
+            if self.max_hz.is_some() {
+                anyhow::bail!("--max-hz: needs --model modal (the full model has no cut-off)");
+            }
+            if self.dropper_window_spans.is_some() {
+                anyhow::bail!(
+                    "--dropper-window-spans: needs --model modal (the full model checks every \
+                     dropper every step)"
+                );
+            }
+        }
+        if let Some(hz) = self.max_hz {
+            super::checks::cut_off_hz("--max-hz", hz)?;
         }
         Ok(())
+    }
+
+    /// The modal model's cut-off when it is computed for the run \[Hz\].
+    pub fn max_hz(&self) -> f64 {
+        self.max_hz
+            .unwrap_or(catenary::modal::DEFAULT_MAX_FREQUENCY_HZ)
+    }
+
+    /// The dropper windows, `(behind, ahead)` in spans.
+    pub fn window_spans(&self) -> (f64, f64) {
+        self.dropper_window_spans.unwrap_or((
+            catenary::modal::step::WINDOW_BEHIND_SPANS,
+            catenary::modal::step::WINDOW_AHEAD_SPANS,
+        ))
     }
 }
 
@@ -267,20 +292,20 @@ pub(crate) fn load_or_reduce(run: &Run, args: &ModelArgs) -> Result<(ReducedMode
             Ok((m, name))
         }
         None => {
-            if let Some(w) = catenary::modal::cut_off_warning(args.max_hz) {
-                eprintln!("warning: --max-hz {}: {w}", args.max_hz);
+            if let Some(w) = catenary::modal::cut_off_warning(args.max_hz()) {
+                eprintln!("warning: --max-hz {}: {w}", args.max_hz());
             }
             let t0 = Instant::now();
-            let m = catenary::modal::reduce_with(&run.line, args.max_hz, !args.no_augment)
+            let m = catenary::modal::reduce_with(&run.line, args.max_hz(), !args.no_augment)
                 .context("computing the modal model")?;
             println!(
                 "modal model: {} modes below {} Hz and {} dropper pseudo-modes computed in {:.1} s (save it with `catenary reduce`)",
                 m.eigenmode_count(),
-                args.max_hz,
+                args.max_hz(),
                 m.pseudo_mode_count,
                 t0.elapsed().as_secs_f64()
             );
-            Ok((m, format!("computed for this run at {} Hz", args.max_hz)))
+            Ok((m, format!("computed for this run at {} Hz", args.max_hz())))
         }
     }
 }

@@ -7,11 +7,17 @@ use catenary::statics::{StaticReport, analyse};
 use std::path::Path;
 use std::process::ExitCode;
 
+/// Largest elasticity test force \[N\]: many times any pantograph's contact force (EN 50318
+/// tests with 200 N); far above it the "elasticity" of a wire lifted off every dropper is not
+/// a property of the line.
+const MAX_TEST_FORCE_N: f64 = 5000.0;
+
 /// Runs the command.
 pub fn run(path: &Path, force_n: f64, json: bool) -> Result<ExitCode> {
     anyhow::ensure!(
-        force_n.is_finite() && force_n > 0.0,
-        "--force-n {force_n}: expected an upward test force > 0 N"
+        force_n.is_finite() && force_n > 0.0 && force_n <= MAX_TEST_FORCE_N,
+        "--force-n {force_n}: expected an upward test force above 0 and at most \
+         {MAX_TEST_FORCE_N} N"
     );
     let line = LineSpec::load(path)?;
     let report = analyse(&line, force_n)

@@ -112,10 +112,18 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         }
     };
     let cases = plan.cases();
+    // A case the run cannot make is the range's fault: name the options, then what the run
+    // file's check found (its key holds the sweep's value, not the file's).
     for case in &cases {
-        case.apply(&base)
-            .check_geometry(&args.run)
-            .with_context(|| case_label(case))?;
+        if let Err(e) = case.apply(&base).check_geometry(&args.run) {
+            anyhow::bail!(
+                "--spacing-m / --speed-kmh: {} is not a valid run of {}: `{}` {}",
+                case_label(case),
+                args.run.display(),
+                e.key,
+                e.message
+            );
+        }
     }
     if let Some((f_c_hz, l_c_m)) = args.f_c_hz.zip(args.l_c_m) {
         anyhow::ensure!(

@@ -3,7 +3,7 @@
 
 use super::sweep_output::{summary_table, write_result};
 use anyhow::{Context, Result};
-use catenary::method::sweep::{SweepResult, merge};
+use catenary::method::sweep::{SweepError, SweepResult, merge};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -45,10 +45,14 @@ pub fn run(args: &SweepMergeArgs) -> Result<ExitCode> {
                 .with_context(|| format!("{} is not a sweep shard file", path.display()))
         })
         .collect::<Result<Vec<_>>>()?;
-    let merged = merge(&parts)?;
+    let merged = merge(&parts).map_err(|e| name_files(e, &args.shards, &parts))?;
     if let Some(parent) = args.output.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    // The figures' directory before any output, so that a bad one leaves nothing half written.
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("--plots {}", dir.display()))?;
     }
     write_result(&merged, &args.output, args.plots.as_deref())?;
     print!("{}", summary_table(&merged).render());
@@ -60,4 +64,41 @@ pub fn run(args: &SweepMergeArgs) -> Result<ExitCode> {
         args.output.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The merge error with the files it is about: the library counts parts in the order given
+/// and shards by index; the user knows them by file name.
+fn name_files(e: SweepError, paths: &[PathBuf], parts: &[SweepResult]) -> anyhow::Error {
+    let path = |part: usize| paths[part - 1].display().to_string();
+    let with_index = |index: usize| -> Vec<String> {
+        paths
+            .iter()
+            .zip(parts)
+            .filter(|(_, p)| p.shard.is_some_and(|s| s.index == index))
+            .map(|(f, _)| f.display().to_string())
+            .collect()
+    };
+    match &e {
+        SweepError::NotAShard { part }
+        | SweepError::FormatVersion { part, .. }
+        | SweepError::PantographCount { part, .. }
+        | SweepError::Mismatch { part, .. } => {
+            anyhow::anyhow!("{}: {e} (part 1: {})", path(*part), path(1))
+        }
+        SweepError::DuplicateShard { index, .. } | SweepError::BadShardContent { index, .. } => {
+            anyhow::anyhow!("{}: {e}", with_index(*index).join(", "))
+        }
+        SweepError::MissingShards { .. } => {
+            let given: Vec<String> = paths
+                .iter()
+                .zip(parts)
+                .filter_map(|(f, p)| {
+                    p.shard
+                        .map(|s| format!("{} = {}/{}", f.display(), s.index, s.count))
+                })
+                .collect();
+            anyhow::anyhow!("{e}; given: {}", given.join(", "))
+        }
+        _ => e.into(),
+    }
 }

@@ -122,7 +122,12 @@ struct WaveReport<'a> {
 /// A setting the wave run refused, named as the option that gave it (`--speed-kmh`,
 /// `--force-n`, `--time-step-s`, `--start-m`) with a readable value; other errors as what
 /// stopped the run.
-fn option_error(e: WaveError, args: &WaveArgs, settings: &WaveSettings) -> anyhow::Error {
+fn option_error(
+    e: WaveError,
+    args: &WaveArgs,
+    settings: &WaveSettings,
+    line: &Line,
+) -> anyhow::Error {
     let WaveError::BadSetting {
         name,
         value,
@@ -136,10 +141,12 @@ fn option_error(e: WaveError, args: &WaveArgs, settings: &WaveSettings) -> anyho
         "force_n" => ("--force-n", *value),
         "time_step_s" => ("--time-step-s", *value),
         "start_x_m" => {
+            let [(_, support_m), _] = catenary::method::wave::observation_points(line);
             return anyhow::anyhow!(
-                "--start-m {}: expected a position at least 0 m and before the end of the run at \
-                 {} m",
+                "--start-m {}: expected a position {expected} (the observation support is at {} \
+                 m, the run ends at {} m)",
                 Sig(*value),
+                Sig(support_m),
                 Sig(settings.end_x_m)
             );
         }
@@ -152,11 +159,15 @@ fn option_error(e: WaveError, args: &WaveArgs, settings: &WaveSettings) -> anyho
 pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     let mut line = LineSpec::load(&args.line)?;
     if let Some(h) = args.element_length_m {
-        anyhow::ensure!(
-            h.is_finite() && h > 0.0,
-            "--element-length-m must be positive"
-        );
+        super::checks::element_length_m("--element-length-m", h, &line)?;
         line = line.with_element_length(h);
+    }
+    if !(1..=catenary::method::intervals::MAX_K).contains(&args.k_max) {
+        anyhow::bail!(
+            "--k-max {}: expected 1 to {}",
+            args.k_max,
+            catenary::method::intervals::MAX_K
+        );
     }
     // The speed is checked here, in the km/h of `--speed-kmh` (the library names m/s).
     let speed_mps = super::speed::checked_mps("--speed-kmh", args.speed_kmh)?;
@@ -183,11 +194,25 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     passage_settings
         .validate()
         .context("--lowpass-cutoff-hz / --drop-hysteresis")?;
+    // The uplift is recorded every step: the smoothing must stay below its Nyquist frequency.
+    // (A time step out of range is refused by the run itself, naming --time-step-s.)
+    let nyquist_hz = 0.5 / args.time_step_s;
+    let step_ok =
+        args.time_step_s > 0.0 && args.time_step_s <= catenary::spec::run::MAX_TIME_STEP_S;
+    if step_ok && args.lowpass_cutoff_hz >= nyquist_hz {
+        anyhow::bail!(
+            "--lowpass-cutoff-hz {}: expected below the record's Nyquist frequency, {} Hz at \
+             --time-step-s {}",
+            Sig(args.lowpass_cutoff_hz),
+            Sig(nyquist_hz),
+            Sig(args.time_step_s)
+        );
+    }
     let bar = fraction_bar(&format!("wave {:.0} km/h", args.speed_kmh));
     let record = run_wave(&prepared.structure, &line, &settings, &mut |f| {
         bar.set_position((f * 1000.0) as u64)
     })
-    .map_err(|e| option_error(e, args, &settings))?;
+    .map_err(|e| option_error(e, args, &settings, &line))?;
     bar.finish_and_clear();
     let wall_s = t0.elapsed().as_secs_f64();
     let analysis = analyse_record(&record, &line, &passage_settings, args.k_max)?;

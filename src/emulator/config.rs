@@ -10,7 +10,7 @@ use super::predictor::PredictorModel;
 use super::speed::SpeedPoint;
 use super::supervisor::SupervisorConfig;
 use crate::rig::{ActuatorDynamics, RigConfig};
-use crate::spec::{ConfigError, Run, RunSpec, check_schema, parse_toml};
+use crate::spec::{ConfigError, Run, RunSpec, check_schema, parse_toml, read_referenced};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -165,6 +165,15 @@ impl EmulateSpec {
     pub fn parse(path: &Path, text: &str) -> Result<Self, ConfigError> {
         let mut spec: Self = parse_toml(path, text)?;
         check_schema(path, spec.schema_version, EMULATE_SCHEMA_VERSION)?;
+        for (key, p) in [("run", &spec.run), ("rig", &spec.rig)] {
+            if p.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
+                return Err(ConfigError::new(
+                    path,
+                    key,
+                    "expected the path of a file, found an empty string",
+                ));
+            }
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let abs = |p: &PathBuf| {
             let j = dir.join(p);
@@ -225,6 +234,15 @@ impl EmulateSpec {
         if let Some(d) = self.duration_s {
             check_duration(d, self.rate_hz).map_err(|m| bad("duration_s", m))?;
         }
+        check_arm_cycles(self.arm_cycles, self.rate_hz).map_err(|m| bad("arm_cycles", m))?;
+        if self.compensation.invert_lag && self.causality == Causality::DisplacementIn {
+            return Err(bad(
+                "compensation.invert_lag",
+                "expected false with causality = \"displacement_in\": the lag is inverted in the \
+                 height set-point of force-in only"
+                    .into(),
+            ));
+        }
         if let Some(l) = &self.limits {
             l.validate().map_err(|m| bad("limits", m))?;
         }
@@ -242,12 +260,12 @@ impl EmulateSpec {
             })
             .map_err(|m| bad("speed_profile", m))?;
         let mut run = match &self.run {
-            Some(p) => RunSpec::parse_with(p, &read(p)?, read)?,
+            Some(p) => RunSpec::parse_with(p, &read_referenced(file, "run", p, p, read)?, read)?,
             None => crate::reference::en50318::case("single_320")?,
         };
         run.time_step_s = 1.0 / self.rate_hz;
         let rig = match &self.rig {
-            Some(p) => RigConfig::parse(p, &read(p)?)?,
+            Some(p) => RigConfig::parse(p, &read_referenced(file, "rig", p, p, read)?)?,
             None => RigConfig::default(),
         };
         let emulation = Emulation {
@@ -257,6 +275,14 @@ impl EmulateSpec {
         };
         emulation.check_against_rig(file)?;
         emulation.check_profile_speeds(file)?;
+        if self.duration_s.is_some() || !self.speed_profile.is_empty() {
+            let key = if self.duration_s.is_some() {
+                "duration_s"
+            } else {
+                "speed_profile"
+            };
+            emulation.check_stays_on_line().map_err(|m| bad(key, m))?;
+        }
         self.check_rates(file)?;
         Ok(emulation)
     }
@@ -335,6 +361,25 @@ pub const MAX_RATE_HZ: f64 = 100_000.0;
 /// Most running cycles of an emulation: the report keeps each cycle's force (16 bytes per
 /// pantograph), so 20 million cycles (10 000 s at 2 kHz) is some 300 MB per pantograph.
 pub const MAX_RUN_CYCLES: f64 = 2.0e7;
+
+/// Longest arming phase \[s\]: the loop holds the static command while armed, so a longer
+/// one is a typo, not a procedure (a rig that needs longer to settle stays idle before
+/// connecting).
+pub const MAX_ARM_S: f64 = 60.0;
+
+/// Checks the cycles armed before running at `rate_hz`: at most [`MAX_ARM_S`] of them.
+///
+/// # Errors
+/// The message says what was expected.
+pub fn check_arm_cycles(arm_cycles: u64, rate_hz: f64) -> Result<(), String> {
+    let max = (MAX_ARM_S * rate_hz).floor();
+    if arm_cycles as f64 > max {
+        return Err(format!(
+            "expected at most {max:.0} cycles ({MAX_ARM_S} s at {rate_hz} Hz), found {arm_cycles}"
+        ));
+    }
+    Ok(())
+}
 
 /// Checks a running time at `rate_hz`; the message says what was expected.
 ///
@@ -478,6 +523,52 @@ impl Emulation {
             }
         }
         Ok(())
+    }
+
+    /// Checks that every pantograph stays on the line for the running time
+    /// ([`Self::duration_s`]) at the speed profile (or the run's constant speed), with the
+    /// 1 m margin [`crate::spec::run::Run::check_geometry`] keeps: the loop would otherwise
+    /// end the run early, at the line's end, instead of running the time asked for.
+    ///
+    /// # Errors
+    /// The longest running time the line allows, and why.
+    pub fn check_stays_on_line(&self) -> Result<(), String> {
+        let profile = if self.spec.speed_profile.is_empty() {
+            super::speed::SpeedProfile::constant(self.run.speed_mps)
+        } else {
+            super::speed::SpeedProfile::from_points(&self.spec.speed_profile)?
+        };
+        let lead_start_m = self
+            .run
+            .start_positions_m()
+            .into_iter()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let length_m = self.run.line.length_m();
+        let room_m = length_m - 1.0 - lead_start_m;
+        let duration_s = self.duration_s();
+        // One cycle more than the time asked: the last step moves the train once more.
+        let end_s = duration_s + 1.0 / self.spec.rate_hz;
+        if profile.distance_m(end_s) <= room_m {
+            return Ok(());
+        }
+        // The distance is non-decreasing in time (speeds ≥ 0): bisect for the last time
+        // that fits.
+        let (mut lo, mut hi) = (0.0, end_s);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if profile.distance_m(mid) <= room_m {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let max_s = (lo - 1.0 / self.spec.rate_hz).max(0.0);
+        Err(format!(
+            "expected at most {max_s:.2} s: running {duration_s} s, the leading pantograph \
+             (starting at {lead_start_m:.1} m) would reach {:.1} m of the {length_m:.1} m line \
+             (shorten the run, slow the train, or lengthen the line)",
+            lead_start_m + profile.distance_m(end_s)
+        ))
     }
 
     /// The warning for the emulation's speed (the profile's fastest point, or the run's

@@ -129,6 +129,19 @@ pub enum SweepError {
         /// Shard count.
         count: usize,
     },
+    /// A shard's cases hold another number of pantographs than the first part's.
+    #[error(
+        "part {part} holds the rows of {found} pantograph(s) per case, part 1 of {expected} (a row \
+         is missing, or the parts belong to different sweeps)"
+    )]
+    PantographCount {
+        /// The part (from 1, in the order given).
+        part: usize,
+        /// Its pantographs per case.
+        found: usize,
+        /// The first part's.
+        expected: usize,
+    },
     /// A shard holds a row of a case that is not its own, or misses one of its cases.
     #[error("shard {index}/{count}: {reason}")]
     BadShardContent {
@@ -607,13 +620,15 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult, SweepError> {
             });
         }
         let n_pantographs = check_shard_content(part, shard)?;
-        if let Some(n_pantographs) = n_pantographs
-            && *pantographs.get_or_insert(n_pantographs) != n_pantographs
-        {
-            return Err(SweepError::Mismatch {
-                part: n,
-                what: "the pantograph count",
-            });
+        if let Some(found) = n_pantographs {
+            let expected = *pantographs.get_or_insert(found);
+            if expected != found {
+                return Err(SweepError::PantographCount {
+                    part: n,
+                    found,
+                    expected,
+                });
+            }
         }
     }
     let missing: Vec<usize> = (1..=count).filter(|i| !seen[i - 1]).collect();
@@ -677,8 +692,12 @@ fn check_shard_content(part: &SweepResult, shard: Shard) -> Result<Option<usize>
         }
         per_case[r.case].push(r.pantograph);
     }
-    // Every case holds the rows of as many pantographs as the fullest one.
-    let n = expected.iter().map(|&c| per_case[c].len()).max();
+    // Every case holds one row of each pantograph 0 … n−1, n from the highest index found
+    // (so that a repeated row shows as a repeat, not as one pantograph more).
+    let n = expected
+        .iter()
+        .map(|&c| per_case[c].iter().max().map_or(0, |&p| p + 1))
+        .max();
     for &c in &expected {
         let mut p = per_case[c].clone();
         p.sort_unstable();

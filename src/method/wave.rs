@@ -149,8 +149,12 @@ impl WaveSettings {
             expected,
         };
         let length_m = line.length_m();
-        if !self.force_n.is_finite() {
-            return Err(bad("force_n", self.force_n, "finite"));
+        if !(self.force_n.is_finite() && self.force_n > 0.0) {
+            return Err(bad(
+                "force_n",
+                self.force_n,
+                "an upward force, finite and positive (the passage is read from the uplift)",
+            ));
         }
         for (name, value) in [
             ("speed_mps", self.speed_mps),
@@ -173,11 +177,29 @@ impl WaveSettings {
             return Err(bad(
                 "start_x_m",
                 self.start_x_m,
-                "at least 0 and before end_x_m",
+                "at least 0 and before the end of the run",
             ));
         }
         if !(self.end_x_m.is_finite() && self.end_x_m <= length_m) {
             return Err(bad("end_x_m", self.end_x_m, "on the line"));
+        }
+        // The analysis reads the passage at the observation points: the force must reach the
+        // first one after a pre-passage stage of at least half a span.
+        let [(_, support_m), _] = observation_points(line);
+        let half_span_m = 0.5 * line.span_lengths_m[line.middle_span()];
+        if self.start_x_m > support_m - half_span_m {
+            return Err(bad(
+                "start_x_m",
+                self.start_x_m,
+                "at least half a span before the observation support (the pre-passage stage is read there)",
+            ));
+        }
+        if self.time_step_s > crate::spec::run::MAX_TIME_STEP_S {
+            return Err(bad(
+                "time_step_s",
+                self.time_step_s,
+                "at most 0.01 s (the passage is read from the uplift's 0-20 Hz content)",
+            ));
         }
         if self.duration_s() / self.time_step_s > crate::spec::run::MAX_STEPS as f64 {
             return Err(bad(

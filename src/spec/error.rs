@@ -150,6 +150,36 @@ pub(crate) fn check_schema(file: &Path, found: u32, supported: u32) -> Result<()
     }
 }
 
+/// Reads `path`, the file that key `key` of `file` names, with `read`. An empty name, or a
+/// file that cannot be read, is an error of that key (the user must know which line of which
+/// file to fix), carrying the reader's cause.
+pub(crate) fn read_referenced(
+    file: &Path,
+    key: &str,
+    raw: &Path,
+    path: &Path,
+    read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+) -> Result<String, ConfigError> {
+    if raw.as_os_str().is_empty() {
+        return Err(ConfigError::new(
+            file,
+            key,
+            "expected the path of a file, found an empty string",
+        ));
+    }
+    read(path).map_err(|e| {
+        let cause = e
+            .message
+            .strip_prefix("cannot read file: ")
+            .unwrap_or(&e.message);
+        ConfigError::new(
+            file,
+            key,
+            format!("cannot read the file it names, {}: {cause}", path.display()),
+        )
+    })
+}
+
 /// Reads a TOML file and deserialises it, turning parse errors into [`ConfigError`]s
 /// that carry the file name, the key and the line.
 pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {

@@ -12,7 +12,7 @@ pub mod run;
 
 pub use error::ConfigError;
 // For the other config files of the crate (src/rig/config.rs): same errors, same parsing.
-pub(crate) use error::{Checker, check_schema, parse_toml, read_toml};
+pub(crate) use error::{Checker, check_schema, parse_toml, read_referenced, read_toml};
 pub use line::LineSpec;
 pub use pantograph::PantographSpec;
 pub use run::{Run, RunSpec};

@@ -119,7 +119,9 @@ impl PantographSpec {
             masses.push(LumpedMass {
                 name: m.name.clone(),
                 mass_kg: c.positive_in(&key("mass_kg"), m.mass_kg, &p::PANTOGRAPH_MASS_KG)?,
-                stiffness_below_n_per_m: c.non_negative_in(
+                // Zero anywhere leaves the masses above it without a static pose (the
+                // chain's stiffness matrix is singular).
+                stiffness_below_n_per_m: c.positive_in(
                     &key("stiffness_below_n_per_m"),
                     m.stiffness_below_n_per_m,
                     &p::PANTOGRAPH_STIFFNESS_N_PER_M,

@@ -1,7 +1,7 @@
 //! `configs/runs/*.toml`: a simulation run (line, pantographs, speed, section, time step).
 //! Paths inside a run file are relative to the run file.
 
-use super::error::{Checker, ConfigError, check_schema, read_toml};
+use super::error::{Checker, ConfigError, check_schema, read_referenced, read_toml};
 use super::plausible;
 use super::{LineSpec, PantographSpec};
 use crate::model::{Line, Pantograph, kmh_to_mps};
@@ -217,6 +217,18 @@ impl Run {
                 ),
             ));
         }
+        // Every pantograph runs in from before the section: one that starts inside it would
+        // be evaluated over part of the section only, start-up transient included.
+        if lead_start >= self.section_m.0 {
+            let spread_m = lead_start - self.trailing_start_m;
+            return Err(c.fail(
+                "section.first_support",
+                format!(
+                    "expected every pantograph to start before the section ({:.1} m): the leading one starts at {lead_start:.1} m, {spread_m:.1} m ahead of the trailing one's start at {:.1} m (start the section later, the trailing pantograph earlier, or space the pantographs closer)",
+                    self.section_m.0, self.trailing_start_m
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -305,7 +317,8 @@ impl RunSpec {
         let c = Checker { file };
         let dir = file.parent().unwrap_or(Path::new("."));
         let line_path = dir.join(&self.line);
-        let mut line = LineSpec::parse(&line_path, &read(&line_path)?)?;
+        let line_text = read_referenced(file, "line", &self.line, &line_path, read)?;
+        let mut line = LineSpec::parse(&line_path, &line_text)?;
         if let Some(h) = self.simulation.element_length_m {
             let h = c.positive("simulation.element_length_m", h)?;
             let shortest = line
@@ -333,7 +346,14 @@ impl RunSpec {
         let mut pantographs = Vec::new();
         for (i, p) in self.pantographs.iter().enumerate() {
             let pp = dir.join(&p.config);
-            let model = PantographSpec::parse(&pp, &read(&pp)?)?;
+            let text = read_referenced(
+                file,
+                &format!("pantographs[{i}].config"),
+                &p.config,
+                &pp,
+                read,
+            )?;
+            let model = PantographSpec::parse(&pp, &text)?;
             let behind = c.non_negative_in(
                 &format!("pantographs[{i}].behind_leading_m"),
                 p.behind_leading_m,
@@ -407,6 +427,16 @@ impl RunSpec {
             return Err(c.fail(
                 "speed_kmh",
                 format!("expected a speed below the contact-wire wave speed ({:.1} km/h), found {speed_kmh}", run.line.contact.wave_speed_mps() * 3.6),
+            ));
+        }
+        if self.simulation.trailing_start_m.is_none() && run.trailing_start_m >= run.section_m.0 {
+            // The start is the default, not in the file: name the key that is.
+            return Err(c.fail(
+                "section.first_support",
+                format!(
+                    "expected a section that starts after the trailing pantograph's default start (one span, {:.1} m), found support {} at {:.1} m (start the section later, or set simulation.trailing_start_m)",
+                    run.trailing_start_m, self.section.first_support, run.section_m.0
+                ),
             ));
         }
         run.check_geometry(file)?;

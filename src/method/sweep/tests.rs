@@ -237,17 +237,21 @@ fn merge_rejects_incomplete_or_foreign_shards() {
     let mut doubled = b.clone();
     let extra = doubled.rows[1].clone();
     doubled.rows.push(extra);
-    assert!(matches!(
-        merge(&[a.clone(), doubled]),
-        Err(SweepError::BadShardContent { index: 2, .. })
-    ));
+    let e = merge(&[a.clone(), doubled]).unwrap_err();
+    assert!(
+        matches!(e, SweepError::BadShardContent { index: 2, .. }),
+        "{e}"
+    );
+    // The repeated row shows as a repeat of one of the two pantographs, not as a third one.
+    assert!(e.to_string().contains("expected one each of 0 to 1"), "{e}");
     let mut single = b.clone();
     single.rows.retain(|r| r.pantograph == 0);
     assert!(matches!(
         merge(&[a.clone(), single]),
-        Err(SweepError::Mismatch {
+        Err(SweepError::PantographCount {
             part: 2,
-            what: "the pantograph count"
+            found: 1,
+            expected: 2
         })
     ));
     let mut old = b;
