@@ -696,13 +696,14 @@ fn check_shard_content(part: &SweepResult, shard: Shard) -> Result<Option<usize>
     // (so that a repeated row shows as a repeat, not as one pantograph more).
     let n = expected
         .iter()
-        .map(|&c| per_case[c].iter().max().map_or(0, |&p| p + 1))
+        .map(|&c| per_case[c].iter().max().map_or(0, |&p| p.saturating_add(1)))
         .max();
     for &c in &expected {
         let mut p = per_case[c].clone();
         p.sort_unstable();
         let n = n.unwrap_or(0);
-        if p != (0..n).collect::<Vec<_>>() {
+        // (Compared without building 0..n: a tampered index may be near usize::MAX.)
+        if p.len() != n || p.iter().enumerate().any(|(i, &x)| i != x) {
             return Err(bad(format!(
                 "case {c} holds the rows of pantographs {p:?}, expected one each of 0 to {}",
                 n.saturating_sub(1)

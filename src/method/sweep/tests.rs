@@ -244,6 +244,14 @@ fn merge_rejects_incomplete_or_foreign_shards() {
     );
     // The repeated row shows as a repeat of one of the two pantographs, not as a third one.
     assert!(e.to_string().contains("expected one each of 0 to 1"), "{e}");
+    // A tampered index far out of range is a bad shard, not an overflow or a huge table.
+    let mut tampered = b.clone();
+    tampered.rows[1].pantograph = usize::MAX;
+    let e = merge(&[a.clone(), tampered]).unwrap_err();
+    assert!(
+        matches!(e, SweepError::BadShardContent { index: 2, .. }),
+        "{e}"
+    );
     let mut single = b.clone();
     single.rows.retain(|r| r.pantograph == 0);
     assert!(matches!(
