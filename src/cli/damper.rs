@@ -38,7 +38,7 @@ pub fn run(a: &DamperArgs) -> Result<ExitCode> {
         eprintln!("warning: {}: {w}", a.run.display());
     }
     let values = a.damping_n_s_per_m.values_n_s_per_m();
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    super::overwrite::output_dir("--out", &a.out)?;
     let bar = count_bar(values.len() as u64, "steady-arm damper");
     let results: Vec<Result<Vec<DamperRow>>> = values
         .par_iter()

@@ -77,6 +77,7 @@ pub fn run(a: &ModesArgs) -> Result<ExitCode> {
         bail!("--max-modes 0: expected at least one mode");
     }
     let spec = LineSpec::load(&a.line)?;
+    super::overwrite::output_dir("--out", &a.out)?;
     let prepared =
         prepare(&spec).with_context(|| format!("static state of {}", a.line.display()))?;
     let st = &prepared.structure;

@@ -25,6 +25,26 @@ pub fn not_an_input(option: &str, out: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Creates the output directory `dir` (given by `option`), refusing a file of that name: called
+/// before the work, so that a result is not computed and then lost.
+///
+/// # Errors
+/// Naming the option, the path and why.
+pub fn output_dir(option: &str, dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "{option} {}: is a file, expected a directory for the outputs",
+            dir.display()
+        );
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        anyhow::anyhow!(
+            "{option} {}: cannot create the directory: {e}",
+            dir.display()
+        )
+    })
+}
+
 /// Refuses `out` (given by `option`) when its directory does not exist (or is not a
 /// directory): checked before the work, so that a result is not computed and then lost.
 ///
@@ -100,6 +120,12 @@ mod tests {
         assert!(e.to_string().contains("is not a model file"), "{e}");
         only_replaces("-o", &model, b"CATMODAL", "a model file").unwrap();
         only_replaces("-o", &new, b"CATMODAL", "a model file").unwrap();
+        output_dir("--out", &dir.join("outputs")).unwrap();
+        let e = output_dir("--out", &config).unwrap_err();
+        assert!(
+            e.to_string().contains("is a file, expected a directory"),
+            "{e}"
+        );
         directory_exists("-o", &new).unwrap();
         directory_exists("-o", Path::new("bare-name.modal")).unwrap();
         let e = directory_exists("-o", &dir.join("missing").join("m.modal")).unwrap_err();

@@ -137,11 +137,11 @@ pub fn run(
         eprintln!("warning: {}: {w}", path.display());
     }
     override_time_step(&mut run, time_step_s)?;
+    super::overwrite::output_dir("--out", out_dir)?;
     let reduced = match model.model {
         ModelKind::Full => None,
         ModelKind::Modal => Some(load_or_reduce(&run, model)?),
     };
-    std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let bar = ProgressBar::new(1000);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")

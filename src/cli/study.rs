@@ -155,8 +155,7 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
+    super::overwrite::output_dir("--out", &args.out)?;
     let exe = std::env::current_exe().context("locating the catenary program")?;
     let mut ran = Vec::new();
     let total = Instant::now();

@@ -93,6 +93,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             }
         }
     }
+    super::overwrite::output_dir("--out", &args.out)?;
     let modal = match args.model.model {
         ModelKind::Full => None,
         ModelKind::Modal => {
@@ -159,8 +160,6 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     }
     jobs.extend(selected.iter().copied().map(Job::Case));
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
     let t0 = Instant::now();
     let prepared = prepare(&base.line)?;
     let structure = &prepared.structure;

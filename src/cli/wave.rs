@@ -181,8 +181,7 @@ pub fn run(args: &WaveArgs) -> Result<ExitCode> {
     if let Some(x) = args.start_m {
         settings.start_x_m = x;
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
+    super::overwrite::output_dir("--out", &args.out)?;
     let t0 = Instant::now();
     let prepared = prepare(&line)?;
     // The analysis settings are checked before the (long) run.
