@@ -42,7 +42,9 @@ pub struct EmulateArgs {
     /// Emulation config (TOML); default the built-in EN 50318 case against the reference rig.
     pub config: Option<PathBuf>,
     /// Link to the rig: `loopback` (the simulated rig in this process), `iceoryx2[:PREFIX]`,
-    /// `ros2[:NAMESPACE][,domain=N]`, `can:IFACE[,fd]` or `socketcand:HOST:PORT[,fd]` (a rig in another process).
+    /// `ros2[:NAMESPACE][,domain=N][,rmw=cyclonedds|fastrtps]`,
+    /// `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` or `socketcand:HOST:PORT[,fd]` (a rig in
+    /// another process).
     #[arg(long, default_value = "loopback")]
     pub link: String,
     /// Stay armed until an operator starts the run (ROS 2: `ros2 service call <ns>/start

@@ -29,8 +29,9 @@ pub const ESTOP_S: f64 = 0.1;
 pub struct RigArgs {
     /// Emulation config (TOML) whose rig, pantographs and rate to run; the emulator's.
     pub config: Option<PathBuf>,
-    /// Link to the emulator: `iceoryx2[:PREFIX]`, `ros2[:NAMESPACE][,domain=N]`, `can:IFACE[,fd]` or
-    /// `socketcand:HOST:PORT[,fd]`.
+    /// Link to the emulator: `iceoryx2[:PREFIX]`,
+    /// `ros2[:NAMESPACE][,domain=N][,rmw=cyclonedds|fastrtps]`,
+    /// `can:IFACE[,fd][,bitrate=BPS][,dbitrate=BPS]` or `socketcand:HOST:PORT[,fd]`.
     #[arg(long)]
     pub link: String,
     /// Loop rate override [Hz] (use the emulator's).
