@@ -44,11 +44,7 @@ pub fn plausible(option: &str, value: f64, range: &Plausible) -> Result<f64> {
 /// Naming `option` and what was expected.
 pub fn element_length_m(option: &str, h: f64, line: &Line) -> Result<f64> {
     plausible(option, h, &plausible::ELEMENT_LENGTH_M)?;
-    let shortest = line
-        .span_lengths_m
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
+    let shortest = line.shortest_span_m();
     if h > shortest {
         bail!(
             "{option} {}: expected at most the shortest span ({} m)",

@@ -159,6 +159,14 @@ impl Line {
         self.span_lengths_m.iter().sum()
     }
 
+    /// Length of the shortest span \[m\] (an element may not be longer).
+    pub fn shortest_span_m(&self) -> f64 {
+        self.span_lengths_m
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Index of the span in the middle of the line (for elasticity and observation points).
     pub fn middle_span(&self) -> usize {
         self.span_count() / 2

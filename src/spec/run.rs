@@ -321,11 +321,7 @@ impl RunSpec {
         let mut line = LineSpec::parse(&line_path, &line_text)?;
         if let Some(h) = self.simulation.element_length_m {
             let h = c.positive("simulation.element_length_m", h)?;
-            let shortest = line
-                .span_lengths_m
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
+            let shortest = line.shortest_span_m();
             if h > shortest {
                 return Err(c.fail(
                     "simulation.element_length_m",
