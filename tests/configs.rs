@@ -1128,6 +1128,30 @@ fn parse_error_line_is_the_line_of_the_key() {
     assert!(msg.contains("line 12: unknown field `colour`"), "{msg}");
 }
 
+/// The checks added for new runs (the running time on the line, the arming time, `invert_lag`
+/// with displacement-in) do not stop a recording made before them from replaying: a replay
+/// resolves with `resolve_with` alone.
+#[test]
+fn a_recorded_spec_is_not_held_to_the_checks_of_a_new_run() {
+    use catenary::emulator::config::EmulateSpec;
+    let file = Path::new("recorded.toml");
+    for extra in [
+        "duration_s = 20.0",
+        "arm_cycles = 200000",
+        "causality = \"displacement_in\"\n[compensation]\ninvert_lag = true",
+    ] {
+        let spec = EmulateSpec::parse(file, &format!("schema_version = 1\n{extra}\n")).unwrap();
+        assert!(spec.resolve(file).is_err(), "{extra}: a new run is refused");
+        let no_file = |p: &Path| -> Result<String, ConfigError> {
+            panic!("the built-in run reads no file, asked for {}", p.display())
+        };
+        assert!(
+            spec.resolve_with(file, &no_file).is_ok(),
+            "{extra}: a recording replays"
+        );
+    }
+}
+
 /// The supervisor's created-power check: a negative limit or an empty window is refused with
 /// the file and the key; 0 turns the check off.
 #[test]

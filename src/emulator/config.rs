@@ -199,11 +199,40 @@ impl EmulateSpec {
     /// # Errors
     /// [`ConfigError`] naming the file and key.
     pub fn resolve(&self, file: &Path) -> Result<Emulation, ConfigError> {
-        self.resolve_with(file, &read_config_file)
+        let emulation = self.resolve_with(file, &read_config_file)?;
+        self.check_new_run(&emulation, file)?;
+        Ok(emulation)
+    }
+
+    /// The checks of a run about to start that a recorded one is not held to: a replay
+    /// re-runs what was recorded, so a recording made before a check existed still replays
+    /// (`resolve_with` alone).
+    fn check_new_run(&self, emulation: &Emulation, file: &Path) -> Result<(), ConfigError> {
+        let bad = |key: &str, msg: String| ConfigError::new(file, key, msg);
+        check_arm_cycles(self.arm_cycles, self.rate_hz).map_err(|m| bad("arm_cycles", m))?;
+        if self.compensation.invert_lag && self.causality == Causality::DisplacementIn {
+            return Err(bad(
+                "compensation.invert_lag",
+                "expected false with causality = \"displacement_in\": the lag is inverted in the \
+                 height set-point of force-in only"
+                    .into(),
+            ));
+        }
+        if self.duration_s.is_some() || !self.speed_profile.is_empty() {
+            let key = if self.duration_s.is_some() {
+                "duration_s"
+            } else {
+                "speed_profile"
+            };
+            emulation.check_stays_on_line().map_err(|m| bad(key, m))?;
+        }
+        Ok(())
     }
 
     /// As [`Self::resolve`], reading the run, the rig and the files the run names with
-    /// `read` (a replay reads the copies its recording keeps).
+    /// `read` (a replay reads the copies its recording keeps), without the checks that only
+    /// a new run is held to (the arming time, `invert_lag` with displacement-in, the running
+    /// time on the line): a recording made before them still replays.
     ///
     /// # Errors
     /// [`ConfigError`] naming the file and key.
@@ -233,15 +262,6 @@ impl EmulateSpec {
         }
         if let Some(d) = self.duration_s {
             check_duration(d, self.rate_hz).map_err(|m| bad("duration_s", m))?;
-        }
-        check_arm_cycles(self.arm_cycles, self.rate_hz).map_err(|m| bad("arm_cycles", m))?;
-        if self.compensation.invert_lag && self.causality == Causality::DisplacementIn {
-            return Err(bad(
-                "compensation.invert_lag",
-                "expected false with causality = \"displacement_in\": the lag is inverted in the \
-                 height set-point of force-in only"
-                    .into(),
-            ));
         }
         if let Some(l) = &self.limits {
             l.validate().map_err(|m| bad("limits", m))?;
@@ -275,14 +295,6 @@ impl EmulateSpec {
         };
         emulation.check_against_rig(file)?;
         emulation.check_profile_speeds(file)?;
-        if self.duration_s.is_some() || !self.speed_profile.is_empty() {
-            let key = if self.duration_s.is_some() {
-                "duration_s"
-            } else {
-                "speed_profile"
-            };
-            emulation.check_stays_on_line().map_err(|m| bad(key, m))?;
-        }
         self.check_rates(file)?;
         Ok(emulation)
     }
