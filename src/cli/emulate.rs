@@ -135,8 +135,7 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
             check_duration(d, spec.rate_hz)
                 .map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
         }
-        // Checked against the line once the run is loaded, as the option.
-        spec.duration_s = None;
+        spec.duration_s = Some(d);
     }
     if let Some(m) = args.max_hz {
         if !(m.is_finite() && m > 0.0 && m <= MAX_CUT_OFF_HZ) {
@@ -163,13 +162,12 @@ pub fn resolve(args: &EmulateArgs) -> Result<Emulation> {
         }
         spec.compensation.invert_lag = true;
     }
-    let mut e = spec.resolve(&file)?;
-    if let Some(d) = args.duration_s {
-        e.spec.duration_s = Some(d);
-        e.check_stays_on_line()
-            .map_err(|m| anyhow::anyhow!("--duration-s {d}: {m}"))?;
-    }
-    Ok(e)
+    // The running time is checked against the line once the run is loaded: from the option,
+    // the error names the option.
+    spec.resolve(&file).map_err(|err| match args.duration_s {
+        Some(d) if err.key == "duration_s" => anyhow::anyhow!("--duration-s {d}: {}", err.message),
+        _ => err.into(),
+    })
 }
 
 /// The loop's spin margin from `--spin-us` \[ns\] (0 without it).
