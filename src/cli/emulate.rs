@@ -524,7 +524,7 @@ fn emulate<C: Clock + Clone>(
     // A failed recording is reported after the run's report, which is not lost with it.
     let (recording, recording_error) = match recorder.map(|r| r.finish()) {
         Some(Ok(counts)) => (Some(counts), None),
-        Some(Err(err)) => (None, Some(error_chain(&err))),
+        Some(Err(err)) => (None, Some(super::error_chain(&err))),
         None => (None, None),
     };
     let offline = if args.no_offline {
@@ -570,21 +570,6 @@ pub fn config_digests(e: &Emulation) -> Vec<(String, String)> {
             Some((key.to_string(), catenary::modal::reduced::hash_hex(&sum)))
         })
         .collect()
-}
-
-/// An error with its causes, each once (the causes' texts often repeat in their parents').
-fn error_chain(err: &dyn std::error::Error) -> String {
-    let mut text = err.to_string();
-    let mut cause = err.source();
-    while let Some(c) = cause {
-        let t = c.to_string();
-        if !text.contains(&t) {
-            text.push_str(": ");
-            text.push_str(&t);
-        }
-        cause = c.source();
-    }
-    text
 }
 
 /// Loads the recording's spec (used by `catenary replay`), resolved from the config files the

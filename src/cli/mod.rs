@@ -212,25 +212,25 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {}", error_text(&e));
+            eprintln!("error: {}", error_chain(e.as_ref()));
             ExitCode::from(2)
         }
     }
 }
 
-/// The error and its causes, `: `-separated, as `{:#}` prints them, but without a cause
-/// that the message before it already ends with (many errors here put their cause in their
-/// own message and also expose it as their source, which `{:#}` would print twice).
-fn error_text(e: &anyhow::Error) -> String {
-    let mut text = String::new();
-    for cause in e.chain() {
-        let part = cause.to_string();
-        if text.is_empty() {
-            text = part;
-        } else if !text.ends_with(&part) {
+/// An error with its causes, `: `-separated as `{:#}` prints them, each once: many errors
+/// here put their cause in their own message and also expose it as their source, which
+/// `{:#}` would print twice.
+pub(crate) fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = err.to_string();
+    let mut cause = err.source();
+    while let Some(c) = cause {
+        let t = c.to_string();
+        if !text.contains(&t) {
             text.push_str(": ");
-            text.push_str(&part);
+            text.push_str(&t);
         }
+        cause = c.source();
     }
     text
 }
@@ -248,7 +248,7 @@ fn default_sigpipe() {
 
 #[cfg(test)]
 mod tests {
-    use super::error_text;
+    use super::error_chain;
 
     #[derive(Debug, thiserror::Error)]
     #[error("statistics of pantograph 0: {source}")]
@@ -261,11 +261,11 @@ mod tests {
         let io = || std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
         let e = anyhow::Error::new(Outer { source: io() }).context("simulating run.toml");
         assert_eq!(
-            error_text(&e),
+            error_chain(e.as_ref()),
             "simulating run.toml: statistics of pantograph 0: no such file"
         );
         // A cause the message does not carry is still printed.
         let e = anyhow::Error::new(io()).context("reading x");
-        assert_eq!(error_text(&e), "reading x: no such file");
+        assert_eq!(error_chain(e.as_ref()), "reading x: no such file");
     }
 }
